@@ -1,0 +1,31 @@
+# Compiler flags shared by every seekmap target, applied through the
+# interface library seekmap_flags so that third-party code is untouched.
+add_library(seekmap_flags INTERFACE)
+target_compile_options(seekmap_flags INTERFACE -Wall -Wextra -Wpedantic)
+if(SEEKMAP_WERROR)
+  target_compile_options(seekmap_flags INTERFACE -Werror)
+endif()
+target_compile_definitions(seekmap_flags INTERFACE SEEKMAP_DATA_DEFAULT="${CMAKE_SOURCE_DIR}/../shared/data")
+
+if(SEEKMAP_SANITIZE)
+  # Applied globally so that every object, tests included, is instrumented.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# seekmap_add_test(NAME SOURCES ... LIBS ... [LABELS ...])
+# One gtest binary, registered per test case with gtest_discover_tests.
+# Label "fast" marks tests the sanitizer pass runs too.
+function(seekmap_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main GTest::gmock seekmap_flags)
+  if(NOT ARG_LABELS)
+    set(ARG_LABELS fast)
+  endif()
+  gtest_discover_tests(${name}
+    PROPERTIES LABELS "${ARG_LABELS}"
+    ENVIRONMENT "SEEKMAP_BIN_DIR=${CMAKE_BINARY_DIR}/bin;SEEKMAP_SOURCE_DIR=${CMAKE_SOURCE_DIR}"
+    DISCOVERY_TIMEOUT 60)
+endfunction()

@@ -1,0 +1,6 @@
+# seekmap_sensors: sensor message types, the sensor-source interface and the
+# CARMEN log line parser (pure: no files, no threads).
+add_library(seekmap_sensors STATIC
+  carmen_parser.cc)
+target_include_directories(seekmap_sensors PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(seekmap_sensors PUBLIC absl::status absl::statusor PRIVATE seekmap_flags)
