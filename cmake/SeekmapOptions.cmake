@@ -13,11 +13,12 @@ if(SEEKMAP_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# seekmap_add_test(NAME SOURCES ... LIBS ... [LABELS ...])
+# seekmap_add_test(NAME name SOURCES ... LIBS ... [LABELS ...])
 # One gtest binary, registered per test case with gtest_discover_tests.
 # Label "fast" marks tests the sanitizer pass runs too.
-function(seekmap_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+function(seekmap_add_test)
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
+  set(name ${ARG_NAME})
   add_executable(${name} ${ARG_SOURCES})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main GTest::gmock seekmap_flags)

@@ -1,1 +1,9 @@
-# placeholder
+# seekmap_common: small pure helpers shared by every layer (name validation).
+add_library(seekmap_common STATIC
+  names.cc)
+target_include_directories(seekmap_common PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(seekmap_common PUBLIC absl::status absl::statusor absl::strings PRIVATE seekmap_flags)
+
+if(SEEKMAP_BUILD_TESTS)
+  seekmap_add_test(NAME names_test SOURCES names_test.cc LIBS seekmap_common)
+endif()

@@ -1,0 +1,184 @@
+#include "daemon/store/store.h"
+
+#include <sqlite3.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+
+namespace seekmap::store {
+namespace {
+
+using ::testing::HasSubstr;
+
+class StoreTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::path(::testing::TempDir()) /
+           ("store_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(dir_);
+    auto store = Store::Open(dir_.string());
+    ASSERT_TRUE(store.ok()) << store.status();
+    store_ = std::move(*store);
+  }
+  void TearDown() override {
+    store_.reset();
+    std::filesystem::remove_all(dir_);
+  }
+  void Reopen() {
+    store_.reset();
+    auto store = Store::Open(dir_.string());
+    ASSERT_TRUE(store.ok()) << store.status();
+    store_ = std::move(*store);
+  }
+
+  std::filesystem::path dir_;
+  std::unique_ptr<Store> store_;
+};
+
+TEST_F(StoreTest, FirstOpenCreatesActiveDefaultMapInWalMode) {
+  auto active = store_->ActiveMap();
+  ASSERT_TRUE(active.ok()) << active.status();
+  EXPECT_EQ(active->name, Store::kDefaultMapName);
+  EXPECT_TRUE(active->active);
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "seekmap.db-wal") ||
+              std::filesystem::exists(dir_ / "seekmap.db"));
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open((dir_ / "seekmap.db").c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  sqlite3_prepare_v2(db, "PRAGMA journal_mode", -1, &st, nullptr);
+  ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
+  EXPECT_STREQ(reinterpret_cast<const char*>(sqlite3_column_text(st, 0)), "wal");
+  sqlite3_finalize(st);
+  sqlite3_prepare_v2(db, "PRAGMA user_version", -1, &st, nullptr);
+  ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
+  EXPECT_EQ(sqlite3_column_int(st, 0), Store::kSchemaVersion);
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+}
+
+TEST_F(StoreTest, RoomLabelsPersistAndAreUniquePerMapCaseInsensitively) {
+  const MapId map = store_->ActiveMap()->id;
+  ASSERT_TRUE(store_->SetRoomLabel(map, 1, "Kitchen").ok());
+  ASSERT_TRUE(store_->SetRoomLabel(map, 2, "Hall").ok());
+  absl::Status clash = store_->SetRoomLabel(map, 3, "kitchen");
+  EXPECT_EQ(clash.code(), absl::StatusCode::kAlreadyExists);
+  EXPECT_THAT(clash.message(), HasSubstr("room 1"));
+  // Relabelling the same room with another case is fine.
+  EXPECT_TRUE(store_->SetRoomLabel(map, 1, "KITCHEN").ok());
+  Reopen();
+  auto labels = store_->ListRoomLabels(map);
+  ASSERT_TRUE(labels.ok());
+  ASSERT_EQ(labels->size(), 2u);
+  EXPECT_EQ((*labels)[0].label, "KITCHEN");
+  EXPECT_EQ((*labels)[1].room_id, 2u);
+  EXPECT_TRUE(store_->ClearRoomLabel(map, 2).ok());
+  EXPECT_EQ(store_->ClearRoomLabel(map, 2).code(), absl::StatusCode::kNotFound);
+}
+
+TEST_F(StoreTest, SaveAsCopiesLabelsAndActivates) {
+  const MapId first = store_->ActiveMap()->id;
+  ASSERT_TRUE(store_->SetRoomLabel(first, 7, "bath").ok());
+  auto saved = store_->SaveMap("flat", false, 1, std::string("blob\0data", 9), 42);
+  ASSERT_TRUE(saved.ok()) << saved.status();
+  EXPECT_EQ(saved->name, "flat");
+  EXPECT_TRUE(saved->active);
+  EXPECT_EQ(saved->size_bytes, 9u);
+  EXPECT_EQ(saved->laser_scans, 42u);
+  auto labels = store_->ListRoomLabels(saved->id);
+  ASSERT_TRUE(labels.ok());
+  ASSERT_EQ(labels->size(), 1u);
+  EXPECT_EQ((*labels)[0].label, "bath");
+  // Labels are per map: the old map keeps its own copy.
+  ASSERT_TRUE(store_->SetRoomLabel(saved->id, 8, "bath2").ok());
+  EXPECT_EQ(store_->ListRoomLabels(first)->size(), 1u);
+
+  auto read = store_->ReadMap("flat");
+  ASSERT_TRUE(read.ok());
+  EXPECT_EQ(read->second, std::string("blob\0data", 9));
+  EXPECT_EQ(store_->ReadMap("nope").status().code(), absl::StatusCode::kNotFound);
+}
+
+TEST_F(StoreTest, SaveOverOtherMapNeedsOverwrite) {
+  ASSERT_TRUE(store_->SaveMap("a", false, 1, "1", 1).ok());
+  ASSERT_TRUE(store_->SaveMap("b", false, 1, "2", 2).ok());
+  EXPECT_EQ(store_->SaveMap("a", false, 1, "3", 3).status().code(),
+            absl::StatusCode::kAlreadyExists);
+  auto over = store_->SaveMap("a", true, 1, "33", 3);
+  ASSERT_TRUE(over.ok());
+  EXPECT_EQ(store_->ActiveMap()->name, "a");
+  // Saving into the active map by its name or by "" needs no overwrite.
+  EXPECT_TRUE(store_->SaveMap("a", false, 1, "4", 4).ok());
+  EXPECT_TRUE(store_->SaveMap("", false, 1, "5", 5).ok());
+  EXPECT_EQ(store_->ReadMap("a")->second, "5");
+}
+
+TEST_F(StoreTest, DeleteMapRefusesActiveAndCascadesLabels) {
+  ASSERT_TRUE(store_->SaveMap("other", false, 1, "x", 0).ok());
+  EXPECT_EQ(store_->DeleteMap("other").code(), absl::StatusCode::kFailedPrecondition);
+  ASSERT_TRUE(store_->ActivateMap("default").ok());
+  const MapId other = (*store_->ReadMap("other")).first.id;
+  ASSERT_TRUE(store_->SetRoomLabel(other, 1, "den").ok());
+  ASSERT_TRUE(store_->DeleteMap("other").ok());
+  EXPECT_EQ(store_->DeleteMap("other").code(), absl::StatusCode::kNotFound);
+  EXPECT_TRUE(store_->ListRoomLabels(other)->empty());
+  auto maps = store_->ListMaps();
+  ASSERT_EQ(maps->size(), 1u);
+}
+
+TEST_F(StoreTest, ObjectsCatalogue) {
+  auto cup = store_->InsertObject({"Cup", 1, "model-bytes", "thumb", "mask"});
+  ASSERT_TRUE(cup.ok()) << cup.status();
+  EXPECT_EQ(cup->model_bytes, 11u);
+  EXPECT_EQ(store_->InsertObject({"cup", 1, "m", "t", "k"}).status().code(),
+            absl::StatusCode::kAlreadyExists);
+  auto rice = store_->InsertObject({"rice", 1, "m", "t", "k"});
+  ASSERT_TRUE(rice.ok());
+  EXPECT_EQ(store_->RenameObject(rice->object_id, "CUP").status().code(),
+            absl::StatusCode::kAlreadyExists);
+  auto renamed = store_->RenameObject(rice->object_id, "rice bag");
+  ASSERT_TRUE(renamed.ok());
+  EXPECT_EQ(renamed->name, "rice bag");
+  auto list = store_->ListObjects();
+  ASSERT_EQ(list->size(), 2u);
+  EXPECT_EQ((*list)[0].name, "Cup");
+  EXPECT_TRUE((*list)[0].thumbnail_png.empty());
+  auto full = store_->GetObjectByName("cUP", true);
+  ASSERT_TRUE(full.ok());
+  EXPECT_EQ(full->thumbnail_png, "thumb");
+  EXPECT_EQ(full->mask_png, "mask");
+  EXPECT_TRUE(store_->DeleteObject(cup->object_id).ok());
+  EXPECT_EQ(store_->DeleteObject(cup->object_id).code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(store_->GetObject(cup->object_id, false).status().code(),
+            absl::StatusCode::kNotFound);
+  // Ids are never reused.
+  auto again = store_->InsertObject({"cup", 1, "m", "t", "k"});
+  ASSERT_TRUE(again.ok());
+  EXPECT_GT(again->object_id, rice->object_id);
+  EXPECT_EQ(*store_->IntegrityCheck(), "ok");
+}
+
+TEST_F(StoreTest, RefusesNewerSchema) {
+  store_.reset();
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open((dir_ / "seekmap.db").c_str(), &db), SQLITE_OK);
+  sqlite3_exec(db, "PRAGMA user_version=99", nullptr, nullptr, nullptr);
+  sqlite3_close(db);
+  auto store = Store::Open(dir_.string());
+  ASSERT_FALSE(store.ok());
+  EXPECT_EQ(store.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(store.status().message(), HasSubstr("newer"));
+}
+
+TEST_F(StoreTest, UnwritableStateDirIsAClearError) {
+  auto store = Store::Open("/proc/seekmap-cannot-exist/x");
+  ASSERT_FALSE(store.ok());
+  EXPECT_THAT(store.status().message(), HasSubstr("/proc/seekmap-cannot-exist/x"));
+}
+
+}  // namespace
+}  // namespace seekmap::store
