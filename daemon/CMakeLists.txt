@@ -1,1 +1,33 @@
+# seekmap_daemon: the daemon's parts (configuration, real-time loops, API
+# handlers, gRPC services, REST mirror, systemd notification); seekmapd is
+# main.cc on top of it.
 add_subdirectory(store)
+
+add_library(seekmap_daemon STATIC
+  api.cc
+  config.cc
+  daemon.cc
+  grpc_services.cc
+  log.cc
+  mapping.cc
+  notifier.cc
+  periodic_loop.cc
+  rest_gateway.cc
+  sensor_intake.cc)
+target_include_directories(seekmap_daemon PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(seekmap_daemon
+  PUBLIC seekmap_proto seekmap_store seekmap_sensors seekmap_common seekmap_replay
+         gRPC::grpc++ absl::status absl::statusor absl::synchronization
+  PRIVATE gRPC::grpc++_reflection PkgConfig::SYSTEMD PkgConfig::HTTPLIB absl::strings
+          Threads::Threads seekmap_flags)
+
+add_executable(seekmapd main.cc)
+target_compile_definitions(seekmapd PRIVATE SEEKMAP_VERSION="${SEEKMAP_VERSION_STRING}")
+target_link_libraries(seekmapd PRIVATE seekmap_daemon seekmap_flags)
+install(TARGETS seekmapd RUNTIME DESTINATION bin)
+
+if(SEEKMAP_BUILD_TESTS)
+  seekmap_add_test(NAME config_test SOURCES config_test.cc LIBS seekmap_daemon)
+  seekmap_add_test(NAME periodic_loop_test SOURCES periodic_loop_test.cc LIBS seekmap_daemon)
+  seekmap_add_test(NAME mapping_test SOURCES mapping_test.cc LIBS seekmap_daemon)
+endif()

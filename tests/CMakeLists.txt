@@ -1,1 +1,30 @@
-# placeholder
+# Integration tests: the real binaries over real sockets.
+add_subdirectory(systemd)
+
+# Generated code for the tests' own reflection client.
+set(refl_gen ${CMAKE_CURRENT_BINARY_DIR}/gen)
+file(MAKE_DIRECTORY ${refl_gen})
+get_target_property(grpc_plugin gRPC::grpc_cpp_plugin LOCATION)
+set(refl_proto grpc/reflection/v1alpha/reflection.proto)
+set(refl_srcs ${refl_gen}/grpc/reflection/v1alpha/reflection.pb.cc
+              ${refl_gen}/grpc/reflection/v1alpha/reflection.grpc.pb.cc)
+add_custom_command(
+  OUTPUT ${refl_srcs}
+  COMMAND protobuf::protoc --proto_path=${CMAKE_CURRENT_SOURCE_DIR}/proto --cpp_out=${refl_gen}
+          --grpc_out=${refl_gen} --plugin=protoc-gen-grpc=${grpc_plugin}
+          ${CMAKE_CURRENT_SOURCE_DIR}/proto/${refl_proto}
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/proto/${refl_proto}
+  VERBATIM)
+
+add_library(seekmap_testing STATIC testing/daemon_process.cc ${refl_srcs})
+target_include_directories(seekmap_testing SYSTEM PUBLIC ${refl_gen})
+target_include_directories(seekmap_testing PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(seekmap_testing PUBLIC seekmap_proto gRPC::grpc++ absl::statusor GTest::gtest
+                      PRIVATE seekmap_flags)
+
+# Integration tests need the binaries built first.
+seekmap_add_test(NAME daemon_integration_test
+  SOURCES integration/daemon_integration_test.cc
+  LIBS seekmap_testing seekmap_store PkgConfig::HTTPLIB
+  LABELS "integration")
+add_dependencies(daemon_integration_test seekmapd)

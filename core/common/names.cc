@@ -68,14 +68,16 @@ absl::StatusOr<std::string> NormalizeLabel(std::string_view field, std::string_v
 }
 
 absl::Status ValidateMapName(std::string_view field, std::string_view name) {
-  if (name.empty()) return absl::InvalidArgumentError(absl::StrCat(std::string(field), ": must not be empty"));
+  if (name.empty())
+    return absl::InvalidArgumentError(absl::StrCat(std::string(field), ": must not be empty"));
   if (name.size() > kMaxLabelBytes) {
     return absl::InvalidArgumentError(absl::StrCat(std::string(field), ": ", name.size(),
                                                    " bytes is longer than the limit of ",
                                                    kMaxLabelBytes));
   }
   if (name.front() == '.' || name.front() == '-') {
-    return absl::InvalidArgumentError(absl::StrCat(std::string(field), ": must not start with '.' or '-'"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(std::string(field), ": must not start with '.' or '-'"));
   }
   for (char c : name) {
     const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||

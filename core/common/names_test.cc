@@ -40,12 +40,12 @@ TEST(NormalizeLabelTest, RejectsTooLong) {
 
 TEST(NormalizeLabelTest, RejectsControlAndBrokenUtf8) {
   for (const std::string& bad : {std::string("a\nb"), std::string("a\tb"), std::string("a\x7f"),
-                                std::string("\xc3"), std::string("\xc3\x28"),
-                                std::string("\xc0\xaf"),          // overlong '/'
-                                std::string("\xed\xa0\x80"),      // surrogate
-                                std::string("\xf4\x90\x80\x80"),  // above U+10FFFF
-                                std::string("\xc2\x85"),          // C1 NEL
-                                std::string("a\0b", 3)}) {
+                                 std::string("\xc3"), std::string("\xc3\x28"),
+                                 std::string("\xc0\xaf"),          // overlong '/'
+                                 std::string("\xed\xa0\x80"),      // surrogate
+                                 std::string("\xf4\x90\x80\x80"),  // above U+10FFFF
+                                 std::string("\xc2\x85"),          // C1 NEL
+                                 std::string("a\0b", 3)}) {
     auto label = NormalizeLabel("new_name", bad);
     EXPECT_FALSE(label.ok()) << "accepted " << testing::PrintToString(bad);
     if (!label.ok()) {

@@ -211,12 +211,11 @@ absl::StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& state_dir)
   }
   std::string path = state_dir + "/seekmap.db";
   sqlite3* db = nullptr;
-  const int rc = sqlite3_open_v2(path.c_str(), &db,
-                                 SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX,
-                                 nullptr);
+  const int rc = sqlite3_open_v2(
+      path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, nullptr);
   if (rc != SQLITE_OK) {
-    std::string msg = absl::StrCat("cannot open ", path, ": ",
-                                   db ? sqlite3_errmsg(db) : sqlite3_errstr(rc));
+    std::string msg =
+        absl::StrCat("cannot open ", path, ": ", db ? sqlite3_errmsg(db) : sqlite3_errstr(rc));
     sqlite3_close(db);
     return absl::FailedPreconditionError(msg);
   }
@@ -225,10 +224,11 @@ absl::StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& state_dir)
   sqlite3_busy_timeout(db, 5000);
   // WAL: readers never block the writer; synchronous=FULL: a commit is on
   // disk (fsync of the WAL) before it is acknowledged.
-  for (const char* pragma : {"PRAGMA journal_mode=WAL", "PRAGMA synchronous=FULL",
-                             "PRAGMA foreign_keys=ON"}) {
+  for (const char* pragma :
+       {"PRAGMA journal_mode=WAL", "PRAGMA synchronous=FULL", "PRAGMA foreign_keys=ON"}) {
     absl::Status s = Exec(db, pragma, pragma);
-    if (!s.ok()) return absl::FailedPreconditionError(absl::StrCat(store->path_, ": ", s.message()));
+    if (!s.ok())
+      return absl::FailedPreconditionError(absl::StrCat(store->path_, ": ", s.message()));
   }
   {
     Stmt mode(db, "PRAGMA journal_mode");
@@ -259,16 +259,16 @@ absl::Status Store::Migrate() {
   if (!row.ok()) return row.status();
   const int version = *row ? static_cast<int>(get.Int(0)) : 0;
   if (version > kSchemaVersion) {
-    return absl::FailedPreconditionError(
-        absl::StrCat("database schema version ", version, " is newer than this build's ",
-                     kSchemaVersion, "; upgrade seekmap"));
+    return absl::FailedPreconditionError(absl::StrCat("database schema version ", version,
+                                                      " is newer than this build's ",
+                                                      kSchemaVersion, "; upgrade seekmap"));
   }
   for (int v = version; v < kSchemaVersion; ++v) {
     Transaction tx(db_);
     SEEKMAP_RETURN_IF_ERROR(tx.begin_status());
     SEEKMAP_RETURN_IF_ERROR(Exec(db_, kMigrations[v], absl::StrCat("migration to v", v + 1)));
-    SEEKMAP_RETURN_IF_ERROR(Exec(db_, absl::StrCat("PRAGMA user_version=", v + 1).c_str(),
-                                 "set schema version"));
+    SEEKMAP_RETURN_IF_ERROR(
+        Exec(db_, absl::StrCat("PRAGMA user_version=", v + 1).c_str(), "set schema version"));
     SEEKMAP_RETURN_IF_ERROR(tx.Commit());
   }
   // Ensure there is an active map.
@@ -361,8 +361,8 @@ absl::StatusOr<MapRecord> Store::SaveMap(const std::string& name, bool overwrite
   if (existing->has_value()) {
     id = (*existing)->id.value;
     if (id != active->id.value && !overwrite) {
-      return absl::AlreadyExistsError(absl::StrCat(
-          "name: a map named '", target, "' exists; set overwrite to replace it"));
+      return absl::AlreadyExistsError(
+          absl::StrCat("name: a map named '", target, "' exists; set overwrite to replace it"));
     }
     Stmt up(db_,
             "UPDATE maps SET format_version = ?2, state = ?3, laser_scans = ?4, "
@@ -488,8 +488,8 @@ absl::Status Store::SetRoomLabel(MapId map, uint64_t room_id, const std::string&
     auto row = clash.Step("check label");
     if (!row.ok()) return row.status();
     if (*row && static_cast<uint64_t>(clash.Int(0)) != room_id) {
-      return absl::AlreadyExistsError(absl::StrCat("name: room ", clash.Int(0),
-                                                   " is already labelled '", label, "'"));
+      return absl::AlreadyExistsError(
+          absl::StrCat("name: room ", clash.Int(0), " is already labelled '", label, "'"));
     }
   }
   Stmt up(db_,
@@ -547,8 +547,8 @@ absl::StatusOr<ObjectRecord> Store::GetObjectLocked(const char* where_sql, const
 
 absl::StatusOr<ObjectRecord> Store::GetObject(uint64_t object_id, bool with_images) {
   absl::MutexLock lock(&mu_);
-  auto o = GetObjectLocked("WHERE id = CAST(?2 AS INTEGER)", std::to_string(object_id),
-                           with_images);
+  auto o =
+      GetObjectLocked("WHERE id = CAST(?2 AS INTEGER)", std::to_string(object_id), with_images);
   if (absl::IsNotFound(o.status())) {
     return absl::NotFoundError(absl::StrCat("object_id: no object with id ", object_id));
   }
@@ -610,8 +610,7 @@ absl::StatusOr<ObjectRecord> Store::RenameObject(uint64_t object_id, const std::
   if (sqlite3_changes(db_) == 0) {
     return absl::NotFoundError(absl::StrCat("object_id: no object with id ", object_id));
   }
-  auto record =
-      GetObjectLocked("WHERE id = CAST(?2 AS INTEGER)", std::to_string(object_id), false);
+  auto record = GetObjectLocked("WHERE id = CAST(?2 AS INTEGER)", std::to_string(object_id), false);
   if (!record.ok()) return record.status();
   SEEKMAP_RETURN_IF_ERROR(tx.Commit());
   return record;

@@ -131,8 +131,7 @@ class Store {
   absl::StatusOr<std::optional<MapRecord>> FindMapLocked(const std::string& name)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   absl::StatusOr<ObjectRecord> GetObjectLocked(const char* where_sql, const std::string& key,
-                                               bool with_images)
-      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+                                               bool with_images) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
   const std::string path_;
   absl::Mutex mu_;

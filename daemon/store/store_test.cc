@@ -153,8 +153,7 @@ TEST_F(StoreTest, ObjectsCatalogue) {
   EXPECT_EQ(full->mask_png, "mask");
   EXPECT_TRUE(store_->DeleteObject(cup->object_id).ok());
   EXPECT_EQ(store_->DeleteObject(cup->object_id).code(), absl::StatusCode::kNotFound);
-  EXPECT_EQ(store_->GetObject(cup->object_id, false).status().code(),
-            absl::StatusCode::kNotFound);
+  EXPECT_EQ(store_->GetObject(cup->object_id, false).status().code(), absl::StatusCode::kNotFound);
   // Ids are never reused.
   auto again = store_->InsertObject({"cup", 1, "m", "t", "k"});
   ASSERT_TRUE(again.ok());

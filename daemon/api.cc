@@ -1,0 +1,318 @@
+#include "daemon/api.h"
+
+#include <exception>
+
+#include "absl/strings/str_cat.h"
+#include "core/common/names.h"
+#include "daemon/log.h"
+
+namespace seekmap::daemon {
+namespace {
+
+template <typename F>
+grpc::Status Guard(const char* rpc, F&& body) noexcept {
+  try {
+    return body();
+  } catch (const std::exception& e) {
+    LogError(absl::StrCat(rpc, ": unexpected exception: ", e.what()));
+    return grpc::Status(grpc::StatusCode::INTERNAL,
+                        absl::StrCat(rpc, ": internal error: ", e.what()));
+  } catch (...) {
+    LogError(absl::StrCat(rpc, ": unexpected non-standard exception"));
+    return grpc::Status(grpc::StatusCode::INTERNAL, absl::StrCat(rpc, ": internal error"));
+  }
+}
+
+void SetTime(int64_t unix_us, google::protobuf::Timestamp* ts) {
+  ts->set_seconds(unix_us / 1000000);
+  ts->set_nanos(static_cast<int32_t>((unix_us % 1000000) * 1000));
+}
+
+void ToProto(const store::MapRecord& m, v1::MapInfo* out) {
+  out->set_name(m.name);
+  SetTime(m.created_at_us, out->mutable_created_at());
+  SetTime(m.updated_at_us, out->mutable_updated_at());
+  out->set_format_version(m.format_version);
+  out->set_size_bytes(m.size_bytes);
+  out->set_laser_scans(m.laser_scans);
+  out->set_active(m.active);
+}
+
+void ToProto(const store::ObjectRecord& o, v1::Object* out) {
+  out->set_object_id(o.object_id);
+  out->set_name(o.name);
+  SetTime(o.created_at_us, out->mutable_created_at());
+  out->set_model_version(o.model_version);
+  out->set_model_bytes(o.model_bytes);
+  out->set_thumbnail_png(o.thumbnail_png);
+  out->set_mask_png(o.mask_png);
+}
+
+v1::SourceState ToProto(sensors::SourceState s) {
+  switch (s) {
+    case sensors::SourceState::kIdle:
+      return v1::SOURCE_STATE_IDLE;
+    case sensors::SourceState::kRunning:
+      return v1::SOURCE_STATE_RUNNING;
+    case sensors::SourceState::kFinished:
+      return v1::SOURCE_STATE_FINISHED;
+    case sensors::SourceState::kFailed:
+      return v1::SOURCE_STATE_FAILED;
+  }
+  return v1::SOURCE_STATE_UNSPECIFIED;
+}
+
+grpc::Status InvalidArgument(const std::string& message) {
+  return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, message);
+}
+
+}  // namespace
+
+grpc::Status ToGrpc(const absl::Status& status) {
+  if (status.ok()) return grpc::Status::OK;
+  return grpc::Status(static_cast<grpc::StatusCode>(status.code()), std::string(status.message()));
+}
+
+SeekmapApi::SeekmapApi(Deps deps) : deps_(std::move(deps)) {}
+
+bool SeekmapApi::Serving() const noexcept {
+  if (shutting_down_.load()) return false;
+  try {
+    for (const auto& loop : deps_.loops()) {
+      if (!loop.healthy) return false;
+    }
+    return true;
+  } catch (...) {
+    return false;
+  }
+}
+
+grpc::Status SeekmapApi::GetStatus(const v1::GetStatusRequest&,
+                                   v1::GetStatusResponse* resp) noexcept {
+  return Guard("GetStatus", [&] {
+    resp->set_version(deps_.version);
+    const int64_t started_us =
+        std::chrono::duration_cast<std::chrono::microseconds>(deps_.started_wall.time_since_epoch())
+            .count();
+    SetTime(started_us, resp->mutable_started_at());
+    resp->set_uptime_s(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - deps_.started_steady)
+            .count());
+    const auto progress = deps_.intake->Progress();
+    v1::SourceStatus* src = resp->mutable_source();
+    src->set_kind(progress->kind);
+    src->set_description(progress->description);
+    src->set_state(ToProto(progress->state));
+    src->set_progress(progress->fraction);
+    src->set_messages(progress->messages);
+    src->set_laser_scans(progress->laser_scans);
+    src->set_odometry_readings(progress->odometry_readings);
+    src->set_skipped_lines(progress->skipped_lines);
+    src->set_speed(progress->speed);
+    src->set_log_time_s(progress->log_time_s);
+    src->set_log_duration_s(progress->log_duration_s);
+    src->set_error(progress->error);
+    bool healthy = !shutting_down_.load();
+    for (const auto& loop : deps_.loops()) {
+      v1::LoopStatus* out = resp->add_loops();
+      out->set_name(loop.name);
+      out->set_period_us(static_cast<uint64_t>(loop.period.count()));
+      out->set_last_latency_us(loop.last_latency_us);
+      out->set_max_latency_us(loop.max_latency_us);
+      out->set_cycles(loop.cycles);
+      out->set_deadline_misses(loop.deadline_misses);
+      out->set_healthy(loop.healthy);
+      healthy = healthy && loop.healthy;
+    }
+    resp->set_healthy(healthy);
+    const auto mapping = deps_.mapping->Get();
+    resp->mutable_pose()->set_x_m(mapping->pose.x);
+    resp->mutable_pose()->set_y_m(mapping->pose.y);
+    resp->mutable_pose()->set_theta_rad(mapping->pose.theta);
+    auto active = deps_.store->ActiveMap();
+    if (!active.ok()) return ToGrpc(active.status());
+    resp->set_active_map(active->name);
+    return grpc::Status::OK;
+  });
+}
+
+grpc::Status SeekmapApi::ListRooms(const v1::ListRoomsRequest&,
+                                   v1::ListRoomsResponse* resp) noexcept {
+  return Guard("ListRooms", [&] {
+    auto active = deps_.store->ActiveMap();
+    if (!active.ok()) return ToGrpc(active.status());
+    auto labels = deps_.store->ListRoomLabels(active->id);
+    if (!labels.ok()) return ToGrpc(labels.status());
+    resp->set_map(active->name);
+    // Room segmentation is not part of the mapping state yet, so every
+    // room known here is one a user labelled (mapped = false).
+    for (const auto& label : *labels) {
+      v1::Room* room = resp->add_rooms();
+      room->set_room_id(label.room_id);
+      room->set_label(label.label);
+      room->set_mapped(false);
+    }
+    return grpc::Status::OK;
+  });
+}
+
+grpc::Status SeekmapApi::LabelRoom(const v1::LabelRoomRequest& req, v1::Room* resp) noexcept {
+  return Guard("LabelRoom", [&] {
+    if (req.room_id() == 0) return InvalidArgument("room_id: must be set (non-zero)");
+    auto name = NormalizeLabel("name", req.name());
+    if (!name.ok()) return ToGrpc(name.status());
+    auto active = deps_.store->ActiveMap();
+    if (!active.ok()) return ToGrpc(active.status());
+    absl::Status stored = deps_.store->SetRoomLabel(active->id, req.room_id(), *name);
+    if (!stored.ok()) return ToGrpc(stored);
+    resp->set_room_id(req.room_id());
+    resp->set_label(*name);
+    resp->set_mapped(false);
+    return grpc::Status::OK;
+  });
+}
+
+grpc::Status SeekmapApi::ClearLabel(const v1::ClearLabelRequest& req, v1::Room* resp) noexcept {
+  return Guard("ClearLabel", [&] {
+    if (req.room_id() == 0) return InvalidArgument("room_id: must be set (non-zero)");
+    auto active = deps_.store->ActiveMap();
+    if (!active.ok()) return ToGrpc(active.status());
+    absl::Status cleared = deps_.store->ClearRoomLabel(active->id, req.room_id());
+    if (!cleared.ok()) return ToGrpc(cleared);
+    resp->set_room_id(req.room_id());
+    resp->set_mapped(false);
+    return grpc::Status::OK;
+  });
+}
+
+grpc::Status SeekmapApi::ListObjects(const v1::ListObjectsRequest&,
+                                     v1::ListObjectsResponse* resp) noexcept {
+  return Guard("ListObjects", [&] {
+    auto objects = deps_.store->ListObjects();
+    if (!objects.ok()) return ToGrpc(objects.status());
+    for (const auto& o : *objects) ToProto(o, resp->add_objects());
+    return grpc::Status::OK;
+  });
+}
+
+grpc::Status SeekmapApi::GetObject(const v1::GetObjectRequest& req, v1::Object* resp) noexcept {
+  return Guard("GetObject", [&] {
+    const bool by_id = req.object_id() != 0;
+    const bool by_name = !req.name().empty();
+    if (by_id == by_name) {
+      return InvalidArgument("object_id, name: set exactly one of them");
+    }
+    auto object = by_id ? deps_.store->GetObject(req.object_id(), true)
+                        : deps_.store->GetObjectByName(req.name(), true);
+    if (!object.ok()) return ToGrpc(object.status());
+    ToProto(*object, resp);
+    return grpc::Status::OK;
+  });
+}
+
+grpc::Status SeekmapApi::RenameObject(const v1::RenameObjectRequest& req,
+                                      v1::Object* resp) noexcept {
+  return Guard("RenameObject", [&] {
+    if (req.object_id() == 0) return InvalidArgument("object_id: must be set (non-zero)");
+    auto name = NormalizeLabel("new_name", req.new_name());
+    if (!name.ok()) return ToGrpc(name.status());
+    auto object = deps_.store->RenameObject(req.object_id(), *name);
+    if (!object.ok()) return ToGrpc(object.status());
+    ToProto(*object, resp);
+    return grpc::Status::OK;
+  });
+}
+
+grpc::Status SeekmapApi::DeleteObject(const v1::DeleteObjectRequest& req,
+                                      v1::DeleteObjectResponse*) noexcept {
+  return Guard("DeleteObject", [&] {
+    if (req.object_id() == 0) return InvalidArgument("object_id: must be set (non-zero)");
+    return ToGrpc(deps_.store->DeleteObject(req.object_id()));
+  });
+}
+
+grpc::Status SeekmapApi::ListMaps(const v1::ListMapsRequest&, v1::ListMapsResponse* resp) noexcept {
+  return Guard("ListMaps", [&] {
+    auto maps = deps_.store->ListMaps();
+    if (!maps.ok()) return ToGrpc(maps.status());
+    for (const auto& m : *maps) ToProto(m, resp->add_maps());
+    return grpc::Status::OK;
+  });
+}
+
+grpc::Status SeekmapApi::SaveMap(const v1::SaveMapRequest& req, v1::MapInfo* resp) noexcept {
+  return Guard("SaveMap", [&] {
+    if (!req.name().empty()) {
+      absl::Status valid = ValidateMapName("name", req.name());
+      if (!valid.ok()) return ToGrpc(valid);
+    }
+    absl::MutexLock lock(&maps_mu_);
+    // Copy the state on the mapping thread (cheap); serialise here.
+    auto future = deps_.mapping->commands().Post<MappingState>(
+        [](MappingState& s) -> absl::StatusOr<MappingState> { return s; });
+    auto state = AwaitCommand(future, deps_.command_timeout, "mapping");
+    if (!state.ok()) return ToGrpc(state.status());
+    const std::string blob = SerializeMappingState(*state);
+    if (deps_.max_map_bytes > 0 && blob.size() > deps_.max_map_bytes) {
+      return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                          absl::StrCat("mapping state is ", blob.size(),
+                                       " bytes, more than the limit of ", deps_.max_map_bytes));
+    }
+    auto saved = deps_.store->SaveMap(req.name(), req.overwrite(), kMappingFormatVersion, blob,
+                                      state->laser_scans);
+    if (!saved.ok()) return ToGrpc(saved.status());
+    ToProto(*saved, resp);
+    return grpc::Status::OK;
+  });
+}
+
+grpc::Status SeekmapApi::LoadMap(const v1::LoadMapRequest& req, v1::MapInfo* resp) noexcept {
+  return Guard("LoadMap", [&] {
+    absl::Status valid = ValidateMapName("name", req.name());
+    if (!valid.ok()) return ToGrpc(valid);
+    absl::MutexLock lock(&maps_mu_);
+    auto stored = deps_.store->ReadMap(req.name());
+    if (!stored.ok()) return ToGrpc(stored.status());
+    auto state = ParseMappingState(stored->first.format_version, stored->second);
+    if (!state.ok()) {
+      return ToGrpc(absl::FailedPreconditionError(
+          absl::StrCat("name: map '", req.name(), "': ", std::string(state.status().message()))));
+    }
+    // Swap the state in on the mapping thread, keeping the old one so the
+    // swap can be undone if the store cannot record the new active map.
+    auto incoming = std::make_shared<MappingState>(std::move(*state));
+    auto swap_in = deps_.mapping->commands().Post<MappingState>(
+        [incoming](MappingState& s) -> absl::StatusOr<MappingState> {
+          MappingState old = std::move(s);
+          s = std::move(*incoming);
+          return old;
+        });
+    auto previous = AwaitCommand(swap_in, deps_.command_timeout, "mapping");
+    if (!previous.ok()) return ToGrpc(previous.status());
+    auto activated = deps_.store->ActivateMap(req.name());
+    if (!activated.ok()) {
+      auto old = std::make_shared<MappingState>(std::move(*previous));
+      auto undo =
+          deps_.mapping->commands().Post<bool>([old](MappingState& s) -> absl::StatusOr<bool> {
+            s = std::move(*old);
+            return true;
+          });
+      (void)AwaitCommand(undo, deps_.command_timeout, "mapping");
+      return ToGrpc(activated.status());
+    }
+    ToProto(*activated, resp);
+    return grpc::Status::OK;
+  });
+}
+
+grpc::Status SeekmapApi::DeleteMap(const v1::DeleteMapRequest& req,
+                                   v1::DeleteMapResponse*) noexcept {
+  return Guard("DeleteMap", [&] {
+    absl::Status valid = ValidateMapName("name", req.name());
+    if (!valid.ok()) return ToGrpc(valid);
+    absl::MutexLock lock(&maps_mu_);
+    return ToGrpc(deps_.store->DeleteMap(req.name()));
+  });
+}
+
+}  // namespace seekmap::daemon

@@ -1,0 +1,464 @@
+// End-to-end tests of the real seekmapd binary over real gRPC and REST on
+// loopback sockets (port 0), with a temporary state directory.
+#include <httplib.h>
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <thread>
+
+#include "daemon/store/store.h"
+#include "gmock/gmock.h"
+#include "google/protobuf/descriptor.pb.h"
+#include "grpc/health/v1/health.grpc.pb.h"
+#include "grpc/reflection/v1alpha/reflection.grpc.pb.h"
+#include "grpcpp/client_context.h"
+#include "gtest/gtest.h"
+#include "seekmap/v1/map_service.grpc.pb.h"
+#include "seekmap/v1/object_service.grpc.pb.h"
+#include "seekmap/v1/robot_service.grpc.pb.h"
+#include "seekmap/v1/room_service.grpc.pb.h"
+#include "tests/testing/daemon_process.h"
+
+namespace seekmap {
+namespace {
+
+using testing::DaemonProcess;
+using ::testing::HasSubstr;
+
+class DaemonTest : public ::testing::Test {
+ protected:
+  void SetUp() override { StartDaemon({}); }
+
+  void StartDaemon(std::vector<std::string> extra) {
+    if (state_dir_.empty()) state_dir_ = testing::MakeTempDir("it");
+    DaemonProcess::Options options;
+    options.state_dir = state_dir_;
+    options.extra_args = std::move(extra);
+    auto d = DaemonProcess::Start(options);
+    ASSERT_TRUE(d.ok()) << d.status();
+    daemon_ = std::move(*d);
+    channel_ = daemon_->Channel();
+    robot_ = v1::RobotService::NewStub(channel_);
+    rooms_ = v1::RoomService::NewStub(channel_);
+    objects_ = v1::ObjectService::NewStub(channel_);
+    maps_ = v1::MapService::NewStub(channel_);
+    rest_ = std::make_unique<httplib::Client>("127.0.0.1", daemon_->rest_port());
+    rest_->set_read_timeout(10, 0);
+  }
+
+  void TearDown() override {
+    if (HasFailure() && daemon_) std::cerr << "seekmapd stderr:\n" << daemon_->Stderr();
+  }
+
+  std::unique_ptr<grpc::ClientContext> Ctx() {
+    auto ctx = std::make_unique<grpc::ClientContext>();
+    ctx->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    return ctx;
+  }
+
+  grpc::Status Label(uint64_t room, const std::string& name, v1::Room* out = nullptr) {
+    v1::LabelRoomRequest req;
+    req.set_room_id(room);
+    req.set_name(name);
+    v1::Room resp;
+    auto st = rooms_->LabelRoom(Ctx().get(), req, &resp);
+    if (out) *out = resp;
+    return st;
+  }
+
+  std::string state_dir_;
+  std::unique_ptr<DaemonProcess> daemon_;
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<v1::RobotService::Stub> robot_;
+  std::unique_ptr<v1::RoomService::Stub> rooms_;
+  std::unique_ptr<v1::ObjectService::Stub> objects_;
+  std::unique_ptr<v1::MapService::Stub> maps_;
+  std::unique_ptr<httplib::Client> rest_;
+};
+
+TEST_F(DaemonTest, GetStatusReportsVersionLoopsAndIdleSource) {
+  v1::GetStatusResponse status;
+  ASSERT_TRUE(robot_->GetStatus(Ctx().get(), {}, &status).ok());
+  EXPECT_THAT(status.version(), HasSubstr("0.1.0"));
+  EXPECT_EQ(status.source().kind(), "none");
+  EXPECT_EQ(status.source().state(), v1::SOURCE_STATE_IDLE);
+  EXPECT_EQ(status.active_map(), "default");
+  std::set<std::string> names;
+  for (const auto& loop : status.loops()) {
+    names.insert(loop.name());
+    EXPECT_GT(loop.period_us(), 0u);
+  }
+  EXPECT_EQ(names, (std::set<std::string>{"sensor_intake", "mapping"}));
+  EXPECT_GE(status.uptime_s(), 0.0);
+}
+
+TEST_F(DaemonTest, RoomLabelsOverGrpcWithValidation) {
+  v1::Room room;
+  ASSERT_TRUE(Label(3, "  Kitchen ", &room).ok());
+  EXPECT_EQ(room.label(), "Kitchen");
+  ASSERT_TRUE(Label(4, "Living room").ok());
+
+  auto st = Label(0, "x");
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(st.error_message(), HasSubstr("room_id"));
+  st = Label(5, "   ");
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(st.error_message(), HasSubstr("name"));
+  st = Label(5, std::string(65, 'x'));
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  st = Label(5, "KITCHEN");
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::ALREADY_EXISTS);
+
+  v1::ListRoomsResponse list;
+  ASSERT_TRUE(rooms_->ListRooms(Ctx().get(), {}, &list).ok());
+  EXPECT_EQ(list.map(), "default");
+  ASSERT_EQ(list.rooms_size(), 2);
+  EXPECT_EQ(list.rooms(0).room_id(), 3u);
+  EXPECT_EQ(list.rooms(1).label(), "Living room");
+
+  v1::ClearLabelRequest clear;
+  clear.set_room_id(4);
+  v1::Room cleared;
+  ASSERT_TRUE(rooms_->ClearLabel(Ctx().get(), clear, &cleared).ok());
+  EXPECT_EQ(rooms_->ClearLabel(Ctx().get(), clear, &cleared).error_code(),
+            grpc::StatusCode::NOT_FOUND);
+}
+
+TEST_F(DaemonTest, LabelsSurviveRestart) {
+  ASSERT_TRUE(Label(9, "garage").ok());
+  auto exit = daemon_->SignalAndWait(SIGTERM, std::chrono::seconds(5));
+  ASSERT_TRUE(exit.ok());
+  StartDaemon({});
+  v1::ListRoomsResponse list;
+  ASSERT_TRUE(rooms_->ListRooms(Ctx().get(), {}, &list).ok());
+  ASSERT_EQ(list.rooms_size(), 1);
+  EXPECT_EQ(list.rooms(0).label(), "garage");
+}
+
+TEST_F(DaemonTest, ObjectCatalogue) {
+  {
+    // Teaching arrives later; put models into the real store directly
+    // (a second SQLite connection, as WAL allows).
+    auto store = store::Store::Open(state_dir_);
+    ASSERT_TRUE(store.ok()) << store.status();
+    ASSERT_TRUE((*store)->InsertObject({"cup", 1, "MODEL", "\x89PNGthumb", "\x89PNGmask"}).ok());
+    ASSERT_TRUE((*store)->InsertObject({"rice", 1, "MODEL2", "t", "m"}).ok());
+  }
+  v1::ListObjectsResponse list;
+  ASSERT_TRUE(objects_->ListObjects(Ctx().get(), {}, &list).ok());
+  ASSERT_EQ(list.objects_size(), 2);
+  EXPECT_EQ(list.objects(0).name(), "cup");
+  EXPECT_TRUE(list.objects(0).thumbnail_png().empty());
+  const uint64_t cup = list.objects(0).object_id();
+
+  v1::GetObjectRequest get;
+  get.set_name("CUP");
+  v1::Object obj;
+  ASSERT_TRUE(objects_->GetObject(Ctx().get(), get, &obj).ok());
+  EXPECT_EQ(obj.thumbnail_png(), "\x89PNGthumb");
+  EXPECT_EQ(obj.model_bytes(), 5u);
+  get.set_object_id(cup);
+  EXPECT_EQ(objects_->GetObject(Ctx().get(), get, &obj).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+
+  v1::RenameObjectRequest rename;
+  rename.set_object_id(cup);
+  rename.set_new_name("Rice");
+  EXPECT_EQ(objects_->RenameObject(Ctx().get(), rename, &obj).error_code(),
+            grpc::StatusCode::ALREADY_EXISTS);
+  rename.set_new_name("blue mug");
+  ASSERT_TRUE(objects_->RenameObject(Ctx().get(), rename, &obj).ok());
+  EXPECT_EQ(obj.name(), "blue mug");
+  rename.set_object_id(999);
+  EXPECT_EQ(objects_->RenameObject(Ctx().get(), rename, &obj).error_code(),
+            grpc::StatusCode::NOT_FOUND);
+
+  v1::DeleteObjectRequest del;
+  del.set_object_id(cup);
+  v1::DeleteObjectResponse deleted;
+  ASSERT_TRUE(objects_->DeleteObject(Ctx().get(), del, &deleted).ok());
+  EXPECT_EQ(objects_->DeleteObject(Ctx().get(), del, &deleted).error_code(),
+            grpc::StatusCode::NOT_FOUND);
+}
+
+TEST_F(DaemonTest, MapStore) {
+  ASSERT_TRUE(Label(1, "hall").ok());
+  v1::SaveMapRequest save;
+  save.set_name("flat");
+  v1::MapInfo info;
+  ASSERT_TRUE(maps_->SaveMap(Ctx().get(), save, &info).ok());
+  EXPECT_EQ(info.name(), "flat");
+  EXPECT_TRUE(info.active());
+  EXPECT_EQ(info.format_version(), 1u);
+
+  v1::ListRoomsResponse rooms;
+  ASSERT_TRUE(rooms_->ListRooms(Ctx().get(), {}, &rooms).ok());
+  EXPECT_EQ(rooms.map(), "flat");
+  ASSERT_EQ(rooms.rooms_size(), 1) << "save-as keeps the labels";
+
+  save.set_name("bad name!");
+  EXPECT_EQ(maps_->SaveMap(Ctx().get(), save, &info).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+  save.set_name("default");
+  EXPECT_EQ(maps_->SaveMap(Ctx().get(), save, &info).error_code(),
+            grpc::StatusCode::ALREADY_EXISTS);
+
+  v1::DeleteMapRequest del;
+  del.set_name("flat");
+  v1::DeleteMapResponse deleted;
+  EXPECT_EQ(maps_->DeleteMap(Ctx().get(), del, &deleted).error_code(),
+            grpc::StatusCode::FAILED_PRECONDITION);
+  v1::LoadMapRequest load;
+  load.set_name("default");
+  ASSERT_TRUE(maps_->LoadMap(Ctx().get(), load, &info).ok());
+  EXPECT_TRUE(info.active());
+  ASSERT_TRUE(maps_->DeleteMap(Ctx().get(), del, &deleted).ok());
+  load.set_name("flat");
+  EXPECT_EQ(maps_->LoadMap(Ctx().get(), load, &info).error_code(), grpc::StatusCode::NOT_FOUND);
+
+  v1::ListMapsResponse list;
+  ASSERT_TRUE(maps_->ListMaps(Ctx().get(), {}, &list).ok());
+  ASSERT_EQ(list.maps_size(), 1);
+  EXPECT_EQ(list.maps(0).name(), "default");
+}
+
+TEST_F(DaemonTest, RestMirror) {
+  auto r = rest_->Get("/v1/status");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+  EXPECT_THAT(r->body, HasSubstr("\"loops\""));
+  EXPECT_THAT(r->body, HasSubstr("\"activeMap\":\"default\""));
+
+  r = rest_->Post("/v1/rooms/12:label", R"({"name": "Bathroom"})", "application/json");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200) << r->body;
+  EXPECT_THAT(r->body, HasSubstr("\"label\":\"Bathroom\""));
+  // The same data is seen over gRPC.
+  v1::ListRoomsResponse list;
+  ASSERT_TRUE(rooms_->ListRooms(Ctx().get(), {}, &list).ok());
+  ASSERT_EQ(list.rooms_size(), 1);
+  EXPECT_EQ(list.rooms(0).room_id(), 12u);
+
+  r = rest_->Get("/v1/rooms");
+  ASSERT_TRUE(r);
+  EXPECT_THAT(r->body, HasSubstr("\"roomId\":\"12\""));  // uint64 as JSON string
+
+  r = rest_->Post("/v1/rooms/13:label", R"({"name": "bathroom"})", "application/json");
+  EXPECT_EQ(r->status, 409);
+  EXPECT_THAT(r->body, HasSubstr("ALREADY_EXISTS"));
+  r = rest_->Post("/v1/rooms/abc:label", R"({"name": "x"})", "application/json");
+  EXPECT_EQ(r->status, 400);
+  EXPECT_THAT(r->body, HasSubstr("room_id"));
+  r = rest_->Post("/v1/rooms/13:label", R"({"name": )", "application/json");
+  EXPECT_EQ(r->status, 400);
+  EXPECT_THAT(r->body, HasSubstr("INVALID_ARGUMENT"));
+  r = rest_->Post("/v1/rooms/13:label", R"({"nmae": "x"})", "application/json");
+  EXPECT_EQ(r->status, 400) << "unknown fields are rejected, not ignored";
+  r = rest_->Post("/v1/rooms/12:clearLabel", "", "application/json");
+  EXPECT_EQ(r->status, 200);
+  r = rest_->Post("/v1/rooms/12:clearLabel", "", "application/json");
+  EXPECT_EQ(r->status, 404);
+  r = rest_->Get("/v1/nothing");
+  EXPECT_EQ(r->status, 404);
+  EXPECT_THAT(r->body, HasSubstr("no route"));
+
+  r = rest_->Post("/v1/maps:save", R"({"name": "m2"})", "application/json");
+  EXPECT_EQ(r->status, 200) << r->body;
+  r = rest_->Get("/v1/maps");
+  EXPECT_THAT(r->body, HasSubstr("\"m2\""));
+  r = rest_->Post("/v1/maps/default:load", "", "application/json");
+  EXPECT_EQ(r->status, 200) << r->body;
+  r = rest_->Delete("/v1/maps/m2");
+  EXPECT_EQ(r->status, 200) << r->body;
+  r = rest_->Delete("/v1/objects/77");
+  EXPECT_EQ(r->status, 404);
+  r = rest_->Get("/v1/objects");
+  EXPECT_EQ(r->status, 200);
+  r = rest_->Get("/v1/health");
+  EXPECT_EQ(r->status, 200);
+  EXPECT_THAT(r->body, HasSubstr("SERVING"));
+}
+
+TEST_F(DaemonTest, OversizeRequestsAreRefused) {
+  // Restart with a 4 KiB request limit.
+  const std::string conf = state_dir_ + "/small.conf";
+  std::ofstream(conf) << "max_request_bytes: 4096\n";
+  ASSERT_TRUE(daemon_->SignalAndWait(SIGTERM, std::chrono::seconds(5)).ok());
+  StartDaemon({"--config", conf});
+  auto st = Label(1, std::string(8000, 'a'));
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << st.error_message();
+  auto r = rest_->Post("/v1/rooms/1:label", "{\"name\": \"" + std::string(8000, 'a') + "\"}",
+                       "application/json");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 413);
+  // A normal request still works.
+  EXPECT_TRUE(Label(1, "ok").ok());
+}
+
+TEST_F(DaemonTest, ReflectionListsAndDescribesServices) {
+  auto stub = grpc::reflection::v1alpha::ServerReflection::NewStub(channel_);
+  auto ctx = Ctx();
+  auto stream = stub->ServerReflectionInfo(ctx.get());
+  grpc::reflection::v1alpha::ServerReflectionRequest req;
+  req.set_list_services("*");
+  ASSERT_TRUE(stream->Write(req));
+  grpc::reflection::v1alpha::ServerReflectionResponse resp;
+  ASSERT_TRUE(stream->Read(&resp));
+  std::set<std::string> services;
+  for (const auto& s : resp.list_services_response().service()) services.insert(s.name());
+  for (const char* want :
+       {"seekmap.v1.RobotService", "seekmap.v1.RoomService", "seekmap.v1.ObjectService",
+        "seekmap.v1.MapService", "grpc.health.v1.Health"}) {
+    EXPECT_TRUE(services.count(want)) << want;
+  }
+  // "describe": the file defining RoomService, with its methods.
+  req.set_file_containing_symbol("seekmap.v1.RoomService");
+  ASSERT_TRUE(stream->Write(req));
+  ASSERT_TRUE(stream->Read(&resp));
+  ASSERT_GT(resp.file_descriptor_response().file_descriptor_proto_size(), 0);
+  bool found = false;
+  for (const auto& bytes : resp.file_descriptor_response().file_descriptor_proto()) {
+    google::protobuf::FileDescriptorProto file;
+    ASSERT_TRUE(file.ParseFromString(bytes));
+    for (const auto& service : file.service()) {
+      if (service.name() != "RoomService") continue;
+      found = true;
+      std::set<std::string> methods;
+      for (const auto& m : service.method()) methods.insert(m.name());
+      EXPECT_EQ(methods, (std::set<std::string>{"ListRooms", "LabelRoom", "ClearLabel"}));
+    }
+  }
+  EXPECT_TRUE(found);
+  stream->WritesDone();
+}
+
+TEST_F(DaemonTest, HealthService) {
+  auto health = grpc::health::v1::Health::NewStub(channel_);
+  grpc::health::v1::HealthCheckRequest req;
+  grpc::health::v1::HealthCheckResponse resp;
+  ASSERT_TRUE(health->Check(Ctx().get(), req, &resp).ok());
+  EXPECT_EQ(resp.status(), grpc::health::v1::HealthCheckResponse::SERVING);
+  req.set_service("seekmap.v1.RoomService");
+  ASSERT_TRUE(health->Check(Ctx().get(), req, &resp).ok());
+  req.set_service("no.such.Service");
+  EXPECT_EQ(health->Check(Ctx().get(), req, &resp).error_code(), grpc::StatusCode::NOT_FOUND);
+}
+
+TEST_F(DaemonTest, SigtermFinishesInFlightCallsAndExitsZeroWithin5s) {
+  // Keep a stream of calls in flight while SIGTERM arrives.
+  std::atomic<bool> stop{false};
+  std::atomic<int> ok_calls{0};
+  std::thread client([&] {
+    int i = 0;
+    while (!stop.load()) {
+      if (Label(100 + (i % 50), "room" + std::to_string(i)).ok()) ++ok_calls;
+      ++i;
+    }
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const auto t0 = std::chrono::steady_clock::now();
+  auto status = daemon_->SignalAndWait(SIGTERM, std::chrono::seconds(5));
+  const auto elapsed = std::chrono::steady_clock::now() - t0;
+  stop = true;
+  client.join();
+  ASSERT_TRUE(status.ok()) << status.status();
+  EXPECT_TRUE(WIFEXITED(*status));
+  EXPECT_EQ(WEXITSTATUS(*status), 0);
+  EXPECT_LT(elapsed, std::chrono::seconds(5));
+  EXPECT_GT(ok_calls.load(), 0);
+  EXPECT_THAT(daemon_->Stderr(), HasSubstr("stopped"));
+}
+
+TEST(DaemonStartupTest, BadConfigurationIsRefusedWithFileAndLine) {
+  const std::string dir = testing::MakeTempDir("badconf");
+  const std::string conf = dir + "/seekmapd.conf";
+  std::ofstream(conf) << "listen: \"127.0.0.1:0\"\nloops {\n  mapping_period_ms: 0\n}\n";
+  auto [status, out] =
+      testing::RunCommand({testing::BinaryPath("seekmapd"), "--config", conf, "--state-dir", dir});
+  EXPECT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  EXPECT_THAT(out, HasSubstr(conf + ":3: loops.mapping_period_ms: must be in 1..10000, got 0"));
+
+  std::tie(status, out) =
+      testing::RunCommand({testing::BinaryPath("seekmapd"), "--config", dir + "/missing.conf"});
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  EXPECT_THAT(out, HasSubstr("missing.conf"));
+
+  std::tie(status, out) = testing::RunCommand({testing::BinaryPath("seekmapd"), "--bogus"});
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  EXPECT_THAT(out, HasSubstr("unknown option"));
+}
+
+TEST(DaemonStartupTest, MissingReplayFileIsAClearError) {
+  const std::string dir = testing::MakeTempDir("noreplay");
+  auto [status, out] = testing::RunCommand({testing::BinaryPath("seekmapd"), "--state-dir", dir,
+                                            "--listen", "127.0.0.1:0", "--rest-listen",
+                                            "127.0.0.1:0", "--replay", dir + "/nope.clf"});
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  EXPECT_THAT(out, HasSubstr("nope.clf"));
+}
+
+TEST(DaemonReplayTest, MalformedLineFailsTheSourceWithItsLineNumber) {
+  const std::string dir = testing::MakeTempDir("badlog");
+  const std::string log = dir + "/bad.clf";
+  std::ofstream(log)
+      << "# comment\nODOM 0 0 0 0 0 0 1.0 host 1.0\nODOM 0 0 zero 0 0 0 1.1 host 1.1\n";
+  DaemonProcess::Options options;
+  options.state_dir = dir + "/state";
+  options.extra_args = {"--replay", log, "--replay-speed", "0"};
+  auto d = DaemonProcess::Start(options);
+  ASSERT_TRUE(d.ok()) << d.status();
+  auto robot = v1::RobotService::NewStub((*d)->Channel());
+  v1::GetStatusResponse status;
+  for (int i = 0; i < 100; ++i) {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(robot->GetStatus(&ctx, {}, &status).ok());
+    if (status.source().state() == v1::SOURCE_STATE_FAILED) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_EQ(status.source().state(), v1::SOURCE_STATE_FAILED);
+  EXPECT_THAT(status.source().error(), HasSubstr("bad.clf:3:"));
+  EXPECT_EQ(status.source().odometry_readings(), 1u);
+  // The daemon keeps serving: a bad log is the source's failure, not a crash.
+  EXPECT_TRUE(status.healthy());
+}
+
+TEST(DaemonReplayTest, ReplaysIntelLogWithProgress) {
+  const std::string log = testing::DataDir() + "/slam/intel/intel.clf";
+  if (!std::filesystem::exists(log)) {
+    GTEST_SKIP() << "SKIPPED: real data not found at " << log << " (set SEEKMAP_DATA)";
+  }
+  const std::string dir = testing::MakeTempDir("intel");
+  DaemonProcess::Options options;
+  options.state_dir = dir;
+  options.extra_args = {"--replay", log, "--replay-speed", "100"};
+  auto d = DaemonProcess::Start(options);
+  ASSERT_TRUE(d.ok()) << d.status();
+  auto robot = v1::RobotService::NewStub((*d)->Channel());
+  v1::GetStatusResponse first, later;
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(robot->GetStatus(&ctx, {}, &first).ok());
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(robot->GetStatus(&ctx, {}, &later).ok());
+  }
+  EXPECT_EQ(later.source().kind(), "replay");
+  EXPECT_EQ(later.source().state(), v1::SOURCE_STATE_RUNNING);
+  EXPECT_GT(later.source().laser_scans(), first.source().laser_scans());
+  EXPECT_GT(later.source().progress(), first.source().progress());
+  EXPECT_NEAR(later.source().log_duration_s(), 2691, 30);
+  // At 100x, 1.5 s of wall time is about 150 s of log.
+  EXPECT_GT(later.source().log_time_s() - first.source().log_time_s(), 75.0);
+  EXPECT_TRUE(later.healthy());
+}
+
+}  // namespace
+}  // namespace seekmap
