@@ -61,3 +61,11 @@ add_subdirectory(tools/eval)
 if(SEEKMAP_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
+
+# Packaging: the unit, sysusers/tmpfiles snippets and the example config
+# (docs/systemd.md explains them). With CMAKE_INSTALL_PREFIX=/usr these land
+# where systemd looks.
+install(FILES systemd/seekmapd.service DESTINATION lib/systemd/system)
+install(FILES systemd/seekmapd.sysusers DESTINATION lib/sysusers.d RENAME seekmapd.conf)
+install(FILES systemd/seekmapd.tmpfiles DESTINATION lib/tmpfiles.d RENAME seekmapd.conf)
+install(FILES systemd/seekmapd.conf.example DESTINATION share/doc/seekmap)

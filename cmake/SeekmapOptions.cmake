@@ -15,7 +15,8 @@ endif()
 
 # seekmap_add_test(NAME name SOURCES ... LIBS ... [LABELS ...])
 # One gtest binary, registered per test case with gtest_discover_tests.
-# Label "fast" marks tests the sanitizer pass runs too.
+# LABELS takes ONE label (a list would be split into bogus property names by
+# gtest_discover_tests): "fast" marks tests the sanitizer pass runs too.
 function(seekmap_add_test)
   cmake_parse_arguments(ARG "" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
   set(name ${ARG_NAME})

@@ -139,14 +139,12 @@ grpc::Status SeekmapApi::GetStatus(const v1::GetStatusRequest&,
 grpc::Status SeekmapApi::ListRooms(const v1::ListRoomsRequest&,
                                    v1::ListRoomsResponse* resp) noexcept {
   return Guard("ListRooms", [&] {
-    auto active = deps_.store->ActiveMap();
+    auto active = deps_.store->ListActiveRoomLabels();
     if (!active.ok()) return ToGrpc(active.status());
-    auto labels = deps_.store->ListRoomLabels(active->id);
-    if (!labels.ok()) return ToGrpc(labels.status());
-    resp->set_map(active->name);
+    resp->set_map(active->first.name);
     // Room segmentation is not part of the mapping state yet, so every
     // room known here is one a user labelled (mapped = false).
-    for (const auto& label : *labels) {
+    for (const auto& label : active->second) {
       v1::Room* room = resp->add_rooms();
       room->set_room_id(label.room_id);
       room->set_label(label.label);
@@ -161,10 +159,8 @@ grpc::Status SeekmapApi::LabelRoom(const v1::LabelRoomRequest& req, v1::Room* re
     if (req.room_id() == 0) return InvalidArgument("room_id: must be set (non-zero)");
     auto name = NormalizeLabel("name", req.name());
     if (!name.ok()) return ToGrpc(name.status());
-    auto active = deps_.store->ActiveMap();
-    if (!active.ok()) return ToGrpc(active.status());
-    absl::Status stored = deps_.store->SetRoomLabel(active->id, req.room_id(), *name);
-    if (!stored.ok()) return ToGrpc(stored);
+    auto stored = deps_.store->SetActiveRoomLabel(req.room_id(), *name);
+    if (!stored.ok()) return ToGrpc(stored.status());
     resp->set_room_id(req.room_id());
     resp->set_label(*name);
     resp->set_mapped(false);
@@ -175,10 +171,8 @@ grpc::Status SeekmapApi::LabelRoom(const v1::LabelRoomRequest& req, v1::Room* re
 grpc::Status SeekmapApi::ClearLabel(const v1::ClearLabelRequest& req, v1::Room* resp) noexcept {
   return Guard("ClearLabel", [&] {
     if (req.room_id() == 0) return InvalidArgument("room_id: must be set (non-zero)");
-    auto active = deps_.store->ActiveMap();
-    if (!active.ok()) return ToGrpc(active.status());
-    absl::Status cleared = deps_.store->ClearRoomLabel(active->id, req.room_id());
-    if (!cleared.ok()) return ToGrpc(cleared);
+    auto cleared = deps_.store->ClearActiveRoomLabel(req.room_id());
+    if (!cleared.ok()) return ToGrpc(cleared.status());
     resp->set_room_id(req.room_id());
     resp->set_mapped(false);
     return grpc::Status::OK;

@@ -173,8 +173,8 @@ absl::Status Daemon::Start() {
   return absl::OkStatus();
 }
 
-void Daemon::Shutdown() {
-  if (shut_down_) return;
+bool Daemon::Shutdown() {
+  if (shut_down_) return clean_stop_;
   shut_down_ = true;
   if (api_) api_->SetShuttingDown();
   const auto grace = milliseconds(config_.shutdown_grace_ms());
@@ -188,8 +188,15 @@ void Daemon::Shutdown() {
   if (grpc_server_) grpc_server_->Wait();
   // Commands nobody will run any more fail instead of hanging.
   if (mapping_) mapping_->commands().Close();
-  for (auto it = loops_.rbegin(); it != loops_.rend(); ++it) (*it)->Stop();
+  for (auto it = loops_.rbegin(); it != loops_.rend(); ++it) {
+    if (!(*it)->Stop(milliseconds(1000))) {
+      LogError(absl::StrCat("loop ", (*it)->name(),
+                            " did not stop within 1 s (stuck in its cycle); abandoning it"));
+      clean_stop_ = false;
+    }
+  }
   store_.reset();  // closes SQLite (checkpoints the WAL)
+  return clean_stop_;
 }
 
 }  // namespace seekmap::daemon

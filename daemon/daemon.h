@@ -37,8 +37,10 @@ class Daemon {
   // Starts the loops and both servers.
   absl::Status Start();
   // Stops accepting, gives in-flight calls shutdown_grace_ms, stops the
-  // loops and closes the store. Idempotent.
-  void Shutdown();
+  // loops and closes the store. Idempotent. Returns false when a loop was
+  // stuck and had to be abandoned: the caller must then leave the process
+  // with _Exit, without running destructors the stuck thread may still use.
+  bool Shutdown();
 
   // The address gRPC is bound to (port resolved) and the REST port (0 when off).
   const std::string& grpc_address() const { return grpc_address_; }
@@ -72,6 +74,7 @@ class Daemon {
   int rest_port_ = 0;
   bool started_ = false;
   bool shut_down_ = false;
+  bool clean_stop_ = true;
 };
 
 }  // namespace seekmap::daemon

@@ -11,8 +11,14 @@ namespace {
 // terminal use words.
 void Write(int priority, const char* word, const std::string& message) {
   static const bool journal = std::getenv("JOURNAL_STREAM") != nullptr;
-  std::string line =
-      journal ? "<" + std::to_string(priority) + ">seekmapd: " : std::string("seekmapd: ") + word;
+  // Built with append: GCC 12's -Wrestrict misfires on "<" + to_string(..).
+  std::string line;
+  line.reserve(message.size() + 32);
+  if (journal) {
+    line.append("<").append(std::to_string(priority)).append(">seekmapd: ");
+  } else {
+    line.append("seekmapd: ").append(word);
+  }
   line += message;
   line += '\n';
   const char* p = line.data();

@@ -219,7 +219,13 @@ int main(int argc, char** argv) {
     notifier.Status((*daemon)->StatusLine());
   }
   notifier.Stopping();
-  (*daemon)->Shutdown();
+  const bool clean = (*daemon)->Shutdown();
   LogInfo("stopped");
+  if (!clean) {
+    // A loop thread is still stuck inside its cycle: leave without running
+    // destructors it may be using. The store is already closed.
+    std::fflush(stdout);
+    std::_Exit(0);
+  }
   return 0;
 }

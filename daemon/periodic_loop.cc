@@ -39,7 +39,11 @@ void PeriodicLoop::Start(int realtime_priority, std::string* realtime_error) {
   if (thread_.joinable()) return;
   stop_.store(false);
   last_progress_ns_.store(ToNs(Clock::now()));
-  thread_ = std::thread([this] { Run(); });
+  exited_ = std::make_shared<std::atomic<bool>>(false);
+  thread_ = std::thread([this, exited = exited_] {
+    Run();
+    exited->store(true);
+  });
   pthread_setname_np(thread_.native_handle(), name_.substr(0, 15).c_str());
   if (realtime_priority > 0) {
     sched_param param{};
@@ -51,9 +55,19 @@ void PeriodicLoop::Start(int realtime_priority, std::string* realtime_error) {
   }
 }
 
-void PeriodicLoop::Stop() {
+bool PeriodicLoop::Stop(std::chrono::milliseconds timeout) {
   stop_.store(true);
-  if (thread_.joinable()) thread_.join();
+  if (!thread_.joinable()) return true;
+  const auto deadline = Clock::now() + timeout;
+  while (!exited_->load() && Clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  if (!exited_->load()) {
+    thread_.detach();
+    return false;
+  }
+  thread_.join();
+  return true;
 }
 
 void PeriodicLoop::Run() {

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <thread>
 
@@ -40,8 +41,11 @@ class PeriodicLoop {
   // SCHED_FIFO at that priority; if refused, it runs at normal priority and
   // `*realtime_error` (when given) receives the reason.
   void Start(int realtime_priority, std::string* realtime_error = nullptr);
-  // Asks the loop to stop after its current cycle and joins it.
-  void Stop();
+  // Asks the loop to stop after its current cycle and joins it. A cycle
+  // stuck for longer than `timeout` (e.g. blocked in a device read) is
+  // abandoned: the thread is detached and Stop returns false; the caller
+  // must then end the process without destroying what the cycle uses.
+  bool Stop(std::chrono::milliseconds timeout = std::chrono::milliseconds(1000));
 
   // A loop is healthy while it has completed a cycle within
   // `stall_timeout` of `now` (before its first cycle: since Start).
@@ -57,6 +61,8 @@ class PeriodicLoop {
   const std::function<void()> cycle_;
   std::thread thread_;
   std::atomic<bool> stop_{false};
+  // Set by the thread as its last action, so Stop can wait with a timeout.
+  std::shared_ptr<std::atomic<bool>> exited_;
   std::atomic<uint64_t> last_latency_us_{0};
   std::atomic<uint64_t> max_latency_us_{0};
   std::atomic<uint64_t> cycles_{0};

@@ -28,3 +28,21 @@ seekmap_add_test(NAME daemon_integration_test
   LIBS seekmap_testing seekmap_store PkgConfig::HTTPLIB
   LABELS "integration")
 add_dependencies(daemon_integration_test seekmapd)
+
+seekmap_add_test(NAME notify_test
+  SOURCES integration/notify_test.cc
+  LIBS seekmap_testing
+  LABELS "integration")
+add_dependencies(notify_test seekmapd)
+
+# 100 SIGKILL rounds: the slowest test (~25 s); alone: ctest -R Durability.
+seekmap_add_test(NAME durability_test
+  SOURCES integration/durability_test.cc
+  LIBS seekmap_testing SQLite::SQLite3
+  LABELS "integration")
+add_dependencies(durability_test seekmapd)
+
+# Every RPC has a grpcurl example script, and the scripts' README lists them.
+add_test(NAME scripts_coverage_test
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/scripts_coverage_test.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(scripts_coverage_test PROPERTIES LABELS fast)

@@ -465,6 +465,20 @@ absl::Status Store::DeleteMap(const std::string& name) {
 
 absl::StatusOr<std::vector<RoomLabel>> Store::ListRoomLabels(MapId map) {
   absl::MutexLock lock(&mu_);
+  return ListRoomLabelsLocked(map);
+}
+
+absl::StatusOr<std::pair<MapRecord, std::vector<RoomLabel>>> Store::ListActiveRoomLabels() {
+  // One connection under one lock: no write can come between the reads.
+  absl::MutexLock lock(&mu_);
+  auto active = ActiveMapLocked();
+  if (!active.ok()) return active.status();
+  auto labels = ListRoomLabelsLocked(active->id);
+  if (!labels.ok()) return labels.status();
+  return std::make_pair(*std::move(active), *std::move(labels));
+}
+
+absl::StatusOr<std::vector<RoomLabel>> Store::ListRoomLabelsLocked(MapId map) {
   Stmt s(db_, "SELECT room_id, label FROM room_labels WHERE map_id = ?1 ORDER BY room_id");
   s.Bind(1, map.value);
   std::vector<RoomLabel> out;
@@ -481,15 +495,31 @@ absl::Status Store::SetRoomLabel(MapId map, uint64_t room_id, const std::string&
   absl::MutexLock lock(&mu_);
   Transaction tx(db_);
   SEEKMAP_RETURN_IF_ERROR(tx.begin_status());
+  SEEKMAP_RETURN_IF_ERROR(SetRoomLabelLocked(map, room_id, label));
+  return tx.Commit();
+}
+
+absl::StatusOr<MapRecord> Store::SetActiveRoomLabel(uint64_t room_id, const std::string& label) {
+  absl::MutexLock lock(&mu_);
+  Transaction tx(db_);
+  SEEKMAP_RETURN_IF_ERROR(tx.begin_status());
+  auto active = ActiveMapLocked();
+  if (!active.ok()) return active.status();
+  SEEKMAP_RETURN_IF_ERROR(SetRoomLabelLocked(active->id, room_id, label));
+  SEEKMAP_RETURN_IF_ERROR(tx.Commit());
+  return active;
+}
+
+absl::Status Store::SetRoomLabelLocked(MapId map, uint64_t room_id, const std::string& label) {
   const std::string key = FoldCase(label);
   {
-    Stmt clash(db_, "SELECT room_id FROM room_labels WHERE map_id = ?1 AND label_key = ?2");
+    Stmt clash(db_, "SELECT room_id, label FROM room_labels WHERE map_id = ?1 AND label_key = ?2");
     clash.Bind(1, map.value).Bind(2, key);
     auto row = clash.Step("check label");
     if (!row.ok()) return row.status();
     if (*row && static_cast<uint64_t>(clash.Int(0)) != room_id) {
       return absl::AlreadyExistsError(
-          absl::StrCat("name: room ", clash.Int(0), " is already labelled '", label, "'"));
+          absl::StrCat("name: room ", clash.Int(0), " is already labelled '", clash.Text(1), "'"));
     }
   }
   Stmt up(db_,
@@ -503,14 +533,29 @@ absl::Status Store::SetRoomLabel(MapId map, uint64_t room_id, const std::string&
       .Bind(4, key)
       .Bind(5, NowUs());
   auto done = up.Step("set room label");
-  if (!done.ok()) return done.status();
-  return tx.Commit();
+  return done.ok() ? absl::OkStatus() : done.status();
 }
 
 absl::Status Store::ClearRoomLabel(MapId map, uint64_t room_id) {
   absl::MutexLock lock(&mu_);
   Transaction tx(db_);
   SEEKMAP_RETURN_IF_ERROR(tx.begin_status());
+  SEEKMAP_RETURN_IF_ERROR(ClearRoomLabelLocked(map, room_id));
+  return tx.Commit();
+}
+
+absl::StatusOr<MapRecord> Store::ClearActiveRoomLabel(uint64_t room_id) {
+  absl::MutexLock lock(&mu_);
+  Transaction tx(db_);
+  SEEKMAP_RETURN_IF_ERROR(tx.begin_status());
+  auto active = ActiveMapLocked();
+  if (!active.ok()) return active.status();
+  SEEKMAP_RETURN_IF_ERROR(ClearRoomLabelLocked(active->id, room_id));
+  SEEKMAP_RETURN_IF_ERROR(tx.Commit());
+  return active;
+}
+
+absl::Status Store::ClearRoomLabelLocked(MapId map, uint64_t room_id) {
   Stmt del(db_, "DELETE FROM room_labels WHERE map_id = ?1 AND room_id = ?2");
   del.Bind(1, map.value).Bind(2, static_cast<int64_t>(room_id));
   auto done = del.Step("clear room label");
@@ -518,7 +563,7 @@ absl::Status Store::ClearRoomLabel(MapId map, uint64_t room_id) {
   if (sqlite3_changes(db_) == 0) {
     return absl::NotFoundError(absl::StrCat("room_id: room ", room_id, " has no label"));
   }
-  return tx.Commit();
+  return absl::OkStatus();
 }
 
 absl::StatusOr<std::vector<ObjectRecord>> Store::ListObjects() {

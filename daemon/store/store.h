@@ -107,11 +107,18 @@ class Store {
 
   // --- room labels of one map ---
   absl::StatusOr<std::vector<RoomLabel>> ListRoomLabels(MapId map);
+  // The active map and its labels, read consistently.
+  absl::StatusOr<std::pair<MapRecord, std::vector<RoomLabel>>> ListActiveRoomLabels();
   // Sets or replaces a room's label; AlreadyExists when another room of the
   // map has the same label (ASCII case-insensitive).
   absl::Status SetRoomLabel(MapId map, uint64_t room_id, const std::string& label);
   // NotFound when the room has no label.
   absl::Status ClearRoomLabel(MapId map, uint64_t room_id);
+  // The same on whichever map is active, resolved inside the write's
+  // transaction (so a concurrent SaveMap/LoadMap cannot split the two).
+  // Return the map the label was written to.
+  absl::StatusOr<MapRecord> SetActiveRoomLabel(uint64_t room_id, const std::string& label);
+  absl::StatusOr<MapRecord> ClearActiveRoomLabel(uint64_t room_id);
 
   // --- objects ---
   absl::StatusOr<std::vector<ObjectRecord>> ListObjects();
@@ -130,6 +137,11 @@ class Store {
   absl::StatusOr<MapRecord> ActiveMapLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   absl::StatusOr<std::optional<MapRecord>> FindMapLocked(const std::string& name)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  absl::StatusOr<std::vector<RoomLabel>> ListRoomLabelsLocked(MapId map)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  absl::Status SetRoomLabelLocked(MapId map, uint64_t room_id, const std::string& label)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  absl::Status ClearRoomLabelLocked(MapId map, uint64_t room_id) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   absl::StatusOr<ObjectRecord> GetObjectLocked(const char* where_sql, const std::string& key,
                                                bool with_images) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 

@@ -80,6 +80,24 @@ TEST_F(StoreTest, RoomLabelsPersistAndAreUniquePerMapCaseInsensitively) {
   EXPECT_EQ(store_->ClearRoomLabel(map, 2).code(), absl::StatusCode::kNotFound);
 }
 
+TEST_F(StoreTest, ActiveMapLabelHelpersFollowTheActiveMap) {
+  auto first = store_->SetActiveRoomLabel(5, "den");
+  ASSERT_TRUE(first.ok());
+  EXPECT_EQ(first->name, "default");
+  ASSERT_TRUE(store_->SaveMap("other", false, 1, "", 0).ok());
+  auto second = store_->SetActiveRoomLabel(6, "study");
+  ASSERT_TRUE(second.ok());
+  EXPECT_EQ(second->name, "other");
+  auto listed = store_->ListActiveRoomLabels();
+  ASSERT_TRUE(listed.ok());
+  EXPECT_EQ(listed->first.name, "other");
+  EXPECT_EQ(listed->second.size(), 2u);  // den (copied) + study
+  EXPECT_EQ(store_->ListRoomLabels(first->id)->size(), 1u);
+  EXPECT_TRUE(store_->ClearActiveRoomLabel(5).ok());
+  EXPECT_EQ(store_->ClearActiveRoomLabel(5).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(store_->ListRoomLabels(first->id)->size(), 1u) << "other maps untouched";
+}
+
 TEST_F(StoreTest, SaveAsCopiesLabelsAndActivates) {
   const MapId first = store_->ActiveMap()->id;
   ASSERT_TRUE(store_->SetRoomLabel(first, 7, "bath").ok());

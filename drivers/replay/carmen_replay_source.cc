@@ -1,6 +1,7 @@
 #include "drivers/replay/carmen_replay_source.h"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <sys/stat.h>
 #include <sys/types.h>
 #include <unistd.h>
@@ -185,6 +186,7 @@ void CarmenReplaySource::Start(std::chrono::steady_clock::time_point now) {
 void CarmenReplaySource::Poll(std::chrono::steady_clock::time_point now, size_t max_messages,
                               std::vector<sensors::SensorMessage>* out) {
   if (state_ != SourceState::kRunning || out == nullptr) return;
+  may_block_ = true;
   const double elapsed_s = std::chrono::duration<double>(now - start_).count();
   for (size_t emitted = 0; emitted < max_messages; ++emitted) {
     if (!next_.has_value() && !ReadNextMessage()) return;
@@ -263,6 +265,13 @@ CarmenReplaySource::ReadResult CarmenReplaySource::ReadLine(std::string_view* li
       }
       buffer_.resize(std::min(2 * buffer_.size(), kMaxLineBytes));
     }
+    if (!regular_file_) {
+      if (!may_block_) {
+        pollfd ready{fd_, POLLIN, 0};
+        if (::poll(&ready, 1, 0) <= 0) return ReadResult::kWouldBlock;
+      }
+      may_block_ = false;
+    }
     ssize_t n = 0;
     do {
       n = ::read(fd_, buffer_.data() + end_, buffer_.size() - end_);
@@ -289,6 +298,7 @@ bool CarmenReplaySource::ReadNextMessage() {
         bytes_consumed_ = offset_;
         return false;
       case ReadResult::kError:
+      case ReadResult::kWouldBlock:
         return false;
       case ReadResult::kLine:
         break;

@@ -34,9 +34,12 @@ struct CarmenReplayOptions {
 // one parsed message of look-ahead to know when the next one is due. A
 // regular file's log duration is found at Open from its head and its last
 // ~64 KiB; progress is bytes consumed / file size. For a FIFO or any other
-// non-regular file, duration and fraction stay 0, and a read blocks until
-// the writer supplies data or closes (intended: the owner's watchdog sees a
-// stalled intake loop).
+// non-regular file, duration and fraction stay 0. There, a Poll blocks in
+// read(2) at most once, when it has no buffered line at all, until the
+// writer supplies data or closes (intended: a dead live feed stalls the
+// intake loop and the owner's watchdog sees it); further reads in the same
+// Poll happen only when data is already waiting, so a slow writer never
+// holds one Poll for long.
 //
 // Pacing: with t0 the first message's timestamp and `start` the time given
 // to Start, a message with timestamp t is due when
@@ -80,7 +83,7 @@ class CarmenReplaySource final : public sensors::SensorSourceInterface {
   sensors::SourceProgress Progress() const override;
 
  private:
-  enum class ReadResult { kLine, kEndOfFile, kError };
+  enum class ReadResult { kLine, kEndOfFile, kError, kWouldBlock };
 
   struct Pending {
     sensors::SensorMessage message;
@@ -120,6 +123,8 @@ class CarmenReplaySource final : public sensors::SensorSourceInterface {
   size_t scan_ = 0;
   size_t end_ = 0;
   bool eof_ = false;
+  // False once this Poll has done a read(2) on a non-regular file.
+  bool may_block_ = true;
   uint64_t offset_ = 0;  // file offset just past the last returned line
   uint64_t line_number_ = 0;
 

@@ -1,1 +1,19 @@
-# placeholder
+# seekmap_eval_lib: the subcommands of seekmap-eval (offline evaluation and
+# benchmarks), one file per subcommand, each an `int RunXxx(int argc, char**
+# argv)`; seekmap-eval: main.cc dispatching to them by name. The executable
+# lands in build/bin/seekmap-eval (outside tooling relies on that path).
+add_library(seekmap_eval_lib STATIC
+  latency_stats.cc
+  load_command.cc)
+target_include_directories(seekmap_eval_lib PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(seekmap_eval_lib
+  PUBLIC seekmap_proto gRPC::grpc++
+  PRIVATE absl::strings absl::str_format Threads::Threads seekmap_flags)
+
+add_executable(seekmap-eval main.cc)
+target_link_libraries(seekmap-eval PRIVATE seekmap_eval_lib seekmap_flags)
+install(TARGETS seekmap-eval RUNTIME DESTINATION bin)
+
+if(SEEKMAP_BUILD_TESTS)
+  seekmap_add_test(NAME latency_stats_test SOURCES latency_stats_test.cc LIBS seekmap_eval_lib)
+endif()

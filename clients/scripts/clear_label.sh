@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# clear_label.sh: remove a room's label.
+# RPC: seekmap.v1.RoomService/ClearLabel, via grpcurl and server reflection (no .proto files).
+# Server: $SEEKMAP_SERVER (host:port or unix:/path), default 127.0.0.1:50051.
+# Same as: seekmap unlabel ROOM_ID
+set -euo pipefail
+
+readonly PROG=${0##*/}
+usage() {
+  echo "usage: $PROG ROOM_ID" >&2
+  exit 2
+}
+if [[ ${1:-} == -h || ${1:-} == --help ]]; then
+  echo "usage: $PROG ROOM_ID"
+  echo "Calls seekmap.v1.RoomService/ClearLabel on \${SEEKMAP_SERVER:-127.0.0.1:50051}."
+  exit 0
+fi
+[[ $# -eq 1 ]] || usage
+[[ $1 =~ ^[0-9]+$ ]] || usage
+
+if ! command -v grpcurl >/dev/null 2>&1; then
+  echo "$PROG: grpcurl not found. It is packaged in Debian 13 (trixie) and later" \
+    "as 'grpcurl' (apt-get install grpcurl), not in Debian 12; or use the seekmap" \
+    "CLI: seekmap unlabel ROOM_ID" >&2
+  exit 127
+fi
+
+addr=${SEEKMAP_SERVER:-127.0.0.1:50051}
+if [[ $addr == unix:* ]]; then
+  sock=${addr#unix:}
+  target=(-unix "${sock#//}")
+else
+  target=("$addr")
+fi
+
+body=$(printf '{"roomId": "%s"}' "$1")
+exec grpcurl -plaintext -d "$body" "${target[@]}" seekmap.v1.RoomService/ClearLabel

@@ -1,0 +1,67 @@
+// seekmap-eval: offline evaluation and benchmark tool of seekmap. Each
+// subcommand lives in its own file as `int RunXxx(int argc, char** argv)`;
+// this file only dispatches by name. Run `seekmap-eval --help`.
+#include <array>
+#include <cstdio>
+#include <string_view>
+
+#include "tools/eval/load_command.h"
+
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitUsage = 2;
+
+struct Subcommand {
+  std::string_view name;
+  // One line for the overview.
+  std::string_view summary;
+  // Receives the arguments from the subcommand's name on: argv[0] is the
+  // name, argv[argc] is nullptr. Returns the process exit code.
+  int (*run)(int argc, char** argv);
+};
+
+// Later issues add detect, ko8, slam, relations, rooms, rooms-score here.
+constexpr std::array<Subcommand, 1> kSubcommands = {{
+    {"load", "gRPC load test of seekmapd; reports RPC latency and real-time loop misses",
+     seekmap::eval::RunLoad},
+}};
+
+void PrintUsage(std::FILE* out) {
+  std::fprintf(out,
+               "usage: seekmap-eval SUBCOMMAND [OPTIONS]\n"
+               "       seekmap-eval SUBCOMMAND --help\n"
+               "\n"
+               "Offline evaluation and benchmarks for seekmap.\n"
+               "\n"
+               "Subcommands:\n");
+  for (const Subcommand& s : kSubcommands) {
+    std::fprintf(out, "  %-12.*s %.*s\n", static_cast<int>(s.name.size()), s.name.data(),
+                 static_cast<int>(s.summary.size()), s.summary.data());
+  }
+  std::fprintf(out,
+               "\n"
+               "Exit status: 0 success, 1 the evaluation ran but failed (errors, unmet\n"
+               "thresholds), 2 usage error.\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "seekmap-eval: missing subcommand\n");
+    PrintUsage(stderr);
+    return kExitUsage;
+  }
+  const std::string_view name = argv[1];
+  if (name == "--help" || name == "-h" || name == "help") {
+    PrintUsage(stdout);
+    return kExitOk;
+  }
+  for (const Subcommand& s : kSubcommands) {
+    if (s.name == name) return s.run(argc - 1, argv + 1);
+  }
+  std::fprintf(stderr, "seekmap-eval: unknown subcommand '%s'\n", argv[1]);
+  PrintUsage(stderr);
+  return kExitUsage;
+}
