@@ -142,6 +142,9 @@ absl::Status Daemon::Start() {
   builder.AddListeningPort(config_.listen(), grpc::InsecureServerCredentials(), &selected_port);
   builder.SetMaxReceiveMessageSize(static_cast<int>(config_.max_request_bytes()));
   builder.SetMaxSendMessageSize(static_cast<int>(config_.max_response_bytes()));
+  // The sync server's threads poll their completion queue with this timeout;
+  // gRPC's default of 1 s adds up to a second to every shutdown.
+  builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::CQ_TIMEOUT_MSEC, 50);
   builder.RegisterService(robot_service_.get());
   builder.RegisterService(room_service_.get());
   builder.RegisterService(object_service_.get());
