@@ -373,6 +373,15 @@ TEST_F(DaemonTest, SigtermFinishesInFlightCallsAndExitsZeroWithin5s) {
   EXPECT_THAT(daemon_->Stderr(), HasSubstr("stopped"));
 }
 
+TEST_F(DaemonTest, SigintStopsCleanlyToo) {
+  ASSERT_TRUE(Label(1, "before").ok());
+  auto status = daemon_->SignalAndWait(SIGINT, std::chrono::seconds(5));
+  ASSERT_TRUE(status.ok()) << status.status();
+  EXPECT_TRUE(WIFEXITED(*status));
+  EXPECT_EQ(WEXITSTATUS(*status), 0);
+  EXPECT_THAT(daemon_->Stderr(), HasSubstr("received Interrupt"));
+}
+
 TEST(DaemonStartupTest, BadConfigurationIsRefusedWithFileAndLine) {
   const std::string dir = testing::MakeTempDir("badconf");
   const std::string conf = dir + "/seekmapd.conf";
