@@ -5,7 +5,9 @@
 #  - every `rpc Name(` of proto/seekmap/v1/*.proto and of the gRPC health
 #    service (Check and Watch) is mentioned as `package.Service/Name` by a script;
 #  - clients/scripts/README.md lists every file in clients/scripts/;
-#  - every script is executable, uses `set -euo pipefail`, checks for grpcurl;
+#  - every script is executable, uses `set -euo pipefail`, checks for grpcurl
+#    (itself or in a helper it sources); helpers (_*.sh, such as _common.sh,
+#    sourced and not run) parse (bash -n);
 #  - every script parses (bash -n), answers --help, exits 127 with a message
 #    when grpcurl is missing, and, with a fake grpcurl that records its
 #    arguments, calls an RPC of the API with a -d body that is valid JSON.
@@ -55,8 +57,13 @@ else
   fail "found only ${#rpcs[@]} RPCs in ${protos[*]}: ${rpcs[*]}"
 fi
 
+# Scripts are the *.sh files; _*.sh files are helpers the scripts source.
 scripts=()
-for f in "$scripts_dir"/*.sh; do [[ -e $f ]] && scripts+=("$f"); done
+libs=()
+for f in "$scripts_dir"/*.sh; do
+  [[ -e $f ]] || continue
+  if [[ ${f##*/} == _* ]]; then libs+=("$f"); else scripts+=("$f"); fi
+done
 [[ ${#scripts[@]} -gt 0 ]] || {
   fail "no scripts in $scripts_dir"
   finish
@@ -82,11 +89,30 @@ else
   fail "missing $readme"
 fi
 
+# checks_grpcurl SCRIPT: SCRIPT has the grpcurl check, or sources a helper that has it.
+checks_grpcurl() {
+  local lib lib_re
+  grep -qF 'command -v grpcurl' "$1" && return 0
+  for lib in "${libs[@]}"; do
+    lib_re=${lib##*/}
+    lib_re=${lib_re//./\\.}
+    if grep -qE "^[[:space:]]*(source|\.)[[:space:]].*/$lib_re\"?[[:space:]]*$" "$1" &&
+      grep -qF 'command -v grpcurl' "$lib"; then
+      return 0
+    fi
+  done
+  return 1
+}
+
+for f in "${libs[@]}"; do
+  if bash -n "$f" 2>"$tmp/syntax"; then pass; else fail "${f##*/}: $(cat "$tmp/syntax")"; fi
+done
+
 for f in "${scripts[@]}"; do
   name=${f##*/}
   if [[ -x $f ]]; then pass; else fail "$name is not executable"; fi
   if grep -qx 'set -euo pipefail' "$f"; then pass; else fail "$name lacks 'set -euo pipefail'"; fi
-  if grep -qF 'command -v grpcurl' "$f"; then pass; else fail "$name does not check for grpcurl"; fi
+  if checks_grpcurl "$f"; then pass; else fail "$name does not check for grpcurl"; fi
   if bash -n "$f" 2>"$tmp/syntax"; then pass; else fail "$name: $(cat "$tmp/syntax")"; fi
   if "$f" --help >"$tmp/help" 2>&1 && grep -q "^usage: $name" "$tmp/help"; then
     pass
@@ -119,9 +145,11 @@ declare -A sample_args=(
 needs_args=(label_room.sh clear_label.sh get_object.sh rename_object.sh delete_object.sh
   load_map.sh delete_map.sh)
 
-# A PATH holding bash only, so grpcurl is surely missing.
+# A PATH holding bash only (and dirname, which the scripts use to find
+# _common.sh), so grpcurl is surely missing.
 mkdir -p "$tmp/nogrpcurl" "$tmp/fake"
 ln -s "$(command -v bash)" "$tmp/nogrpcurl/bash"
+ln -s "$(command -v dirname)" "$tmp/nogrpcurl/dirname"
 
 # A fake grpcurl: appends its arguments (one per line, then "--") to $FAKE_LOG
 # and fails if a -d body is not valid JSON.

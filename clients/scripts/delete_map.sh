@@ -3,45 +3,14 @@
 # RPC: seekmap.v1.MapService/DeleteMap, via grpcurl and server reflection (no .proto files).
 # Server: $SEEKMAP_SERVER (host:port or unix:/path), default 127.0.0.1:50051.
 # Same as: seekmap delete-map NAME
+# REST: DELETE /v1/maps/NAME
 set -euo pipefail
+# shellcheck source=_common.sh
+source "$(dirname "${BASH_SOURCE[0]}")/_common.sh"
 
-readonly PROG=${0##*/}
-usage() {
-  echo "usage: $PROG NAME" >&2
-  exit 2
-}
-if [[ ${1:-} == -h || ${1:-} == --help ]]; then
-  echo "usage: $PROG NAME"
-  echo "Calls seekmap.v1.MapService/DeleteMap on \${SEEKMAP_SERVER:-127.0.0.1:50051}."
-  exit 0
-fi
+seekmap_help_or_usage "NAME" \
+  "Calls seekmap.v1.MapService/DeleteMap on \${SEEKMAP_SERVER:-127.0.0.1:50051}." "$@"
 [[ $# -eq 1 ]] || usage
 
-# Prints $1 as a JSON string literal.
-json_string() {
-  local s=$1
-  s=${s//\\/\\\\}
-  s=${s//\"/\\\"}
-  s=${s//$'\n'/\\n}
-  s=${s//$'\r'/\\r}
-  s=${s//$'\t'/\\t}
-  printf '"%s"' "$s"
-}
-
-if ! command -v grpcurl >/dev/null 2>&1; then
-  echo "$PROG: grpcurl not found. It is packaged in Debian 13 (trixie) and later" \
-    "as 'grpcurl' (apt-get install grpcurl), not in Debian 12; or use the seekmap" \
-    "CLI: seekmap delete-map NAME" >&2
-  exit 127
-fi
-
-addr=${SEEKMAP_SERVER:-127.0.0.1:50051}
-if [[ $addr == unix:* ]]; then
-  sock=${addr#unix:}
-  target=(-unix "${sock#//}")
-else
-  target=("$addr")
-fi
-
 body=$(printf '{"name": %s}' "$(json_string "$1")")
-exec grpcurl -plaintext -d "$body" "${target[@]}" seekmap.v1.MapService/DeleteMap
+seekmap_call "$body" seekmap.v1.MapService/DeleteMap "seekmap delete-map NAME"

@@ -3,35 +3,15 @@
 # RPC: seekmap.v1.ObjectService/DeleteObject, via grpcurl and server reflection (no .proto files).
 # Server: $SEEKMAP_SERVER (host:port or unix:/path), default 127.0.0.1:50051.
 # Same as: seekmap delete-object ID
+# REST: DELETE /v1/objects/ID
 set -euo pipefail
+# shellcheck source=_common.sh
+source "$(dirname "${BASH_SOURCE[0]}")/_common.sh"
 
-readonly PROG=${0##*/}
-usage() {
-  echo "usage: $PROG ID" >&2
-  exit 2
-}
-if [[ ${1:-} == -h || ${1:-} == --help ]]; then
-  echo "usage: $PROG ID"
-  echo "Calls seekmap.v1.ObjectService/DeleteObject on \${SEEKMAP_SERVER:-127.0.0.1:50051}."
-  exit 0
-fi
+seekmap_help_or_usage "ID" \
+  "Calls seekmap.v1.ObjectService/DeleteObject on \${SEEKMAP_SERVER:-127.0.0.1:50051}." "$@"
 [[ $# -eq 1 ]] || usage
 [[ $1 =~ ^[0-9]+$ ]] || usage
 
-if ! command -v grpcurl >/dev/null 2>&1; then
-  echo "$PROG: grpcurl not found. It is packaged in Debian 13 (trixie) and later" \
-    "as 'grpcurl' (apt-get install grpcurl), not in Debian 12; or use the seekmap" \
-    "CLI: seekmap delete-object ID" >&2
-  exit 127
-fi
-
-addr=${SEEKMAP_SERVER:-127.0.0.1:50051}
-if [[ $addr == unix:* ]]; then
-  sock=${addr#unix:}
-  target=(-unix "${sock#//}")
-else
-  target=("$addr")
-fi
-
 body=$(printf '{"objectId": "%s"}' "$1")
-exec grpcurl -plaintext -d "$body" "${target[@]}" seekmap.v1.ObjectService/DeleteObject
+seekmap_call "$body" seekmap.v1.ObjectService/DeleteObject "seekmap delete-object ID"

@@ -3,50 +3,18 @@
 # RPC: seekmap.v1.ObjectService/GetObject, via grpcurl and server reflection (no .proto files).
 # Server: $SEEKMAP_SERVER (host:port or unix:/path), default 127.0.0.1:50051.
 # Same as: seekmap object ID_OR_NAME
+# REST: GET /v1/objects/ID or GET /v1/objects:byName/NAME
 set -euo pipefail
+# shellcheck source=_common.sh
+source "$(dirname "${BASH_SOURCE[0]}")/_common.sh"
 
-readonly PROG=${0##*/}
-usage() {
-  echo "usage: $PROG ID_OR_NAME" >&2
-  exit 2
-}
-if [[ ${1:-} == -h || ${1:-} == --help ]]; then
-  echo "usage: $PROG ID_OR_NAME"
-  echo "Calls seekmap.v1.ObjectService/GetObject on \${SEEKMAP_SERVER:-127.0.0.1:50051}."
-  exit 0
-fi
+seekmap_help_or_usage "ID_OR_NAME" \
+  "Calls seekmap.v1.ObjectService/GetObject on \${SEEKMAP_SERVER:-127.0.0.1:50051}." "$@"
 [[ $# -eq 1 ]] || usage
-
-# Prints $1 as a JSON string literal.
-json_string() {
-  local s=$1
-  s=${s//\\/\\\\}
-  s=${s//\"/\\\"}
-  s=${s//$'\n'/\\n}
-  s=${s//$'\r'/\\r}
-  s=${s//$'\t'/\\t}
-  printf '"%s"' "$s"
-}
 
 if [[ $1 =~ ^[0-9]+$ ]]; then
   body=$(printf '{"objectId": "%s"}' "$1")
 else
   body=$(printf '{"name": %s}' "$(json_string "$1")")
 fi
-
-if ! command -v grpcurl >/dev/null 2>&1; then
-  echo "$PROG: grpcurl not found. It is packaged in Debian 13 (trixie) and later" \
-    "as 'grpcurl' (apt-get install grpcurl), not in Debian 12; or use the seekmap" \
-    "CLI: seekmap object ID_OR_NAME" >&2
-  exit 127
-fi
-
-addr=${SEEKMAP_SERVER:-127.0.0.1:50051}
-if [[ $addr == unix:* ]]; then
-  sock=${addr#unix:}
-  target=(-unix "${sock#//}")
-else
-  target=("$addr")
-fi
-
-exec grpcurl -plaintext -d "$body" "${target[@]}" seekmap.v1.ObjectService/GetObject
+seekmap_call "$body" seekmap.v1.ObjectService/GetObject "seekmap object ID_OR_NAME"

@@ -5,34 +5,22 @@
 # ("grpcurl list" and "grpcurl describe").
 # Server: $SEEKMAP_SERVER (host:port or unix:/path), default 127.0.0.1:50051.
 # Same as: seekmap --help (the commands; the CLI does not use reflection)
+# REST: none
 set -euo pipefail
+# shellcheck source=_common.sh
+source "$(dirname "${BASH_SOURCE[0]}")/_common.sh"
 
-readonly PROG=${0##*/}
-if [[ ${1:-} == -h || ${1:-} == --help ]]; then
-  echo "usage: $PROG [SERVICE...]"
-  echo "Lists the services of \${SEEKMAP_SERVER:-127.0.0.1:50051} and describes each SERVICE."
-  exit 0
-fi
+seekmap_help_or_usage "[SERVICE...]" \
+  "Lists the services of \${SEEKMAP_SERVER:-127.0.0.1:50051} and describes each SERVICE." "$@"
 services=("$@")
 [[ ${#services[@]} -gt 0 ]] || services=(seekmap.v1.RoomService)
 
-if ! command -v grpcurl >/dev/null 2>&1; then
-  echo "$PROG: grpcurl not found. It is packaged in Debian 13 (trixie) and later" \
-    "as 'grpcurl' (apt-get install grpcurl), not in Debian 12; or use the seekmap" \
-    "CLI: seekmap --help" >&2
-  exit 127
-fi
-
-addr=${SEEKMAP_SERVER:-127.0.0.1:50051}
-if [[ $addr == unix:* ]]; then
-  sock=${addr#unix:}
-  target=(-unix "${sock#//}")
-else
-  target=("$addr")
-fi
-
-grpcurl -plaintext "${target[@]}" list
+# Several grpcurl calls, so not seekmap_call: check for grpcurl and resolve
+# $SEEKMAP_SERVER into SEEKMAP_TARGET once, then run grpcurl per request.
+seekmap_require_grpcurl "seekmap --help"
+seekmap_target
+grpcurl -plaintext "${SEEKMAP_TARGET[@]}" list
 for service in "${services[@]}"; do
   echo
-  grpcurl -plaintext "${target[@]}" describe "$service"
+  grpcurl -plaintext "${SEEKMAP_TARGET[@]}" describe "$service"
 done

@@ -3,50 +3,19 @@
 # RPC: seekmap.v1.ObjectService/RenameObject, via grpcurl and server reflection (no .proto files).
 # Server: $SEEKMAP_SERVER (host:port or unix:/path), default 127.0.0.1:50051.
 # Same as: seekmap rename ID NEW_NAME...
+# REST: POST /v1/objects/ID:rename with {"newName": "NEW_NAME"}
 set -euo pipefail
+# shellcheck source=_common.sh
+source "$(dirname "${BASH_SOURCE[0]}")/_common.sh"
 
-readonly PROG=${0##*/}
-usage() {
-  echo "usage: $PROG ID NEW_NAME..." >&2
-  exit 2
-}
-if [[ ${1:-} == -h || ${1:-} == --help ]]; then
-  echo "usage: $PROG ID NEW_NAME..."
-  echo "Calls seekmap.v1.ObjectService/RenameObject on \${SEEKMAP_SERVER:-127.0.0.1:50051}."
-  exit 0
-fi
+seekmap_help_or_usage "ID NEW_NAME..." \
+  "Calls seekmap.v1.ObjectService/RenameObject on \${SEEKMAP_SERVER:-127.0.0.1:50051}." "$@"
 [[ $# -ge 2 ]] || usage
 [[ $1 =~ ^[0-9]+$ ]] || usage
-
-# Prints $1 as a JSON string literal.
-json_string() {
-  local s=$1
-  s=${s//\\/\\\\}
-  s=${s//\"/\\\"}
-  s=${s//$'\n'/\\n}
-  s=${s//$'\r'/\\r}
-  s=${s//$'\t'/\\t}
-  printf '"%s"' "$s"
-}
 
 object_id=$1
 shift
 new_name="$*"
 
-if ! command -v grpcurl >/dev/null 2>&1; then
-  echo "$PROG: grpcurl not found. It is packaged in Debian 13 (trixie) and later" \
-    "as 'grpcurl' (apt-get install grpcurl), not in Debian 12; or use the seekmap" \
-    "CLI: seekmap rename ID NEW_NAME..." >&2
-  exit 127
-fi
-
-addr=${SEEKMAP_SERVER:-127.0.0.1:50051}
-if [[ $addr == unix:* ]]; then
-  sock=${addr#unix:}
-  target=(-unix "${sock#//}")
-else
-  target=("$addr")
-fi
-
 body=$(printf '{"objectId": "%s", "newName": %s}' "$object_id" "$(json_string "$new_name")")
-exec grpcurl -plaintext -d "$body" "${target[@]}" seekmap.v1.ObjectService/RenameObject
+seekmap_call "$body" seekmap.v1.ObjectService/RenameObject "seekmap rename ID NEW_NAME..."

@@ -3,29 +3,13 @@
 # RPC: seekmap.v1.MapService/SaveMap, via grpcurl and server reflection (no .proto files).
 # Server: $SEEKMAP_SERVER (host:port or unix:/path), default 127.0.0.1:50051.
 # Same as: seekmap save-map [NAME] [--overwrite]
+# REST: POST /v1/maps:save with {"name": "NAME", "overwrite": false}
 set -euo pipefail
+# shellcheck source=_common.sh
+source "$(dirname "${BASH_SOURCE[0]}")/_common.sh"
 
-readonly PROG=${0##*/}
-usage() {
-  echo "usage: $PROG [NAME] [--overwrite]" >&2
-  exit 2
-}
-if [[ ${1:-} == -h || ${1:-} == --help ]]; then
-  echo "usage: $PROG [NAME] [--overwrite]"
-  echo "Calls seekmap.v1.MapService/SaveMap on \${SEEKMAP_SERVER:-127.0.0.1:50051}."
-  exit 0
-fi
-
-# Prints $1 as a JSON string literal.
-json_string() {
-  local s=$1
-  s=${s//\\/\\\\}
-  s=${s//\"/\\\"}
-  s=${s//$'\n'/\\n}
-  s=${s//$'\r'/\\r}
-  s=${s//$'\t'/\\t}
-  printf '"%s"' "$s"
-}
+seekmap_help_or_usage "[NAME] [--overwrite]" \
+  "Calls seekmap.v1.MapService/SaveMap on \${SEEKMAP_SERVER:-127.0.0.1:50051}." "$@"
 
 name=""
 overwrite=false
@@ -40,20 +24,5 @@ for arg in "$@"; do
   esac
 done
 
-if ! command -v grpcurl >/dev/null 2>&1; then
-  echo "$PROG: grpcurl not found. It is packaged in Debian 13 (trixie) and later" \
-    "as 'grpcurl' (apt-get install grpcurl), not in Debian 12; or use the seekmap" \
-    "CLI: seekmap save-map [NAME] [--overwrite]" >&2
-  exit 127
-fi
-
-addr=${SEEKMAP_SERVER:-127.0.0.1:50051}
-if [[ $addr == unix:* ]]; then
-  sock=${addr#unix:}
-  target=(-unix "${sock#//}")
-else
-  target=("$addr")
-fi
-
 body=$(printf '{"name": %s, "overwrite": %s}' "$(json_string "$name")" "$overwrite")
-exec grpcurl -plaintext -d "$body" "${target[@]}" seekmap.v1.MapService/SaveMap
+seekmap_call "$body" seekmap.v1.MapService/SaveMap "seekmap save-map [NAME] [--overwrite]"
