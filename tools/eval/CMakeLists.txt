@@ -4,11 +4,17 @@
 # lands in build/bin/seekmap-eval (outside tooling relies on that path).
 add_library(seekmap_eval_lib STATIC
   latency_stats.cc
-  load_command.cc)
+  load_command.cc
+  relations_command.cc
+  relations_metric.cc
+  rooms_score_command.cc
+  slam_command.cc)
 target_include_directories(seekmap_eval_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seekmap_eval_lib
-  PUBLIC seekmap_proto gRPC::grpc++
-  PRIVATE absl::strings absl::str_format Threads::Threads seekmap_flags)
+  PUBLIC seekmap_proto gRPC::grpc++ Eigen3::Eigen absl::status absl::statusor
+  PRIVATE seekmap_mapping seekmap_replay absl::strings absl::str_format Threads::Threads
+          seekmap_flags)
+target_link_libraries(seekmap_eval_lib PRIVATE seekmap_rooms seekmap::opencv_imgcodecs)
 
 add_executable(seekmap-eval main.cc)
 target_link_libraries(seekmap-eval PRIVATE seekmap_eval_lib seekmap_flags)
@@ -16,4 +22,5 @@ install(TARGETS seekmap-eval RUNTIME DESTINATION bin)
 
 if(SEEKMAP_BUILD_TESTS)
   seekmap_add_test(NAME latency_stats_test SOURCES latency_stats_test.cc LIBS seekmap_eval_lib)
+  seekmap_add_test(NAME relations_metric_test SOURCES relations_metric_test.cc LIBS seekmap_eval_lib)
 endif()

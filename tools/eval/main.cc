@@ -6,6 +6,9 @@
 #include <string_view>
 
 #include "tools/eval/load_command.h"
+#include "tools/eval/relations_command.h"
+#include "tools/eval/rooms_score_command.h"
+#include "tools/eval/slam_command.h"
 
 namespace {
 
@@ -22,10 +25,15 @@ struct Subcommand {
 };
 
 // Later issues add detect, ko8, slam, relations, rooms, rooms-score here.
-constexpr std::array<Subcommand, 1> kSubcommands = {{
+constexpr auto kSubcommands = std::to_array<Subcommand>({
     {"load", "gRPC load test of seekmapd; reports RPC latency and real-time loop misses",
      seekmap::eval::RunLoad},
-}};
+    {"relations", "Kuemmerle et al. 2009 relations metric of estimated poses",
+     seekmap::eval::RunRelations},
+    {"slam", "graph SLAM over a CARMEN log; writes the pose of every scan", seekmap::eval::RunSlam},
+    {"rooms-score", "precision/recall of a room segmentation against ground truth (Bormann 2016)",
+     seekmap::eval::RunRoomsScore},
+});
 
 void PrintUsage(std::FILE* out) {
   std::fprintf(out,

@@ -1,0 +1,291 @@
+#include "core/mapping/map_builder.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+
+namespace seekmap::mapping {
+namespace {
+
+Eigen::Matrix3d Information(double translation_weight, double rotation_weight) {
+  Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
+  info(0, 0) = info(1, 1) = translation_weight * translation_weight;
+  info(2, 2) = rotation_weight * rotation_weight;
+  return info;
+}
+
+}  // namespace
+
+bool MapBuilderOptions::IsValid(std::string* error) const {
+  if (!local.IsValid(error)) {
+    *error = absl::StrCat("local.", *error);
+    return false;
+  }
+  if (!loop_closure_matcher.IsValid(error)) {
+    *error = absl::StrCat("loop_closure_matcher.", *error);
+    return false;
+  }
+  if (!loop_closure_refiner.IsValid(error)) {
+    *error = absl::StrCat("loop_closure_refiner.", *error);
+    return false;
+  }
+  if (!optimizer.IsValid(error)) {
+    *error = absl::StrCat("optimizer.", *error);
+    return false;
+  }
+  if (optimize_every_n_nodes < 0) {
+    *error = "optimize_every_n_nodes: must be >= 0";
+    return false;
+  }
+  if (!(sampling_ratio >= 0.0 && sampling_ratio <= 1.0)) {
+    *error = "sampling_ratio: must be in [0, 1]";
+    return false;
+  }
+  if (!(max_constraint_distance_m >= 0.0)) {
+    *error = "max_constraint_distance_m: must be >= 0";
+    return false;
+  }
+  for (double w : {intra_submap_translation_weight, intra_submap_rotation_weight,
+                   loop_closure_translation_weight, loop_closure_rotation_weight,
+                   local_pose_translation_weight, local_pose_rotation_weight, huber_scale}) {
+    if (!(w > 0.0) || !std::isfinite(w)) {
+      *error = "constraint weights and huber_scale: must be finite and > 0";
+      return false;
+    }
+  }
+  return true;
+}
+
+absl::StatusOr<std::unique_ptr<MapBuilder>> MapBuilder::Create(const MapBuilderOptions& options,
+                                                               Schedule schedule) {
+  std::string error;
+  if (!options.IsValid(&error)) return absl::InvalidArgumentError(error);
+  auto local = slam::LocalSlam::Create(options.local);
+  if (!local.ok()) return local.status();
+  return std::unique_ptr<MapBuilder>(
+      new MapBuilder(options, std::move(schedule), std::move(*local)));
+}
+
+MapBuilder::MapBuilder(const MapBuilderOptions& options, Schedule schedule,
+                       std::unique_ptr<slam::LocalSlam> local)
+    : options_(options),
+      schedule_(std::move(schedule)),
+      local_(std::move(local)),
+      loop_refiner_(options.loop_closure_refiner),
+      optimizer_(options.optimizer) {}
+
+MapBuilder::~MapBuilder() = default;
+
+void MapBuilder::RunOrSchedule(std::function<void()> task) {
+  if (schedule_) {
+    schedule_(std::move(task));
+  } else {
+    task();
+  }
+}
+
+void MapBuilder::AddOdometry(const sensors::OdometryReading& odometry) {
+  local_->AddOdometry(odometry);
+}
+
+absl::Status MapBuilder::AddScan(const sensors::LaserScan& scan) {
+  auto result = local_->AddScan(scan);
+  if (!result.ok()) return result.status();
+  if (result->insertion.has_value()) {
+    const slam::InsertionResult& insertion = *result->insertion;
+    const slam::Node& node = local_->node(insertion.node_id);
+    NodeData data;
+    data.id = insertion.node_id;
+    data.local_pose = node.local_pose;
+    data.points = node.matching_points;
+    data.submaps = insertion.insertion_submaps;
+    for (slam::SubmapId id : insertion.insertion_submaps) {
+      data.submap_local_poses.push_back(local_->submaps().submap(id).local_pose());
+    }
+    last_node_ = insertion.node_id.value;
+    RunOrSchedule([this, data = std::move(data)]() mutable { AddNodeToGraph(std::move(data)); });
+    if (insertion.finished_submap.has_value()) {
+      // A finished submap's grid never changes again, and Submaps keeps it
+      // at a stable address: the worker may read it through this pointer.
+      const slam::Submap* finished = &local_->submaps().submap(*insertion.finished_submap);
+      const int id = insertion.finished_submap->value;
+      RunOrSchedule([this, id, finished] { OnSubmapFinished(id, finished); });
+    }
+  }
+  absl::MutexLock lock(&mu_);
+  scans_.push_back({result->timestamp_s, result->timestamp_text, result->local_pose, last_node_});
+  ++stats_.scans;
+  return absl::OkStatus();
+}
+
+void MapBuilder::Finish() {
+  RunOrSchedule([this] { Optimize(); });
+}
+
+slam::Rigid2 MapBuilder::GlobalPose(pose_graph::NodeId id) const { return optimizer_.pose(id); }
+
+bool MapBuilder::Sample() {
+  // xorshift64*: deterministic, so runs reproduce.
+  sample_state_ ^= sample_state_ >> 12;
+  sample_state_ ^= sample_state_ << 25;
+  sample_state_ ^= sample_state_ >> 27;
+  if (sample_state_ == 0) sample_state_ = 0x9E3779B97F4A7C15ULL;
+  const uint64_t r = sample_state_ * 0x2545F4914F6CDD1DULL;
+  return static_cast<double>(r >> 11) * 0x1.0p-53 < options_.sampling_ratio;
+}
+
+void MapBuilder::AddNodeToGraph(NodeData data) {
+  // Local -> global correction of the newest node carries over to this one.
+  slam::Rigid2 correction;
+  if (!nodes_.empty()) {
+    const GlobalNode& last = nodes_.back();
+    correction = GlobalPose(last.graph_id) * last.local_pose.Inverse();
+  }
+  GlobalNode node;
+  node.local_pose = data.local_pose;
+  node.points = std::move(data.points);
+  node.graph_id =
+      optimizer_.AddNode(correction * data.local_pose, pose_graph::NodeKind::kTrajectory);
+  if (nodes_.empty()) optimizer_.SetFixed(node.graph_id, true);
+
+  for (size_t i = 0; i < data.submaps.size(); ++i) {
+    const int s = data.submaps[i].value;
+    auto it = submaps_.find(s);
+    if (it == submaps_.end()) {
+      GlobalSubmap submap;
+      submap.local_pose = data.submap_local_poses[i];
+      submap.graph_id =
+          optimizer_.AddNode(correction * submap.local_pose, pose_graph::NodeKind::kSubmap);
+      it = submaps_.emplace(s, std::move(submap)).first;
+    }
+    pose_graph::Constraint c;
+    c.from = it->second.graph_id;
+    c.to = node.graph_id;
+    c.measurement = slam::Between(it->second.local_pose, node.local_pose);
+    c.information = Information(options_.intra_submap_translation_weight,
+                                options_.intra_submap_rotation_weight);
+    optimizer_.AddConstraint(c);
+    node.submaps.push_back(s);
+  }
+  if (!nodes_.empty()) {
+    const GlobalNode& prev = nodes_.back();
+    pose_graph::Constraint c;
+    c.from = prev.graph_id;
+    c.to = node.graph_id;
+    c.measurement = slam::Between(prev.local_pose, node.local_pose);
+    c.information =
+        Information(options_.local_pose_translation_weight, options_.local_pose_rotation_weight);
+    optimizer_.AddConstraint(c);
+  }
+  nodes_.push_back(std::move(node));
+  const int index = static_cast<int>(nodes_.size()) - 1;
+  {
+    absl::MutexLock lock(&mu_);
+    node_corrections_.push_back(correction);
+    ++stats_.nodes;
+    stats_.submaps = static_cast<int>(submaps_.size());
+  }
+  // Search this node against the finished submaps it is not part of.
+  for (auto& [id, submap] : submaps_) {
+    if (submap.matcher == nullptr) continue;
+    bool own = false;
+    for (int s : nodes_[index].submaps) own = own || s == id;
+    if (!own && Sample()) TryLoopClosure(index, id);
+  }
+  if (options_.optimize_every_n_nodes > 0 &&
+      ++nodes_since_optimization_ >= options_.optimize_every_n_nodes) {
+    Optimize();
+  }
+}
+
+void MapBuilder::OnSubmapFinished(int id, const slam::Submap* finished) {
+  GlobalSubmap& submap = submaps_.at(id);
+  submap.submap = finished;
+  submap.matcher = std::make_unique<slam::FastCorrelativeScanMatcher>(
+      finished->grid(), options_.loop_closure_matcher);
+  {
+    absl::MutexLock lock(&mu_);
+    ++stats_.finished_submaps;
+  }
+  for (int n = 0; n < static_cast<int>(nodes_.size()); ++n) {
+    bool own = false;
+    for (int s : nodes_[n].submaps) own = own || s == id;
+    if (!own && Sample()) TryLoopClosure(n, id);
+  }
+}
+
+void MapBuilder::TryLoopClosure(int n, int s) {
+  const GlobalNode& node = nodes_[n];
+  const GlobalSubmap& submap = submaps_.at(s);
+  const slam::Rigid2 node_global = GlobalPose(node.graph_id);
+  const slam::Rigid2 submap_global = GlobalPose(submap.graph_id);
+  if ((node_global.translation() - submap_global.translation()).norm() >
+      options_.max_constraint_distance_m) {
+    return;
+  }
+  {
+    absl::MutexLock lock(&mu_);
+    ++stats_.loop_closure_searches;
+  }
+  // The node's pose in the submap's grid (local) frame under the current
+  // estimate: L_s * inv(G_s) * G_n.
+  const slam::Rigid2 initial = submap.local_pose * slam::Between(submap_global, node_global);
+  const auto t0 = std::chrono::steady_clock::now();
+  auto match = submap.matcher->Match(initial, node.points);
+  {
+    absl::MutexLock lock(&mu_);
+    stats_.loop_closure_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  if (!match.has_value()) return;
+  const slam::Rigid2 refined =
+      loop_refiner_.Refine(match->pose, match->pose, node.points, submap.submap->grid());
+  pose_graph::Constraint c;
+  c.from = submap.graph_id;
+  c.to = node.graph_id;
+  c.measurement = slam::Between(submap.local_pose, refined);
+  c.information =
+      Information(options_.loop_closure_translation_weight, options_.loop_closure_rotation_weight);
+  c.loss = {pose_graph::LossType::kHuber, options_.huber_scale};
+  optimizer_.AddConstraint(c);
+  absl::MutexLock lock(&mu_);
+  ++stats_.loop_closures;
+}
+
+void MapBuilder::Optimize() {
+  nodes_since_optimization_ = 0;
+  if (nodes_.empty()) return;
+  const pose_graph::SolveSummary summary = optimizer_.Solve();
+  std::vector<slam::Rigid2> corrections;
+  corrections.reserve(nodes_.size());
+  for (const GlobalNode& node : nodes_) {
+    corrections.push_back(GlobalPose(node.graph_id) * node.local_pose.Inverse());
+  }
+  absl::MutexLock lock(&mu_);
+  node_corrections_ = std::move(corrections);
+  ++stats_.optimizations;
+  stats_.optimization_seconds += summary.solve_time_seconds;
+}
+
+std::vector<TrajectoryPose> MapBuilder::Trajectory() const {
+  absl::MutexLock lock(&mu_);
+  std::vector<TrajectoryPose> out;
+  out.reserve(scans_.size());
+  for (const ScanRecord& scan : scans_) {
+    slam::Rigid2 correction;
+    if (scan.node >= 0 && !node_corrections_.empty()) {
+      correction = node_corrections_[std::min<size_t>(static_cast<size_t>(scan.node),
+                                                      node_corrections_.size() - 1)];
+    }
+    out.push_back({scan.timestamp_s, scan.timestamp_text, correction * scan.local_pose});
+  }
+  return out;
+}
+
+MapBuilderStats MapBuilder::Stats() const {
+  absl::MutexLock lock(&mu_);
+  return stats_;
+}
+
+}  // namespace seekmap::mapping

@@ -1,0 +1,167 @@
+#ifndef SEEKMAP_CORE_MAPPING_MAP_BUILDER_H_
+#define SEEKMAP_CORE_MAPPING_MAP_BUILDER_H_
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/base/thread_annotations.h"
+#include "absl/status/statusor.h"
+#include "absl/synchronization/mutex.h"
+#include "core/pose_graph/pose_graph_optimizer.h"
+#include "core/sensors/sensor_types.h"
+#include "core/slam/fast_correlative_scan_matcher.h"
+#include "core/slam/local_slam.h"
+#include "core/slam/rigid2.h"
+#include "core/slam/scan_refiner.h"
+
+namespace seekmap::mapping {
+
+struct MapBuilderOptions {
+  slam::LocalSlamOptions local;
+  // Optimise the pose graph after every this many new nodes (Cartographer
+  // 2D: 90). 0 = only in Finish().
+  int optimize_every_n_nodes = 90;
+  // Loop-closure search of a node against a finished submap (Hess et al.
+  // 2016, Sec. V): branch and bound, then continuous refinement.
+  slam::FastCorrelativeScanMatcherOptions loop_closure_matcher;
+  slam::ScanRefinerOptions loop_closure_refiner;
+  // Only submaps whose origin is within this distance of the node's current
+  // global estimate are searched (Cartographer: 15 m).
+  double max_constraint_distance_m = 15.0;
+  // Fraction of (node, submap) pairs searched (Cartographer: 0.3).
+  double sampling_ratio = 0.3;
+  // Square-root information weights (residual multipliers) of the graph's
+  // constraints, as Cartographer's *_weight options.
+  double intra_submap_translation_weight = 5e2;
+  double intra_submap_rotation_weight = 1.6e3;
+  double loop_closure_translation_weight = 1.1e4;
+  double loop_closure_rotation_weight = 1e5;
+  // Between consecutive nodes: their relative local SLAM pose.
+  double local_pose_translation_weight = 1e5;
+  double local_pose_rotation_weight = 1e5;
+  // Huber scale on loop closures, in whitened residual units (Cartographer: 1e1).
+  double huber_scale = 1e1;
+  pose_graph::PoseGraphOptimizerOptions optimizer;
+
+  bool IsValid(std::string* error) const;
+};
+
+// A robot pose for one laser scan.
+struct TrajectoryPose {
+  double timestamp_s = 0.0;
+  std::string timestamp_text;
+  slam::Rigid2 pose;
+};
+
+struct MapBuilderStats {
+  int scans = 0;
+  int nodes = 0;
+  int submaps = 0;
+  int finished_submaps = 0;
+  int loop_closure_searches = 0;
+  int loop_closures = 0;
+  int optimizations = 0;
+  double optimization_seconds = 0.0;
+  double loop_closure_seconds = 0.0;
+};
+
+// Graph SLAM: local SLAM (core/slam) on the caller's thread, global SLAM
+// (loop-closure search and pose-graph optimisation, Hess et al. 2016,
+// Sec. V) as tasks handed to `schedule`, which must run them one after
+// another in submission order on one thread (a serial worker) so that the
+// local loop keeps its rate. MapBuilder creates no threads; with a null
+// `schedule` the tasks run inline in AddScan.
+//
+// Thread-safety: AddScan/AddOdometry/Finish from one thread; Trajectory
+// and Stats from any thread.
+class MapBuilder {
+ public:
+  using Schedule = std::function<void(std::function<void()>)>;
+
+  static absl::StatusOr<std::unique_ptr<MapBuilder>> Create(const MapBuilderOptions& options,
+                                                            Schedule schedule);
+  MapBuilder(const MapBuilder&) = delete;
+  MapBuilder& operator=(const MapBuilder&) = delete;
+  ~MapBuilder();
+
+  void AddOdometry(const sensors::OdometryReading& odometry);
+  // Local SLAM on the scan; queues the global work it causes.
+  absl::Status AddScan(const sensors::LaserScan& scan);
+  // Queues a final optimisation. The caller waits for the schedule to run
+  // dry before reading the final Trajectory().
+  void Finish();
+
+  // The best estimate of every scan's robot pose so far, in the map frame
+  // (= local frame corrected by the last optimisation).
+  std::vector<TrajectoryPose> Trajectory() const;
+  MapBuilderStats Stats() const;
+
+ private:
+  struct NodeData {
+    slam::NodeId id;
+    slam::Rigid2 local_pose;
+    slam::PointCloud points;
+    std::vector<slam::SubmapId> submaps;
+    std::vector<slam::Rigid2> submap_local_poses;
+  };
+  struct GlobalNode {
+    pose_graph::NodeId graph_id;
+    slam::Rigid2 local_pose;
+    slam::PointCloud points;
+    std::vector<int> submaps;  // submaps it was inserted into
+  };
+  struct GlobalSubmap {
+    pose_graph::NodeId graph_id;
+    slam::Rigid2 local_pose;
+    const slam::Submap* submap = nullptr;  // set once finished (immutable then)
+    std::unique_ptr<slam::FastCorrelativeScanMatcher> matcher;
+  };
+  struct ScanRecord {
+    double timestamp_s;
+    std::string timestamp_text;
+    slam::Rigid2 local_pose;
+    int node;  // latest node at or before this scan (-1: none yet)
+  };
+
+  MapBuilder(const MapBuilderOptions& options, Schedule schedule,
+             std::unique_ptr<slam::LocalSlam> local);
+  void RunOrSchedule(std::function<void()> task);
+
+  // Worker-side (serialised) work.
+  void AddNodeToGraph(NodeData node);
+  void OnSubmapFinished(int submap, const slam::Submap* finished);
+  void TryLoopClosure(int node, int submap);
+  void Optimize();
+  slam::Rigid2 GlobalPose(pose_graph::NodeId id) const;
+  bool Sample();
+
+  const MapBuilderOptions options_;
+  Schedule schedule_;
+  std::unique_ptr<slam::LocalSlam> local_;
+  slam::ScanRefiner loop_refiner_;
+
+  // Caller-thread state.
+  int last_node_ = -1;
+
+  // Worker state (only touched by scheduled tasks).
+  pose_graph::PoseGraphOptimizer optimizer_;
+  std::vector<GlobalNode> nodes_;
+  std::map<int, GlobalSubmap> submaps_;
+  int nodes_since_optimization_ = 0;
+  uint64_t sample_state_ = 0;
+
+  // Shared between the two.
+  mutable absl::Mutex mu_;
+  std::vector<ScanRecord> scans_ ABSL_GUARDED_BY(mu_);
+  // Correction local -> global per node from the last optimisation.
+  std::vector<slam::Rigid2> node_corrections_ ABSL_GUARDED_BY(mu_);
+  MapBuilderStats stats_ ABSL_GUARDED_BY(mu_);
+};
+
+}  // namespace seekmap::mapping
+
+#endif  // SEEKMAP_CORE_MAPPING_MAP_BUILDER_H_

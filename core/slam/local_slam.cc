@@ -1,0 +1,145 @@
+#include "core/slam/local_slam.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <utility>
+
+#include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
+
+namespace seekmap::slam {
+namespace {
+
+Rigid2 ToRigid2(const sensors::Pose2& pose) { return Rigid2{pose.x, pose.y, pose.theta}; }
+
+Rigid2 Interpolate(const Rigid2& a, const Rigid2& b, double t) {
+  return Rigid2{a.x + t * (b.x - a.x), a.y + t * (b.y - a.y),
+                NormalizeAngle(a.theta + t * NormalizeAngle(b.theta - a.theta))};
+}
+
+}  // namespace
+
+bool LocalSlamOptions::IsValid(std::string* error) const {
+  std::string sub;
+  auto fail = [&](const char* field) {
+    if (error != nullptr) *error = absl::StrCat(field, ".", sub);
+    return false;
+  };
+  if (!range_data.IsValid(&sub)) return fail("range_data");
+  if (!correlative_scan_matcher.IsValid(&sub)) return fail("correlative_scan_matcher");
+  if (!scan_refiner.IsValid(&sub)) return fail("scan_refiner");
+  if (!motion_filter.IsValid(&sub)) return fail("motion_filter");
+  if (!submaps.IsValid(&sub)) return fail("submaps");
+  return true;
+}
+
+LocalSlam::LocalSlam(const LocalSlamOptions& options)
+    : options_(options),
+      correlative_matcher_(options.correlative_scan_matcher),
+      refiner_(options.scan_refiner),
+      motion_filter_(options.motion_filter),
+      submaps_(options.submaps) {
+  std::string error;
+  if (!options_.IsValid(&error)) std::abort();
+}
+
+absl::StatusOr<std::unique_ptr<LocalSlam>> LocalSlam::Create(const LocalSlamOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) {
+    return absl::InvalidArgumentError(absl::StrCat("LocalSlamOptions: ", error));
+  }
+  return std::make_unique<LocalSlam>(options);
+}
+
+void LocalSlam::AddOdometry(const sensors::OdometryReading& odometry) {
+  if (!odometry_.empty() && odometry.timestamp_s < odometry_.back().timestamp_s) return;
+  odometry_.push_back(odometry);
+  // Keep what interpolation at the next scan can need.
+  while (odometry_.size() > 2 && odometry_[1].timestamp_s <= last_time_s_) odometry_.pop_front();
+}
+
+std::optional<Rigid2> LocalSlam::OdometryPoseAt(const sensors::LaserScan& scan) const {
+  if (scan.has_poses) return ToRigid2(scan.robot_pose);
+  if (odometry_.empty()) return std::nullopt;
+  const double t = scan.timestamp_s;
+  if (t <= odometry_.front().timestamp_s) return ToRigid2(odometry_.front().pose);
+  for (size_t i = 1; i < odometry_.size(); ++i) {
+    if (odometry_[i].timestamp_s >= t) {
+      const auto& a = odometry_[i - 1];
+      const auto& b = odometry_[i];
+      const double span = b.timestamp_s - a.timestamp_s;
+      return Interpolate(ToRigid2(a.pose), ToRigid2(b.pose),
+                         span > 0.0 ? (t - a.timestamp_s) / span : 1.0);
+    }
+  }
+  return ToRigid2(odometry_.back().pose);
+}
+
+const Node& LocalSlam::node(NodeId id) const {
+  if (id.value < 0 || id.value >= num_nodes()) std::abort();
+  return nodes_[id.value];
+}
+
+absl::StatusOr<LocalSlamResult> LocalSlam::AddScan(const sensors::LaserScan& scan) {
+  if (!std::isfinite(scan.timestamp_s) || !std::isfinite(scan.angle_min_rad) ||
+      !std::isfinite(scan.angle_increment_rad)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("scan ", scan.timestamp_text, ": non-finite timestamp or angles"));
+  }
+  LocalSlamResult result;
+  result.timestamp_s = scan.timestamp_s;
+  result.timestamp_text = scan.timestamp_text;
+  result.range_data = ToRangeData(scan, options_.range_data);
+  PointCloud matching_points =
+      AdaptiveVoxelFilter(result.range_data.returns, options_.range_data.adaptive_voxel_filter);
+
+  // Pose prediction: last pose composed with the odometry increment.
+  const std::optional<Rigid2> odometry_pose = OdometryPoseAt(scan);
+  Rigid2 predicted = last_pose_;
+  if (num_scans_ > 0) {
+    if (odometry_pose.has_value() && last_odometry_pose_.has_value()) {
+      predicted = last_pose_ * Between(*last_odometry_pose_, *odometry_pose);
+    } else {
+      predicted = last_pose_ * last_delta_;
+    }
+  }
+
+  Rigid2 pose = predicted;
+  const std::optional<SubmapId> matching_id = submaps_.matching_submap();
+  if (matching_id.has_value() && !matching_points.empty()) {
+    const ProbabilityGrid& grid = submaps_.submap(*matching_id).grid();
+    Rigid2 initial = predicted;
+    if (options_.use_correlative_scan_matcher) {
+      const ScanMatchResult match = correlative_matcher_.Match(predicted, matching_points, grid);
+      initial = match.pose;
+      result.match_score = match.mean_probability;
+    }
+    const Rigid2& prior = options_.regularize_towards_prediction ? predicted : initial;
+    pose = refiner_.Refine(prior, initial, matching_points, grid);
+  }
+  result.local_pose = pose;
+
+  if (!result.range_data.returns.empty() && !motion_filter_.IsSimilar(scan.timestamp_s, pose)) {
+    const SubmapInsertion insertion =
+        submaps_.InsertRangeData(TransformRangeData(result.range_data, pose));
+    Node& node = nodes_.emplace_back();
+    node.id = NodeId{static_cast<int>(nodes_.size()) - 1};
+    node.timestamp_s = scan.timestamp_s;
+    node.timestamp_text = scan.timestamp_text;
+    node.local_pose = pose;
+    node.range_data = result.range_data;
+    node.matching_points = std::move(matching_points);
+    result.insertion =
+        InsertionResult{node.id, insertion.insertion_submaps, insertion.finished_submap};
+  }
+
+  if (num_scans_ > 0) last_delta_ = Between(last_pose_, pose);
+  last_pose_ = pose;
+  last_time_s_ = std::max(last_time_s_, scan.timestamp_s);
+  if (odometry_pose.has_value()) last_odometry_pose_ = odometry_pose;
+  ++num_scans_;
+  return result;
+}
+
+}  // namespace seekmap::slam

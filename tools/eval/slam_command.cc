@@ -1,0 +1,192 @@
+#include "tools/eval/slam_command.h"
+
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "absl/strings/str_format.h"
+#include "core/mapping/map_builder.h"
+#include "daemon/serial_worker.h"
+#include "drivers/replay/carmen_replay_source.h"
+
+namespace seekmap::eval {
+namespace {
+
+constexpr const char* kUsage =
+    R"(usage: seekmap-eval slam --log FILE --out POSES.txt [--skip-malformed]
+
+Runs seekmap's graph SLAM (local scan-to-submap matching, loop closure by
+branch and bound, sparse pose-graph optimisation on a background worker)
+over a CARMEN log (FLASER, ODOM, RAWLASER, ROBOTLASER1) as fast as it can.
+Writes one line per laser scan to POSES.txt:
+  timestamp x y theta
+with the scan's ipc_timestamp exactly as in the log and the optimised robot
+pose (metres, radians). Progress goes to stderr; the last line of output
+gives the wall time and the real-time factor (log duration / wall time).
+A malformed log line is an error with its line number unless
+--skip-malformed (then it is skipped and counted).
+
+Score with: seekmap-eval relations --poses POSES.txt --relations FILE.relations
+)";
+
+double PeakRssMiB() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;
+}
+
+}  // namespace
+
+int RunSlam(int argc, char** argv) {
+  std::string log_path, out_path;
+  bool skip_malformed = false;
+  mapping::MapBuilderOptions options;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      std::cout << kUsage;
+      return 0;
+    } else if (arg == "--log" && i + 1 < argc) {
+      log_path = argv[++i];
+    } else if (arg == "--out" && i + 1 < argc) {
+      out_path = argv[++i];
+    } else if (arg == "--skip-malformed") {
+      skip_malformed = true;
+    } else if (arg == "--set" && i + 1 < argc) {
+      // Development knob: --set name=value for a few global SLAM options.
+      const std::string kv = argv[++i];
+      const size_t eq = kv.find('=');
+      const std::string key = kv.substr(0, eq);
+      const double v = eq == std::string::npos ? 0.0 : std::stod(kv.substr(eq + 1));
+      if (key == "sampling_ratio")
+        options.sampling_ratio = v;
+      else if (key == "optimize_every_n_nodes")
+        options.optimize_every_n_nodes = static_cast<int>(v);
+      else if (key == "linear_window")
+        options.loop_closure_matcher.linear_search_window_m = v;
+      else if (key == "angular_window_deg")
+        options.loop_closure_matcher.angular_search_window_rad = v * M_PI / 180.0;
+      else if (key == "min_score")
+        options.loop_closure_matcher.min_score = v;
+      else if (key == "max_distance")
+        options.max_constraint_distance_m = v;
+      else if (key == "huber")
+        options.huber_scale = v;
+      else if (key == "lc_t")
+        options.loop_closure_translation_weight = v;
+      else if (key == "lc_r")
+        options.loop_closure_rotation_weight = v;
+      else if (key == "local_t")
+        options.local_pose_translation_weight = v;
+      else if (key == "local_r")
+        options.local_pose_rotation_weight = v;
+      else if (key == "intra_t")
+        options.intra_submap_translation_weight = v;
+      else if (key == "intra_r")
+        options.intra_submap_rotation_weight = v;
+      else {
+        std::cerr << "seekmap-eval slam: unknown --set key '" << key << "'\n";
+        return 2;
+      }
+    } else {
+      std::cerr << "seekmap-eval slam: unknown or incomplete option '" << arg << "'\n" << kUsage;
+      return 2;
+    }
+  }
+  if (log_path.empty() || out_path.empty()) {
+    std::cerr << "seekmap-eval slam: --log and --out are required\n" << kUsage;
+    return 2;
+  }
+
+  drivers::CarmenReplayOptions replay_options;
+  replay_options.path = log_path;
+  replay_options.speed = 0.0;
+  replay_options.skip_malformed = skip_malformed;
+  auto source = drivers::CarmenReplaySource::Open(replay_options);
+  if (!source.ok()) {
+    std::cerr << "seekmap-eval slam: " << source.status().message() << "\n";
+    return 1;
+  }
+
+  auto worker = std::make_unique<daemon::SerialWorker>("global_slam");
+  daemon::SerialWorker* w = worker.get();
+  auto builder = mapping::MapBuilder::Create(
+      options, [w](std::function<void()> task) { w->Schedule(std::move(task)); });
+  if (!builder.ok()) {
+    std::cerr << "seekmap-eval slam: " << builder.status().message() << "\n";
+    return 1;
+  }
+
+  const auto start = std::chrono::steady_clock::now();
+  (*source)->Start(start);
+  std::vector<sensors::SensorMessage> batch;
+  auto last_progress = start;
+  int scan_errors = 0;
+  while (true) {
+    batch.clear();
+    (*source)->Poll(std::chrono::steady_clock::now(), 256, &batch);
+    for (const auto& message : batch) {
+      if (const auto* scan = std::get_if<sensors::LaserScan>(&message)) {
+        absl::Status added = (*builder)->AddScan(*scan);
+        if (!added.ok()) ++scan_errors;
+      } else if (const auto* odom = std::get_if<sensors::OdometryReading>(&message)) {
+        (*builder)->AddOdometry(*odom);
+      }
+    }
+    const auto progress = (*source)->Progress();
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_progress > std::chrono::seconds(2)) {
+      const auto stats = (*builder)->Stats();
+      std::cerr << absl::StrFormat(
+          "slam: %5.1f%% of the log, %d scans, %d nodes, %d submaps, %d/%d loop closures "
+          "(%.1f s), %d optimisations (%.1f s), %zu tasks queued\n",
+          100.0 * progress.fraction, stats.scans, stats.nodes, stats.submaps, stats.loop_closures,
+          stats.loop_closure_searches, stats.loop_closure_seconds, stats.optimizations,
+          stats.optimization_seconds, w->Pending());
+      last_progress = now;
+    }
+    if (progress.state == sensors::SourceState::kFailed) {
+      std::cerr << "seekmap-eval slam: " << progress.error << "\n";
+      return 1;
+    }
+    if (progress.state == sensors::SourceState::kFinished && batch.empty()) break;
+  }
+  (*builder)->Finish();
+  w->WaitIdle();
+  const auto end = std::chrono::steady_clock::now();
+
+  std::ofstream out(out_path);
+  if (!out) {
+    std::cerr << "seekmap-eval slam: cannot write " << out_path << ": " << std::strerror(errno)
+              << "\n";
+    return 1;
+  }
+  const auto trajectory = (*builder)->Trajectory();
+  for (const auto& p : trajectory) {
+    out << p.timestamp_text
+        << absl::StrFormat(" %.6f %.6f %.6f\n", p.pose.x, p.pose.y, p.pose.theta);
+  }
+  out.close();
+  const auto stats = (*builder)->Stats();
+  const auto progress = (*source)->Progress();
+  const double wall = std::chrono::duration<double>(end - start).count();
+  std::cout << absl::StrFormat(
+      "slam: %d scans (%d rejected), %d nodes, %d submaps, %d loop-closure searches, %d loop "
+      "closures, %d optimisations (%.1f s), skipped lines %d, peak RSS %.0f MiB\n",
+      stats.scans, scan_errors, stats.nodes, stats.submaps, stats.loop_closure_searches,
+      stats.loop_closures, stats.optimizations, stats.optimization_seconds,
+      static_cast<int>(progress.skipped_lines), PeakRssMiB());
+  std::cout << absl::StrFormat("wall time %.1f s, log %.1f s, real-time factor %.1fx\n", wall,
+                               progress.log_duration_s,
+                               wall > 0 ? progress.log_duration_s / wall : 0.0);
+  return 0;
+}
+
+}  // namespace seekmap::eval
