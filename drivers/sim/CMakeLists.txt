@@ -1,0 +1,24 @@
+# seekmap_sim: a simulated robot (2D occupancy world, differential drive with
+# noisy odometry, SICK-LMS200-like laser, coverage explorer) as a sensor
+# source.
+add_library(seekmap_sim STATIC
+  explorer.cc
+  laser_sim.cc
+  sim_robot.cc
+  simulator_source.cc
+  world.cc)
+target_include_directories(seekmap_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(seekmap_sim
+  PUBLIC seekmap_sensors Eigen3::Eigen seekmap::opencv_imgcodecs absl::status absl::statusor
+  PRIVATE absl::strings absl::str_format seekmap_flags)
+
+if(SEEKMAP_BUILD_TESTS)
+  seekmap_add_test(NAME sim_test
+    SOURCES
+      world_test.cc
+      sim_robot_test.cc
+      laser_sim_test.cc
+      explorer_test.cc
+      simulator_source_test.cc
+    LIBS seekmap_sim seekmap::opencv_imgcodecs absl::strings absl::str_format)
+endif()
