@@ -142,6 +142,8 @@ absl::Status ValidateAndFill(v1::DaemonConfig* c, const Locator& at, const FlagO
   SEEKMAP_CHECK_OK(
       CheckRange(at.Where(*c, "command_timeout_ms"), c->command_timeout_ms(), 10, 60000));
 
+  if (!c->has_slam_enabled()) c->set_slam_enabled(true);
+
   v1::LoopsConfig* loops = c->mutable_loops();
   if (!loops->has_sensor_intake_period_ms()) loops->set_sensor_intake_period_ms(10);
   SEEKMAP_CHECK_OK(CheckRange(at.Where(*c, "loops.sensor_intake_period_ms"),

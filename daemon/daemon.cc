@@ -57,7 +57,17 @@ absl::StatusOr<std::unique_ptr<Daemon>> Daemon::Create(const v1::DaemonConfig& c
     source = std::move(*replay);
   }
   d->intake_ = std::make_unique<SensorIntake>(std::move(source), &d->queue_);
-  d->mapping_ = std::make_unique<Mapping>(&d->queue_, std::move(initial));
+  std::unique_ptr<mapping::MapBuilder> builder;
+  if (config.slam_enabled()) {
+    d->slam_worker_ = std::make_unique<SerialWorker>("global_slam");
+    SerialWorker* worker = d->slam_worker_.get();
+    auto created = mapping::MapBuilder::Create(
+        mapping::MapBuilderOptions{},
+        [worker](std::function<void()> task) { worker->Schedule(std::move(task)); });
+    if (!created.ok()) return created.status();
+    builder = std::move(*created);
+  }
+  d->mapping_ = std::make_unique<Mapping>(&d->queue_, std::move(initial), std::move(builder));
 
   SensorIntake* intake = d->intake_.get();
   Mapping* mapping = d->mapping_.get();

@@ -13,6 +13,7 @@
 #include "daemon/periodic_loop.h"
 #include "daemon/rest_gateway.h"
 #include "daemon/sensor_intake.h"
+#include "daemon/serial_worker.h"
 #include "daemon/store/store.h"
 #include "grpcpp/server.h"
 #include "seekmap/v1/daemon_config.pb.h"
@@ -61,6 +62,9 @@ class Daemon {
   MessageQueue queue_{4096};
   std::unique_ptr<SensorIntake> intake_;
   std::unique_ptr<Mapping> mapping_;
+  // Global SLAM's worker. Declared after mapping_: destroyed first, so no
+  // task outlives the MapBuilder it works on.
+  std::unique_ptr<SerialWorker> slam_worker_;
   std::vector<std::unique_ptr<PeriodicLoop>> loops_;
   std::unique_ptr<SeekmapApi> api_;
   std::unique_ptr<RobotServiceImpl> robot_service_;

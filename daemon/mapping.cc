@@ -54,7 +54,9 @@ absl::StatusOr<MappingState> ParseMappingState(uint32_t format_version, const st
   return state;
 }
 
-Mapping::Mapping(MessageQueue* in, MappingState initial) : in_(in), state_(std::move(initial)) {
+Mapping::Mapping(MessageQueue* in, MappingState initial,
+                 std::unique_ptr<mapping::MapBuilder> builder)
+    : in_(in), state_(std::move(initial)), builder_(std::move(builder)) {
   auto first = std::make_shared<MappingSnapshot>();
   first->laser_scans = state_.laser_scans;
   first->odometry_readings = state_.odometry_readings;
@@ -70,10 +72,22 @@ void Mapping::Integrate(const sensors::SensorMessage& message) {
       ++state_.odometry_readings;
       state_.pose = scan->robot_pose;
     }
+    if (builder_) {
+      if (builder_->AddScan(*scan).ok()) {
+        const slam::Rigid2 pose = builder_->LatestPose();
+        state_.pose = {pose.x, pose.y, pose.theta};
+      } else {
+        ++rejected_scans_;
+      }
+    }
     if (state_.trajectory.size() < kMaxTrajectory) state_.trajectory.push_back(state_.pose);
   } else if (const auto* odom = std::get_if<sensors::OdometryReading>(&message)) {
     ++state_.odometry_readings;
-    state_.pose = odom->pose;
+    if (builder_) {
+      builder_->AddOdometry(*odom);
+    } else {
+      state_.pose = odom->pose;
+    }
   }
 }
 

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "core/mapping/map_builder.h"
 #include "core/sensors/sensor_types.h"
 #include "daemon/command_queue.h"
 #include "daemon/message_queue.h"
@@ -14,9 +15,10 @@
 
 namespace seekmap::daemon {
 
-// What the mapping loop owns. Until the SLAM pipeline lands this is the
-// odometry trajectory (one pose per laser scan, bounded): honest dead
-// reckoning, replaced by the pose graph and submaps later.
+// What the mapping loop owns and a stored map keeps: counters, the latest
+// pose and the trajectory (one pose per laser scan, bounded). With a
+// MapBuilder the poses are graph SLAM's; without one, odometry. The SLAM
+// state itself (submaps, pose graph) is not in stored maps yet.
 struct MappingState {
   uint64_t laser_scans = 0;
   uint64_t odometry_readings = 0;
@@ -45,12 +47,19 @@ class Mapping {
   // Longest trajectory kept in the state (poses).
   static constexpr size_t kMaxTrajectory = 200000;
 
-  explicit Mapping(MessageQueue* in, MappingState initial = {});
+  // `builder` may be null: the pose is then plain odometry.
+  explicit Mapping(MessageQueue* in, MappingState initial = {},
+                   std::unique_ptr<mapping::MapBuilder> builder = nullptr);
 
   // One loop cycle; runs on the mapping loop's thread only.
   void Cycle();
 
   CommandQueue<MappingState>& commands() { return commands_; }
+  // The SLAM pipeline (null without one). Its AddScan/Finish belong to the
+  // thread that runs Cycle().
+  mapping::MapBuilder* map_builder() const { return builder_.get(); }
+  // Scans the SLAM pipeline refused (bad timestamps or angles).
+  uint64_t rejected_scans() const { return rejected_scans_; }
   std::shared_ptr<const MappingSnapshot> Get() const { return snapshot_.Get(); }
 
  private:
@@ -58,6 +67,8 @@ class Mapping {
 
   MessageQueue* in_;
   MappingState state_;
+  std::unique_ptr<mapping::MapBuilder> builder_;
+  uint64_t rejected_scans_ = 0;
   std::vector<sensors::SensorMessage> batch_;
   CommandQueue<MappingState> commands_{64};
   Snapshot<MappingSnapshot> snapshot_;

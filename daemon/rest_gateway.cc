@@ -3,6 +3,7 @@
 #include <httplib.h>
 
 #include <charconv>
+#include <chrono>
 #include <functional>
 
 #include "absl/strings/str_cat.h"
@@ -294,6 +295,16 @@ absl::StatusOr<int> RestGateway::Start(const std::string& address) {
         absl::StrCat("rest_listen: cannot listen on ", address, " (in use or not allowed)"));
   }
   thread_ = std::thread([this] { server_->listen_after_bind(); });
+  // httplib's stop() is a no-op until the listen loop has started, so a
+  // stop right after Start would hang the join: wait for the loop.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (!server_->is_running() && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  if (!server_->is_running()) {
+    return absl::UnavailableError(
+        absl::StrCat("rest_listen: server on ", address, " did not start"));
+  }
   return bound;
 }
 

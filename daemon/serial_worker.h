@@ -23,11 +23,13 @@ class SerialWorker {
   }
   SerialWorker(const SerialWorker&) = delete;
   SerialWorker& operator=(const SerialWorker&) = delete;
-  // Runs what is queued, then joins.
+  // Lets the running task finish, drops the queued ones, joins. Callers
+  // that need every task run call WaitIdle() first.
   ~SerialWorker() {
     {
       absl::MutexLock lock(&mu_);
       stop_ = true;
+      tasks_.clear();
     }
     thread_.join();
   }

@@ -268,19 +268,29 @@ void MapBuilder::Optimize() {
   stats_.optimization_seconds += summary.solve_time_seconds;
 }
 
+slam::Rigid2 MapBuilder::PoseOf(const ScanRecord& scan) const {
+  slam::Rigid2 correction;
+  if (scan.node >= 0 && !node_corrections_.empty()) {
+    // Nodes the worker has not reached yet use the newest correction.
+    correction = node_corrections_[std::min<size_t>(static_cast<size_t>(scan.node),
+                                                    node_corrections_.size() - 1)];
+  }
+  return correction * scan.local_pose;
+}
+
 std::vector<TrajectoryPose> MapBuilder::Trajectory() const {
   absl::MutexLock lock(&mu_);
   std::vector<TrajectoryPose> out;
   out.reserve(scans_.size());
   for (const ScanRecord& scan : scans_) {
-    slam::Rigid2 correction;
-    if (scan.node >= 0 && !node_corrections_.empty()) {
-      correction = node_corrections_[std::min<size_t>(static_cast<size_t>(scan.node),
-                                                      node_corrections_.size() - 1)];
-    }
-    out.push_back({scan.timestamp_s, scan.timestamp_text, correction * scan.local_pose});
+    out.push_back({scan.timestamp_s, scan.timestamp_text, PoseOf(scan)});
   }
   return out;
+}
+
+slam::Rigid2 MapBuilder::LatestPose() const {
+  absl::MutexLock lock(&mu_);
+  return scans_.empty() ? slam::Rigid2() : PoseOf(scans_.back());
 }
 
 MapBuilderStats MapBuilder::Stats() const {

@@ -98,6 +98,8 @@ class MapBuilder {
   // The best estimate of every scan's robot pose so far, in the map frame
   // (= local frame corrected by the last optimisation).
   std::vector<TrajectoryPose> Trajectory() const;
+  // The newest scan's pose (identity before the first scan); cheap.
+  slam::Rigid2 LatestPose() const;
   MapBuilderStats Stats() const;
 
  private:
@@ -126,6 +128,7 @@ class MapBuilder {
     slam::Rigid2 local_pose;
     int node;  // latest node at or before this scan (-1: none yet)
   };
+  slam::Rigid2 PoseOf(const ScanRecord& scan) const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
   MapBuilder(const MapBuilderOptions& options, Schedule schedule,
              std::unique_ptr<slam::LocalSlam> local);

@@ -171,7 +171,7 @@ TEST(NotifyTest, NoNotifySocketMeansNoNotifications) {
   auto daemon = testing::DaemonProcess::Start(options);
   ASSERT_TRUE(daemon.ok()) << daemon.status();
   auto status = (*daemon)->SignalAndWait(SIGTERM, 5s);
-  ASSERT_TRUE(status.ok());
+  ASSERT_TRUE(status.ok()) << status.status() << "\n" << (*daemon)->Stderr();
   EXPECT_EQ(WEXITSTATUS(*status), 0);
 }
 

@@ -12,7 +12,7 @@ add_library(seekmap_eval_lib STATIC
 target_include_directories(seekmap_eval_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seekmap_eval_lib
   PUBLIC seekmap_proto gRPC::grpc++ Eigen3::Eigen absl::status absl::statusor
-  PRIVATE seekmap_mapping seekmap_replay absl::strings absl::str_format Threads::Threads
+  PRIVATE seekmap_daemon seekmap_mapping seekmap_replay absl::strings absl::str_format Threads::Threads
           seekmap_flags)
 target_link_libraries(seekmap_eval_lib PRIVATE seekmap_rooms seekmap::opencv_imgcodecs)
 

@@ -13,6 +13,9 @@
 
 #include "absl/strings/str_format.h"
 #include "core/mapping/map_builder.h"
+#include "daemon/mapping.h"
+#include "daemon/message_queue.h"
+#include "daemon/sensor_intake.h"
 #include "daemon/serial_worker.h"
 #include "drivers/replay/carmen_replay_source.h"
 
@@ -114,7 +117,11 @@ int RunSlam(int argc, char** argv) {
     std::cerr << "seekmap-eval slam: " << source.status().message() << "\n";
     return 1;
   }
+  drivers::CarmenReplaySource* replay = source->get();
 
+  // The daemon's own mapping path: sensor intake -> queue -> mapping loop
+  // (MapBuilder) with global SLAM on a serial worker; here the two loops'
+  // cycles run back to back instead of on their periods.
   auto worker = std::make_unique<daemon::SerialWorker>("global_slam");
   daemon::SerialWorker* w = worker.get();
   auto builder = mapping::MapBuilder::Create(
@@ -123,27 +130,25 @@ int RunSlam(int argc, char** argv) {
     std::cerr << "seekmap-eval slam: " << builder.status().message() << "\n";
     return 1;
   }
+  mapping::MapBuilder* map_builder = builder->get();
+  daemon::MessageQueue queue(4096);
+  daemon::SensorIntake intake(std::move(*source), &queue);
+  daemon::Mapping mapping_loop(&queue, {}, std::move(*builder));
+  // Stops the worker before mapping_loop (and its MapBuilder) goes away.
+  struct StopWorker {
+    std::unique_ptr<daemon::SerialWorker>* worker;
+    ~StopWorker() { worker->reset(); }
+  } stop_worker{&worker};
 
   const auto start = std::chrono::steady_clock::now();
-  (*source)->Start(start);
-  std::vector<sensors::SensorMessage> batch;
   auto last_progress = start;
-  int scan_errors = 0;
   while (true) {
-    batch.clear();
-    (*source)->Poll(std::chrono::steady_clock::now(), 256, &batch);
-    for (const auto& message : batch) {
-      if (const auto* scan = std::get_if<sensors::LaserScan>(&message)) {
-        absl::Status added = (*builder)->AddScan(*scan);
-        if (!added.ok()) ++scan_errors;
-      } else if (const auto* odom = std::get_if<sensors::OdometryReading>(&message)) {
-        (*builder)->AddOdometry(*odom);
-      }
-    }
-    const auto progress = (*source)->Progress();
+    intake.Cycle();
+    mapping_loop.Cycle();
+    const auto progress = replay->Progress();
     const auto now = std::chrono::steady_clock::now();
     if (now - last_progress > std::chrono::seconds(2)) {
-      const auto stats = (*builder)->Stats();
+      const auto stats = map_builder->Stats();
       std::cerr << absl::StrFormat(
           "slam: %5.1f%% of the log, %d scans, %d nodes, %d submaps, %d/%d loop closures "
           "(%.1f s), %d optimisations (%.1f s), %zu tasks queued\n",
@@ -156,11 +161,12 @@ int RunSlam(int argc, char** argv) {
       std::cerr << "seekmap-eval slam: " << progress.error << "\n";
       return 1;
     }
-    if (progress.state == sensors::SourceState::kFinished && batch.empty()) break;
+    if (progress.state == sensors::SourceState::kFinished && queue.FreeSpace() == 4096) break;
   }
-  (*builder)->Finish();
+  map_builder->Finish();
   w->WaitIdle();
   const auto end = std::chrono::steady_clock::now();
+  const int scan_errors = static_cast<int>(mapping_loop.rejected_scans());
 
   std::ofstream out(out_path);
   if (!out) {
@@ -168,14 +174,14 @@ int RunSlam(int argc, char** argv) {
               << "\n";
     return 1;
   }
-  const auto trajectory = (*builder)->Trajectory();
+  const auto trajectory = map_builder->Trajectory();
   for (const auto& p : trajectory) {
     out << p.timestamp_text
         << absl::StrFormat(" %.6f %.6f %.6f\n", p.pose.x, p.pose.y, p.pose.theta);
   }
   out.close();
-  const auto stats = (*builder)->Stats();
-  const auto progress = (*source)->Progress();
+  const auto stats = map_builder->Stats();
+  const auto progress = replay->Progress();
   const double wall = std::chrono::duration<double>(end - start).count();
   std::cout << absl::StrFormat(
       "slam: %d scans (%d rejected), %d nodes, %d submaps, %d loop-closure searches, %d loop "
