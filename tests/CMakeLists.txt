@@ -46,3 +46,13 @@ add_dependencies(durability_test seekmapd)
 add_test(NAME scripts_coverage_test
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/scripts_coverage_test.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(scripts_coverage_test PROPERTIES LABELS fast)
+
+# SLAM regression on a prefix of the Intel log (skips without the data).
+# Measured 0.097 m / 0.349 deg (deterministic); the bounds catch regressions.
+seekmap_add_test(NAME slam_regression_test
+  SOURCES integration/slam_regression_test.cc
+  LIBS seekmap_testing
+  LABELS "integration")
+target_compile_definitions(slam_regression_test PRIVATE
+  SLAM_PREFIX_MAX_TRANSLATIONAL_M=0.12 SLAM_PREFIX_MAX_ROTATIONAL_DEG=0.5)
+add_dependencies(slam_regression_test seekmap-eval)

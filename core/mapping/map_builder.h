@@ -20,7 +20,17 @@
 
 namespace seekmap::mapping {
 
+// Defaults: Cartographer 2D's where they stand alone; where measured on
+// intel.clf (seekmap-eval slam --set ..., then relations) a different value
+// did better, the comment says so. One parameter set for every log.
 struct MapBuilderOptions {
+  MapBuilderOptions() {
+    // 3 m / 15 deg instead of Cartographer's 7 m / 30 deg: 6x cheaper per
+    // search (2.3 vs ~18 ms on intel) at sampling 0.1 the whole log runs at
+    // ~50x real time; the wide window made the worker fall minutes behind.
+    loop_closure_matcher.linear_search_window_m = 3.0;
+    loop_closure_matcher.angular_search_window_rad = 15.0 * M_PI / 180.0;
+  }
   slam::LocalSlamOptions local;
   // Optimise the pose graph after every this many new nodes (Cartographer
   // 2D: 90). 0 = only in Finish().
@@ -32,17 +42,20 @@ struct MapBuilderOptions {
   // Only submaps whose origin is within this distance of the node's current
   // global estimate are searched (Cartographer: 15 m).
   double max_constraint_distance_m = 15.0;
-  // Fraction of (node, submap) pairs searched (Cartographer: 0.3).
-  double sampling_ratio = 0.3;
+  // Fraction of (node, submap) pairs searched (Cartographer: 0.3; 0.3 here
+  // leaves the worker far behind on intel, 0.1 keeps up).
+  double sampling_ratio = 0.1;
   // Square-root information weights (residual multipliers) of the graph's
   // constraints, as Cartographer's *_weight options.
   double intra_submap_translation_weight = 5e2;
   double intra_submap_rotation_weight = 1.6e3;
   double loop_closure_translation_weight = 1.1e4;
   double loop_closure_rotation_weight = 1e5;
-  // Between consecutive nodes: their relative local SLAM pose.
-  double local_pose_translation_weight = 1e5;
-  double local_pose_rotation_weight = 1e5;
+  // Between consecutive nodes: their relative local SLAM pose
+  // (Cartographer: 1e5 each; 1e3 gave 0.055 m instead of 0.064 m mean
+  // translational error on intel's relations).
+  double local_pose_translation_weight = 1e3;
+  double local_pose_rotation_weight = 1e3;
   // Huber scale on loop closures, in whitened residual units (Cartographer: 1e1).
   double huber_scale = 1e1;
   pose_graph::PoseGraphOptimizerOptions optimizer;

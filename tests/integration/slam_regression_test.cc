@@ -1,0 +1,76 @@
+// Short SLAM regression on real data: seekmap-eval slam over the first
+// part of the Intel lab log (the same path as the daemon's mapping loop),
+// scored with seekmap-eval relations on the relations inside that part.
+// The bounds are regression guards set from measured runs (see the test
+// body), not the issue's accuracy targets; the full evaluation is
+// `seekmap-eval slam` + `relations` on the whole log (README).
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <string>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "tests/testing/daemon_process.h"
+
+namespace seekmap {
+namespace {
+
+TEST(SlamRegressionTest, IntelPrefixAccuracyAndPoseCount) {
+  const std::string data = testing::DataDir() + "/slam/intel";
+  if (!std::filesystem::exists(data + "/intel.clf")) {
+    GTEST_SKIP() << "SKIPPED: real data not found at " << data << " (set SEEKMAP_DATA)";
+  }
+  const std::string dir = testing::MakeTempDir("slam_regression");
+  // The first 4000 laser scans (about 800 s of the 2691 s log) plus the
+  // odometry between them.
+  const std::string prefix = dir + "/intel_prefix.clf";
+  {
+    std::ifstream in(data + "/intel.clf");
+    std::ofstream out(prefix);
+    std::string line;
+    int scans = 0;
+    while (std::getline(in, line) && scans < 4000) {
+      if (line.rfind("FLASER", 0) == 0) ++scans;
+      out << line << "\n";
+    }
+    ASSERT_EQ(scans, 4000);
+  }
+  const std::string poses = dir + "/poses.txt";
+  auto [status, out] = testing::RunCommand(
+      {testing::BinaryPath("seekmap-eval"), "slam", "--log", prefix, "--out", poses});
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << out;
+  EXPECT_THAT(out, ::testing::HasSubstr("real-time factor"));
+
+  int lines = 0;
+  {
+    std::ifstream in(poses);
+    std::string line;
+    while (std::getline(in, line)) ++lines;
+  }
+  EXPECT_EQ(lines, 4000) << "one pose per laser scan";
+
+  auto [rstatus, rout] =
+      testing::RunCommand({testing::BinaryPath("seekmap-eval"), "relations", "--poses", poses,
+                           "--relations", data + "/intel.relations", "--allow-missing"});
+  ASSERT_TRUE(WIFEXITED(rstatus) && WEXITSTATUS(rstatus) == 0) << rout;
+  std::smatch m;
+  ASSERT_TRUE(
+      std::regex_search(rout, m, std::regex(R"(translational error \[m\]\s+mean\s+([0-9.]+))")))
+      << rout;
+  const double translational = std::stod(m[1]);
+  ASSERT_TRUE(
+      std::regex_search(rout, m, std::regex(R"(rotational error \[deg\]\s+mean\s+([0-9.]+))")))
+      << rout;
+  const double rotational = std::stod(m[1]);
+  std::cout << "intel prefix: translational " << translational << " m, rotational " << rotational
+            << " deg\n"
+            << out << rout;
+  EXPECT_LT(translational, SLAM_PREFIX_MAX_TRANSLATIONAL_M);
+  EXPECT_LT(rotational, SLAM_PREFIX_MAX_ROTATIONAL_DEG);
+}
+
+}  // namespace
+}  // namespace seekmap
