@@ -8,7 +8,7 @@
 
 #include <filesystem>
 #include <fstream>
-#include <regex>
+#include <sstream>
 #include <string>
 
 #include "gmock/gmock.h"
@@ -17,6 +17,22 @@
 
 namespace seekmap {
 namespace {
+
+// The number after "mean" on the report line that starts with `label`, or
+// -1. (No std::regex: GCC 12 warns inside it under the sanitizer build.)
+double MeanAfter(const std::string& report, const std::string& label) {
+  std::istringstream lines(report);
+  std::string line;
+  while (std::getline(lines, line)) {
+    if (line.rfind(label, 0) != 0) continue;
+    std::istringstream words(line.substr(label.size()));
+    std::string word;
+    while (words >> word) {
+      if (word == "mean" && words >> word) return std::stod(word);
+    }
+  }
+  return -1.0;
+}
 
 TEST(SlamRegressionTest, IntelPrefixAccuracyAndPoseCount) {
   const std::string data = testing::DataDir() + "/slam/intel";
@@ -56,15 +72,10 @@ TEST(SlamRegressionTest, IntelPrefixAccuracyAndPoseCount) {
       testing::RunCommand({testing::BinaryPath("seekmap-eval"), "relations", "--poses", poses,
                            "--relations", data + "/intel.relations", "--allow-missing"});
   ASSERT_TRUE(WIFEXITED(rstatus) && WEXITSTATUS(rstatus) == 0) << rout;
-  std::smatch m;
-  ASSERT_TRUE(
-      std::regex_search(rout, m, std::regex(R"(translational error \[m\]\s+mean\s+([0-9.]+))")))
-      << rout;
-  const double translational = std::stod(m[1]);
-  ASSERT_TRUE(
-      std::regex_search(rout, m, std::regex(R"(rotational error \[deg\]\s+mean\s+([0-9.]+))")))
-      << rout;
-  const double rotational = std::stod(m[1]);
+  const double translational = MeanAfter(rout, "translational error [m]");
+  const double rotational = MeanAfter(rout, "rotational error [deg]");
+  ASSERT_GE(translational, 0.0) << rout;
+  ASSERT_GE(rotational, 0.0) << rout;
   std::cout << "intel prefix: translational " << translational << " m, rotational " << rotational
             << " deg\n"
             << out << rout;
