@@ -16,7 +16,7 @@ add_library(seekmap_daemon STATIC
   sensor_intake.cc)
 target_include_directories(seekmap_daemon PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seekmap_daemon
-  PUBLIC seekmap_proto seekmap_store seekmap_sensors seekmap_common seekmap_replay seekmap_mapping
+  PUBLIC seekmap_proto seekmap_store seekmap_sensors seekmap_common seekmap_replay seekmap_sim seekmap_mapping
          gRPC::grpc++ absl::status absl::statusor absl::synchronization
   PRIVATE gRPC::grpc++_reflection PkgConfig::SYSTEMD PkgConfig::HTTPLIB absl::strings
           Threads::Threads seekmap_flags)

@@ -172,6 +172,24 @@ absl::Status ValidateAndFill(v1::DaemonConfig* c, const Locator& at, const FlagO
                                           replay->speed()));
   }
   if (!replay->has_skip_malformed()) replay->set_skip_malformed(false);
+
+  v1::SimulatorConfig* sim = c->mutable_sim();
+  if (!sim->has_enabled()) sim->set_enabled(true);
+  if (!sim->has_floor_plan()) sim->set_floor_plan("");
+  if (!sim->has_floor_plan_resolution_m()) sim->set_floor_plan_resolution_m(0.05);
+  if (!std::isfinite(sim->floor_plan_resolution_m()) || sim->floor_plan_resolution_m() < 0.005 ||
+      sim->floor_plan_resolution_m() > 1.0) {
+    return Invalid(at.Where(*c, "sim.floor_plan_resolution_m"),
+                   absl::StrCat("must be in 0.005..1 (metres per pixel), got ",
+                                sim->floor_plan_resolution_m()));
+  }
+  if (!sim->has_speed()) sim->set_speed(1.0);
+  if (!std::isfinite(sim->speed()) || sim->speed() < 0.0 || sim->speed() > 1000.0) {
+    return Invalid(
+        at.Where(*c, "sim.speed", flag(flags.sim_speed.has_value(), "--sim-speed")),
+        absl::StrCat("must be in 0..1000 (0 = as fast as possible), got ", sim->speed()));
+  }
+  if (!sim->has_seed()) sim->set_seed(1);
   return absl::OkStatus();
 }
 
@@ -182,6 +200,9 @@ void ApplyOverrides(const FlagOverrides& f, v1::DaemonConfig* c) {
   if (f.replay_file) c->mutable_replay()->set_file(*f.replay_file);
   if (f.replay_speed) c->mutable_replay()->set_speed(*f.replay_speed);
   if (f.replay_skip_malformed) c->mutable_replay()->set_skip_malformed(*f.replay_skip_malformed);
+  if (f.sim_enabled) c->mutable_sim()->set_enabled(*f.sim_enabled);
+  if (f.sim_floor_plan) c->mutable_sim()->set_floor_plan(*f.sim_floor_plan);
+  if (f.sim_speed) c->mutable_sim()->set_speed(*f.sim_speed);
 }
 
 }  // namespace

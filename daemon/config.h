@@ -18,6 +18,9 @@ struct FlagOverrides {
   std::optional<std::string> replay_file;
   std::optional<double> replay_speed;
   std::optional<bool> replay_skip_malformed;
+  std::optional<bool> sim_enabled;
+  std::optional<std::string> sim_floor_plan;
+  std::optional<double> sim_speed;
 };
 
 // Default configuration file; a missing default file is not an error.

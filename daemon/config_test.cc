@@ -27,6 +27,36 @@ TEST(ConfigTest, EmptyConfigGivesDocumentedDefaults) {
   EXPECT_EQ(c->shutdown_grace_ms(), 3000u);
 }
 
+TEST(ConfigTest, SimulatorIsTheDefaultSource) {
+  auto c = ParseConfig("", "test.conf", {});
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_TRUE(c->sim().enabled());
+  EXPECT_EQ(c->sim().floor_plan(), "");
+  EXPECT_EQ(c->sim().floor_plan_resolution_m(), 0.05);
+  EXPECT_EQ(c->sim().speed(), 1.0);
+  EXPECT_EQ(c->sim().seed(), 1u);
+}
+
+TEST(ConfigTest, SimulatorFlagsAndErrors) {
+  FlagOverrides flags;
+  flags.sim_enabled = false;
+  flags.sim_speed = 4.0;
+  auto c = ParseConfig("sim { floor_plan: \"plan.png\" }\n", "test.conf", flags);
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_FALSE(c->sim().enabled());
+  EXPECT_EQ(c->sim().speed(), 4.0);
+  EXPECT_EQ(c->sim().floor_plan(), "plan.png");
+
+  auto bad = ParseConfig("\nsim {\n  floor_plan_resolution_m: 0\n}\n", "my.conf", {});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_THAT(Message(bad.status()), HasSubstr("my.conf:3: sim.floor_plan_resolution_m"));
+  FlagOverrides fast;
+  fast.sim_speed = -1.0;
+  auto bad_flag = ParseConfig("", "my.conf", fast);
+  ASSERT_FALSE(bad_flag.ok());
+  EXPECT_THAT(Message(bad_flag.status()), HasSubstr("--sim-speed"));
+}
+
 TEST(ConfigTest, ParsesValues) {
   auto c = ParseConfig(R"(
     listen: "0.0.0.0:6000"

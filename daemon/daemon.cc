@@ -6,6 +6,7 @@
 #include "absl/strings/str_join.h"
 #include "daemon/log.h"
 #include "drivers/replay/carmen_replay_source.h"
+#include "drivers/sim/simulator_source.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/server_builder.h"
 
@@ -55,6 +56,18 @@ absl::StatusOr<std::unique_ptr<Daemon>> Daemon::Create(const v1::DaemonConfig& c
                           absl::StrCat("replay.file: ", std::string(replay.status().message())));
     }
     source = std::move(*replay);
+  } else if (config.sim().enabled()) {
+    drivers::SimulatorOptions options;
+    options.floor_plan_path = config.sim().floor_plan();
+    options.floor_plan_resolution_m = config.sim().floor_plan_resolution_m();
+    options.speed = config.sim().speed();
+    options.seed = config.sim().seed();
+    auto sim = drivers::SimulatorSource::Create(options);
+    if (!sim.ok()) {
+      return absl::Status(sim.status().code(),
+                          absl::StrCat("sim: ", std::string(sim.status().message())));
+    }
+    source = std::move(*sim);
   }
   d->intake_ = std::make_unique<SensorIntake>(std::move(source), &d->queue_);
   std::unique_ptr<mapping::MapBuilder> builder;
@@ -116,7 +129,7 @@ std::string Daemon::StatusLine() const {
   const auto unhealthy = UnhealthyLoops();
   const auto progress = intake_->Progress();
   std::string source = progress->kind;
-  if (progress->kind == "replay") {
+  if (progress->kind == "replay" || progress->kind == "sim") {
     absl::StrAppend(&source, " ", static_cast<int>(progress->fraction * 100.0 + 0.5), "%");
     if (progress->state == sensors::SourceState::kFinished) absl::StrAppend(&source, " done");
     if (progress->state == sensors::SourceState::kFailed) absl::StrAppend(&source, " FAILED");

@@ -47,6 +47,13 @@ Options (a flag wins over the configuration file):
   --replay FILE          replay a CARMEN log (.clf) as the sensor source
   --replay-speed X       replay speed factor (1 = real time, 0 = flat out)
   --replay-skip-malformed  skip and count malformed log lines instead of failing
+  --sim-floor-plan FILE  simulate a robot touring this floor plan (grey >= 250
+                         free, 0.05 m/px) instead of the built-in flat
+  --sim-speed X          simulation speed factor (1 = real time, 0 = flat out)
+  --no-sim               no simulator: without --replay there is no source
+
+Sensor source: --replay FILE if given; otherwise the built-in simulator
+(a robot exploring a small flat), unless --no-sim.
   --check-config         validate the configuration, print it, exit
   --print-default-config print the configuration with every default, exit
   --version              print the version, exit
@@ -125,6 +132,21 @@ int ParseArgs(int argc, char** argv, Args* args) {
       args->overrides.replay_speed = speed;
     } else if (arg == "--replay-skip-malformed") {
       args->overrides.replay_skip_malformed = true;
+    } else if (arg == "--no-sim") {
+      args->overrides.sim_enabled = false;
+    } else if (arg == "--sim-floor-plan") {
+      if (!need("--sim-floor-plan")) return 2;
+      args->overrides.sim_floor_plan = value;
+    } else if (arg == "--sim-speed") {
+      if (!need("--sim-speed")) return 2;
+      double speed = 0;
+      const char* end = value.data() + value.size();
+      auto [ptr, ec] = std::from_chars(value.data(), end, speed);
+      if (ec != std::errc() || ptr != end) {
+        std::cerr << "seekmapd: --sim-speed: '" << value << "' is not a number\n";
+        return 2;
+      }
+      args->overrides.sim_speed = speed;
     } else {
       std::cerr << "seekmapd: unknown option '" << argv[i] << "' (see --help)\n";
       return 2;
@@ -184,11 +206,20 @@ int main(int argc, char** argv) {
           : std::string("off");
   std::cout << "seekmapd: listening grpc=" << (*daemon)->grpc_address() << " rest=" << rest
             << std::endl;
+  std::string source;
+  if (!config->replay().file().empty()) {
+    source =
+        absl::StrCat("replaying ", config->replay().file(), " at ", config->replay().speed(), "x");
+  } else if (config->sim().enabled()) {
+    source = absl::StrCat("simulating ",
+                          config->sim().floor_plan().empty() ? std::string("the built-in flat")
+                                                             : config->sim().floor_plan(),
+                          " at ", config->sim().speed(), "x");
+  } else {
+    source = "no sensor source (pass --replay FILE, or drop --no-sim)";
+  }
   LogInfo(absl::StrCat("seekmapd ", SEEKMAP_VERSION, " serving; state in ", config->state_dir(),
-                       config->replay().file().empty()
-                           ? std::string("; no sensor source (pass --replay FILE)")
-                           : absl::StrCat("; replaying ", config->replay().file(), " at ",
-                                          config->replay().speed(), "x")));
+                       "; ", source));
   notifier.Ready((*daemon)->StatusLine());
 
   // Main thread: feed the watchdog only while every loop is healthy, keep

@@ -6,8 +6,12 @@ SensorIntake::SensorIntake(std::unique_ptr<sensors::SensorSourceInterface> sourc
                            MessageQueue* out)
     : source_(std::move(source)), out_(out) {
   auto idle = std::make_shared<sensors::SourceProgress>();
-  idle->kind = source_ ? "replay" : "none";
-  idle->state = source_ ? sensors::SourceState::kRunning : sensors::SourceState::kIdle;
+  if (source_) {
+    *idle = source_->Progress();
+  } else {
+    idle->kind = "none";
+    idle->state = sensors::SourceState::kIdle;
+  }
   progress_.Publish(std::move(idle));
 }
 

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -467,6 +468,32 @@ TEST(DaemonReplayTest, ReplaysIntelLogWithProgress) {
   // At 100x, 1.5 s of wall time is about 150 s of log.
   EXPECT_GT(later.source().log_time_s() - first.source().log_time_s(), 75.0);
   EXPECT_TRUE(later.healthy());
+}
+
+TEST(DaemonSimulatorTest, BuiltInDefaultSimulatesTheFlatAndMapsIt) {
+  // No --replay and no --no-sim: the built-in default, the simulated flat.
+  const std::string dir = testing::MakeTempDir("sim");
+  DaemonProcess::Options options;
+  options.state_dir = dir;
+  options.simulator = true;
+  options.extra_args = {"--sim-speed", "10"};
+  auto d = DaemonProcess::Start(options);
+  ASSERT_TRUE(d.ok()) << d.status();
+  auto robot = v1::RobotService::NewStub((*d)->Channel());
+  v1::GetStatusResponse status;
+  for (int i = 0; i < 100; ++i) {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(robot->GetStatus(&ctx, {}, &status).ok());
+    if (status.source().laser_scans() >= 100) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  EXPECT_EQ(status.source().kind(), "sim");
+  EXPECT_THAT(status.source().description(), HasSubstr("built-in flat"));
+  EXPECT_GE(status.source().laser_scans(), 100u);
+  EXPECT_GT(status.source().progress(), 0.0);
+  // The robot has driven: SLAM's pose left the start.
+  EXPECT_GT(std::hypot(status.pose().x_m(), status.pose().y_m()), 0.2);
+  EXPECT_TRUE(status.healthy());
 }
 
 }  // namespace

@@ -62,6 +62,7 @@ absl::StatusOr<std::unique_ptr<DaemonProcess>> DaemonProcess::Start(const Option
       BinaryPath("seekmapd"), "--state-dir",   options.state_dir, "--listen",
       "127.0.0.1:0",          "--rest-listen", "127.0.0.1:0"};
   for (const auto& a : options.extra_args) args.push_back(a);
+  if (!options.simulator) args.push_back("--no-sim");
   std::vector<std::string> env;
   for (char** e = environ; *e != nullptr; ++e) env.emplace_back(*e);
   for (const auto& e : options.env) env.push_back(e);

@@ -30,6 +30,10 @@ class DaemonProcess {
   struct Options {
     std::string state_dir;  // required
     std::vector<std::string> extra_args;
+    // Run the built-in simulator as the source (seekmapd's default). Off by
+    // default here (--no-sim) so tests that don't need sensor data don't pay
+    // for it; ignored when extra_args give --replay.
+    bool simulator = false;
     // Extra environment, "NAME=value".
     std::vector<std::string> env;
     std::chrono::milliseconds start_timeout{15000};
