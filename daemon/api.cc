@@ -1,6 +1,10 @@
 #include "daemon/api.h"
 
+#include <algorithm>
+#include <cmath>
 #include <exception>
+#include <thread>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "core/common/names.h"
@@ -306,6 +310,93 @@ grpc::Status SeekmapApi::DeleteMap(const v1::DeleteMapRequest& req,
     if (!valid.ok()) return ToGrpc(valid);
     absl::MutexLock lock(&maps_mu_);
     return ToGrpc(deps_.store->DeleteMap(req.name()));
+  });
+}
+
+grpc::Status SeekmapApi::GetTrajectory(const v1::GetTrajectoryRequest& req,
+                                       v1::GetTrajectoryResponse* resp) noexcept {
+  return Guard("GetTrajectory", [&]() -> grpc::Status {
+    if (req.stride() > 10000) {
+      return InvalidArgument(absl::StrCat("stride: must be in 0..10000, got ", req.stride()));
+    }
+    if (req.max_poses() > 1000000) {
+      return InvalidArgument(
+          absl::StrCat("max_poses: must be in 0..1000000, got ", req.max_poses()));
+    }
+    const size_t stride = std::max<uint32_t>(req.stride(), 1);
+    const size_t max_poses = req.max_poses() == 0 ? 100000 : req.max_poses();
+    std::vector<std::pair<double, sensors::Pose2>> poses;
+    if (const mapping::MapBuilder* builder = deps_.mapping->map_builder()) {
+      // MapBuilder::Trajectory is thread-safe; it holds the builder's lock
+      // only for the copy (about 1 ms for the whole Intel log).
+      for (const auto& p : builder->Trajectory()) {
+        poses.push_back({p.timestamp_s, {p.pose.x, p.pose.y, p.pose.theta}});
+      }
+      resp->set_optimised(true);
+    } else {
+      auto copied = deps_.mapping->commands().Post<std::vector<sensors::Pose2>>(
+          [](MappingState& s) -> absl::StatusOr<std::vector<sensors::Pose2>> {
+            return s.trajectory;
+          });
+      auto got = AwaitCommand(copied, deps_.command_timeout, "mapping");
+      if (!got.ok()) return ToGrpc(got.status());
+      for (const auto& p : *got) poses.push_back({0.0, p});
+    }
+    resp->set_total_poses(poses.size());
+    std::vector<size_t> picked;
+    for (size_t i = 0; i < poses.size(); i += stride) picked.push_back(i);
+    if (!poses.empty() && picked.back() != poses.size() - 1) picked.push_back(poses.size() - 1);
+    const size_t first = picked.size() > max_poses ? picked.size() - max_poses : 0;
+    resp->mutable_poses()->Reserve(static_cast<int>(picked.size() - first));
+    for (size_t k = first; k < picked.size(); ++k) {
+      const auto& [t, pose] = poses[picked[k]];
+      v1::TimedPose* out = resp->add_poses();
+      out->set_timestamp_s(t);
+      out->mutable_pose()->set_x_m(pose.x);
+      out->mutable_pose()->set_y_m(pose.y);
+      out->mutable_pose()->set_theta_rad(pose.theta);
+    }
+    return grpc::Status::OK;
+  });
+}
+
+grpc::Status SeekmapApi::StreamPose(const v1::StreamPoseRequest& req,
+                                    const std::function<bool(const v1::PoseUpdate&)>& write,
+                                    const std::function<bool()>& cancelled) noexcept {
+  return Guard("StreamPose", [&]() -> grpc::Status {
+    if (!std::isfinite(req.rate_hz()) || req.rate_hz() < 0.0 || req.rate_hz() > 50.0) {
+      return InvalidArgument(absl::StrCat("rate_hz: must be in 0..50, got ", req.rate_hz()));
+    }
+    const double rate = req.rate_hz() == 0.0 ? 10.0 : req.rate_hz();
+    const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(1.0 / rate));
+    constexpr auto kHeartbeat = std::chrono::seconds(1);
+    std::shared_ptr<const MappingSnapshot> last;
+    auto last_sent = std::chrono::steady_clock::time_point{};
+    while (!shutting_down_.load() && !cancelled()) {
+      const auto now = std::chrono::steady_clock::now();
+      auto snap = deps_.mapping->Get();
+      const bool changed = !last || snap->laser_scans != last->laser_scans ||
+                           snap->odometry_readings != last->odometry_readings;
+      if (changed || now - last_sent >= kHeartbeat) {
+        v1::PoseUpdate update;
+        update.set_timestamp_s(snap->last_scan_time_s);
+        update.mutable_pose()->set_x_m(snap->pose.x);
+        update.mutable_pose()->set_y_m(snap->pose.y);
+        update.mutable_pose()->set_theta_rad(snap->pose.theta);
+        update.set_laser_scans(snap->laser_scans);
+        if (!write(update)) break;
+        last = std::move(snap);
+        last_sent = now;
+      }
+      // Short sleeps so that a shutdown or a cancel ends the stream quickly.
+      const auto wake = now + period;
+      while (std::chrono::steady_clock::now() < wake && !shutting_down_.load()) {
+        std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(
+            wake - std::chrono::steady_clock::now(), std::chrono::milliseconds(50)));
+      }
+    }
+    return grpc::Status::OK;
   });
 }
 

@@ -61,6 +61,15 @@ class SeekmapApi {
   grpc::Status SaveMap(const v1::SaveMapRequest& req, v1::MapInfo* resp) noexcept;
   grpc::Status LoadMap(const v1::LoadMapRequest& req, v1::MapInfo* resp) noexcept;
   grpc::Status DeleteMap(const v1::DeleteMapRequest& req, v1::DeleteMapResponse* resp) noexcept;
+  grpc::Status GetTrajectory(const v1::GetTrajectoryRequest& req,
+                             v1::GetTrajectoryResponse* resp) noexcept;
+
+  // Server stream: calls `write` with each PoseUpdate until `write` returns
+  // false (client gone), `cancelled` returns true, or the daemon shuts down.
+  // Blocks the calling API thread for the stream's life.
+  grpc::Status StreamPose(const v1::StreamPoseRequest& req,
+                          const std::function<bool(const v1::PoseUpdate&)>& write,
+                          const std::function<bool()>& cancelled) noexcept;
 
   // True while every real-time loop is healthy and the daemon is not
   // shutting down (the gRPC health service and the REST /v1/health use it).

@@ -18,6 +18,12 @@ class RobotServiceImpl final : public v1::RobotService::Service {
                          v1::GetStatusResponse* resp) override {
     return api_->GetStatus(*req, resp);
   }
+  grpc::Status StreamPose(grpc::ServerContext* ctx, const v1::StreamPoseRequest* req,
+                          grpc::ServerWriter<v1::PoseUpdate>* writer) override {
+    return api_->StreamPose(
+        *req, [writer](const v1::PoseUpdate& u) { return writer->Write(u); },
+        [ctx] { return ctx->IsCancelled(); });
+  }
 
  private:
   SeekmapApi* api_;
@@ -85,6 +91,10 @@ class MapServiceImpl final : public v1::MapService::Service {
   grpc::Status DeleteMap(grpc::ServerContext*, const v1::DeleteMapRequest* req,
                          v1::DeleteMapResponse* resp) override {
     return api_->DeleteMap(*req, resp);
+  }
+  grpc::Status GetTrajectory(grpc::ServerContext*, const v1::GetTrajectoryRequest* req,
+                             v1::GetTrajectoryResponse* resp) override {
+    return api_->GetTrajectory(*req, resp);
   }
 
  private:

@@ -68,6 +68,7 @@ Mapping::Mapping(MessageQueue* in, MappingState initial,
 void Mapping::Integrate(const sensors::SensorMessage& message) {
   if (const auto* scan = std::get_if<sensors::LaserScan>(&message)) {
     ++state_.laser_scans;
+    last_scan_time_s_ = scan->timestamp_s;
     if (scan->has_poses) {
       ++state_.odometry_readings;
       state_.pose = scan->robot_pose;
@@ -100,6 +101,7 @@ void Mapping::Cycle() {
   snap->laser_scans = state_.laser_scans;
   snap->odometry_readings = state_.odometry_readings;
   snap->pose = state_.pose;
+  snap->last_scan_time_s = last_scan_time_s_;
   snapshot_.Publish(std::move(snap));
 }
 

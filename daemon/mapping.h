@@ -31,6 +31,8 @@ struct MappingSnapshot {
   uint64_t laser_scans = 0;
   uint64_t odometry_readings = 0;
   sensors::Pose2 pose;
+  // Sensor time of the newest integrated scan, seconds (0 before the first).
+  double last_scan_time_s = 0.0;
 };
 
 // Storage format of MappingState (the blob of a stored map).
@@ -69,6 +71,7 @@ class Mapping {
   MappingState state_;
   std::unique_ptr<mapping::MapBuilder> builder_;
   uint64_t rejected_scans_ = 0;
+  double last_scan_time_s_ = 0.0;
   std::vector<sensors::SensorMessage> batch_;
   CommandQueue<MappingState> commands_{64};
   Snapshot<MappingSnapshot> snapshot_;

@@ -2,8 +2,11 @@
 
 #include <httplib.h>
 
+#include <algorithm>
 #include <charconv>
 #include <chrono>
+#include <cmath>
+#include <cstdint>
 #include <functional>
 
 #include "absl/strings/str_cat.h"
@@ -239,6 +242,64 @@ void RestGateway::RegisterRoutes() {
          Call<v1::RenameObjectRequest, v1::Object>(&SeekmapApi::RenameObject, api, object_id));
   s.Delete(R"(/v1/objects/([^/:]+))", Call<v1::DeleteObjectRequest, v1::DeleteObjectResponse>(
                                           &SeekmapApi::DeleteObject, api, object_id));
+
+  s.Get("/v1/trajectory",
+        Call<v1::GetTrajectoryRequest, v1::GetTrajectoryResponse>(
+            &SeekmapApi::GetTrajectory, api,
+            [](const httplib::Request& r, v1::GetTrajectoryRequest* req, httplib::Response& res) {
+              uint64_t v = 0;
+              if (r.has_param("stride")) {
+                if (!ParseId(r.get_param_value("stride"), "stride", &v, res)) return false;
+                req->set_stride(static_cast<uint32_t>(std::min<uint64_t>(v, UINT32_MAX)));
+              }
+              if (r.has_param("max_poses")) {
+                if (!ParseId(r.get_param_value("max_poses"), "max_poses", &v, res)) return false;
+                req->set_max_poses(static_cast<uint32_t>(std::min<uint64_t>(v, UINT32_MAX)));
+              }
+              return true;
+            }));
+  // Pose stream as newline-delimited JSON over a chunked response; ends when
+  // the client disconnects or the daemon stops.
+  s.Get("/v1/pose:stream", Safe([api](const httplib::Request& r, httplib::Response& res) {
+          v1::StreamPoseRequest req;
+          if (r.has_param("rate_hz")) {
+            const std::string text = r.get_param_value("rate_hz");
+            double rate = 0;
+            const char* end = text.data() + text.size();
+            auto [ptr, ec] = std::from_chars(text.data(), end, rate);
+            if (ec != std::errc() || ptr != end) {
+              SendStatus(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                                      absl::StrCat("rate_hz: '", text, "' is not a number")),
+                         res);
+              return;
+            }
+            req.set_rate_hz(rate);
+          }
+          if (!std::isfinite(req.rate_hz()) || req.rate_hz() < 0.0 || req.rate_hz() > 50.0) {
+            SendStatus(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                                    absl::StrCat("rate_hz: must be in 0..50, got ", req.rate_hz())),
+                       res);
+            return;
+          }
+          res.set_chunked_content_provider(
+              "application/x-ndjson", [api, req](size_t, httplib::DataSink& sink) {
+                // Runs until the client goes away (write fails) or shutdown.
+                api->StreamPose(
+                    req,
+                    [&sink](const v1::PoseUpdate& u) {
+                      std::string line;
+                      google::protobuf::util::JsonPrintOptions options;
+                      if (!google::protobuf::util::MessageToJsonString(u, &line, options).ok()) {
+                        return false;
+                      }
+                      line.push_back('\n');
+                      return sink.is_writable() && sink.write(line.data(), line.size());
+                    },
+                    [] { return false; });
+                sink.done();
+                return true;
+              });
+        }));
 
   s.Get("/v1/maps", Call(&SeekmapApi::ListMaps, api));
   s.Post("/v1/maps:save", Call(&SeekmapApi::SaveMap, api));

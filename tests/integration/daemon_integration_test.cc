@@ -494,6 +494,60 @@ TEST(DaemonSimulatorTest, BuiltInDefaultSimulatesTheFlatAndMapsIt) {
   // The robot has driven: SLAM's pose left the start.
   EXPECT_GT(std::hypot(status.pose().x_m(), status.pose().y_m()), 0.2);
   EXPECT_TRUE(status.healthy());
+
+  // The SLAM trajectory: one pose per scan, with sensor timestamps.
+  auto maps = v1::MapService::NewStub((*d)->Channel());
+  v1::GetTrajectoryRequest treq;
+  treq.set_stride(10);
+  v1::GetTrajectoryResponse traj;
+  {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(maps->GetTrajectory(&ctx, treq, &traj).ok());
+  }
+  EXPECT_TRUE(traj.optimised());
+  EXPECT_GE(traj.total_poses(), 100u);
+  ASSERT_GE(traj.poses_size(), 10);
+  EXPECT_LT(traj.poses(0).timestamp_s(), traj.poses(traj.poses_size() - 1).timestamp_s());
+  treq.set_stride(10001);
+  {
+    grpc::ClientContext ctx;
+    const grpc::Status bad = maps->GetTrajectory(&ctx, treq, &traj);
+    EXPECT_EQ(bad.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_THAT(bad.error_message(), HasSubstr("stride"));
+  }
+
+  // The pose stream delivers growing scan counts while the robot drives.
+  {
+    grpc::ClientContext ctx;
+    v1::StreamPoseRequest sreq;
+    sreq.set_rate_hz(20);
+    auto reader = robot->StreamPose(&ctx, sreq);
+    v1::PoseUpdate update;
+    std::vector<uint64_t> scans;
+    while (scans.size() < 5 && reader->Read(&update)) scans.push_back(update.laser_scans());
+    ctx.TryCancel();
+    ASSERT_EQ(scans.size(), 5u);
+    EXPECT_GT(scans.back(), scans.front());
+    EXPECT_GT(update.timestamp_s(), 0.0);
+  }
+
+  // REST mirror of the stream: newline-delimited JSON.
+  httplib::Client rest("127.0.0.1", (*d)->rest_port());
+  int lines = 0;
+  std::string buffer;
+  rest.Get("/v1/pose:stream?rate_hz=20", [&](const char* data, size_t n) {
+    buffer.append(data, n);
+    for (size_t nl; (nl = buffer.find('\n')) != std::string::npos;) {
+      EXPECT_THAT(buffer.substr(0, nl), HasSubstr("\"laserScans\""));
+      buffer.erase(0, nl + 1);
+      ++lines;
+    }
+    return lines < 3;  // false ends the download
+  });
+  EXPECT_GE(lines, 3);
+  auto bad_rate = rest.Get("/v1/pose:stream?rate_hz=500");
+  ASSERT_TRUE(bad_rate);
+  EXPECT_EQ(bad_rate->status, 400);
 }
 
 }  // namespace
