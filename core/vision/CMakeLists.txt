@@ -1,2 +1,29 @@
 # seekmap_vision: object teaching, RFCH detection, zoom planning and SIFT
 # verification (seed sections 4.1-4.3). Pure library: no files, no threads.
+
+# --- seekmap_vision_extra: teaching, zoom planning, SIFT verification ---
+# Teaching from two views (seed 4.1), zoom planning (seed 4.3) and SIFT
+# verification of zoomed views. Separate from seekmap_vision (RFCH detection)
+# so that the two can be built and reviewed apart. Pure: no files, no threads.
+add_library(seekmap_vision_extra STATIC
+  teaching.cc)
+target_include_directories(seekmap_vision_extra PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(seekmap_vision_extra
+  PUBLIC seekmap::opencv_core absl::status absl::statusor
+  PRIVATE seekmap::opencv_imgproc absl::strings absl::str_format seekmap_flags)
+
+if(SEEKMAP_BUILD_TESTS)
+  seekmap_add_test(NAME teaching_test SOURCES teaching_test.cc
+    LIBS seekmap_vision_extra seekmap::opencv_imgproc)
+  # Composites the KO8 training objects onto the KO8 negatives (800 pairs,
+  # about half a minute); skips loudly without the data.
+  seekmap_add_test(NAME teaching_ko8_test SOURCES teaching_ko8_test.cc
+    LIBS seekmap_vision_extra seekmap::opencv_imgcodecs LABELS eval)
+endif()
+
+if(SEEKMAP_BUILD_BENCHMARKS)
+  add_executable(teaching_benchmark teaching_benchmark.cc)
+  target_link_libraries(teaching_benchmark
+    PRIVATE seekmap_vision_extra seekmap::opencv_imgproc benchmark::benchmark seekmap_flags)
+  set_target_properties(teaching_benchmark PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+endif()
