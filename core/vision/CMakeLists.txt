@@ -6,7 +6,8 @@
 # verification of zoomed views. Separate from seekmap_vision (RFCH detection)
 # so that the two can be built and reviewed apart. Pure: no files, no threads.
 add_library(seekmap_vision_extra STATIC
-  teaching.cc)
+  teaching.cc
+  zoom_planner.cc)
 target_include_directories(seekmap_vision_extra PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seekmap_vision_extra
   PUBLIC seekmap::opencv_core absl::status absl::statusor
@@ -19,6 +20,7 @@ if(SEEKMAP_BUILD_TESTS)
   # about half a minute); skips loudly without the data.
   seekmap_add_test(NAME teaching_ko8_test SOURCES teaching_ko8_test.cc
     LIBS seekmap_vision_extra seekmap::opencv_imgcodecs LABELS eval)
+  seekmap_add_test(NAME zoom_planner_test SOURCES zoom_planner_test.cc LIBS seekmap_vision_extra)
 endif()
 
 if(SEEKMAP_BUILD_BENCHMARKS)
