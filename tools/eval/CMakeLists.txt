@@ -24,3 +24,17 @@ if(SEEKMAP_BUILD_TESTS)
   seekmap_add_test(NAME latency_stats_test SOURCES latency_stats_test.cc LIBS seekmap_eval_lib)
   seekmap_add_test(NAME relations_metric_test SOURCES relations_metric_test.cc LIBS seekmap_eval_lib)
 endif()
+
+# seekmap_eval_baselines: stock OpenCV detectors (hue-saturation
+# back-projection, SIFT + homography, multi-scale template matching) that the
+# detect command compares the RFCH detector with.
+add_library(seekmap_eval_baselines STATIC baselines.cc)
+target_include_directories(seekmap_eval_baselines PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(seekmap_eval_baselines
+  PUBLIC seekmap::opencv_core absl::status absl::statusor
+  PRIVATE seekmap::opencv_imgproc seekmap::opencv_features2d seekmap::opencv_calib3d
+          absl::strings seekmap_flags)
+if(SEEKMAP_BUILD_TESTS)
+  seekmap_add_test(NAME baselines_test SOURCES baselines_test.cc
+    LIBS seekmap_eval_baselines seekmap::opencv_imgproc)
+endif()
