@@ -6,12 +6,14 @@
 # verification of zoomed views. Separate from seekmap_vision (RFCH detection)
 # so that the two can be built and reviewed apart. Pure: no files, no threads.
 add_library(seekmap_vision_extra STATIC
+  sift_verifier.cc
   teaching.cc
   zoom_planner.cc)
 target_include_directories(seekmap_vision_extra PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seekmap_vision_extra
   PUBLIC seekmap::opencv_core absl::status absl::statusor
-  PRIVATE seekmap::opencv_imgproc absl::strings absl::str_format seekmap_flags)
+  PRIVATE seekmap::opencv_imgproc seekmap::opencv_features2d absl::strings absl::str_format
+          seekmap_flags)
 
 if(SEEKMAP_BUILD_TESTS)
   seekmap_add_test(NAME teaching_test SOURCES teaching_test.cc
@@ -21,6 +23,8 @@ if(SEEKMAP_BUILD_TESTS)
   seekmap_add_test(NAME teaching_ko8_test SOURCES teaching_ko8_test.cc
     LIBS seekmap_vision_extra seekmap::opencv_imgcodecs LABELS eval)
   seekmap_add_test(NAME zoom_planner_test SOURCES zoom_planner_test.cc LIBS seekmap_vision_extra)
+  seekmap_add_test(NAME sift_verifier_test SOURCES sift_verifier_test.cc
+    LIBS seekmap_vision_extra seekmap::opencv_imgproc)
 endif()
 
 if(SEEKMAP_BUILD_BENCHMARKS)
