@@ -26,6 +26,10 @@ absl::StatusOr<std::vector<ZoomWindow>> PlanZoomWindows(
   if (!std::isfinite(zoom) || zoom < 1.0) {
     return absl::InvalidArgumentError(absl::StrFormat("zoom must be >= 1, got %g", zoom));
   }
+  if (hypotheses.size() > static_cast<size_t>(kMaxZoomHypotheses)) {
+    return absl::InvalidArgumentError(absl::StrFormat("%d hypotheses, at most %d can be planned",
+                                                      hypotheses.size(), kMaxZoomHypotheses));
+  }
   for (size_t i = 0; i < hypotheses.size(); ++i) {
     const ZoomHypothesis& p = hypotheses[i];
     if (!(p.x >= 0.0 && p.x <= image_width && p.y >= 0.0 && p.y <= image_height)) {

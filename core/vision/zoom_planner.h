@@ -28,6 +28,8 @@ struct ZoomHypothesis {
   double range_m = 0.0;
 };
 
+inline constexpr int kMaxZoomHypotheses = 100;
+
 struct ZoomWindow {
   // Window of the wide view, inside the image: [x0, x0 + width] x [y0, y0 + height].
   double x0 = 0.0, y0 = 0.0, width = 0.0, height = 0.0;
@@ -49,8 +51,11 @@ struct ZoomWindow {
 // x and minimum y, so the greedy choice per step is the best possible step.
 // Each chosen window is then re-centred on the bounding box of what it covers
 // (clamped inside the image), which keeps the cover and centres the objects.
+// Cost O(n^3) time and memory for n hypotheses, meant for the tens a detector
+// returns per view; more than kMaxZoomHypotheses is an error.
 // Errors: zoom < 1 or not finite, image size <= 0, a hypothesis outside the
-// image. Boundary points count as covered (1e-9 px tolerance).
+// image, too many hypotheses. Boundary points count as covered (1e-9 px
+// tolerance).
 absl::StatusOr<std::vector<ZoomWindow>> PlanZoomWindows(
     const std::vector<ZoomHypothesis>& hypotheses, int image_width, int image_height, double zoom);
 

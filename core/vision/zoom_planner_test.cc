@@ -149,6 +149,11 @@ TEST(ZoomPlannerTest, Errors) {
             absl::StatusCode::kInvalidArgument);
   const absl::Status outside = PlanZoomWindows({{700, 10, 0, 0, 0}}, kWidth, kHeight, 2).status();
   EXPECT_NE(std::string(outside.message()).find("outside"), std::string::npos) << outside;
+  EXPECT_EQ(
+      PlanZoomWindows(std::vector<ZoomHypothesis>(kMaxZoomHypotheses + 1), kWidth, kHeight, 2.0)
+          .status()
+          .code(),
+      absl::StatusCode::kInvalidArgument);
   EXPECT_FALSE(SelectZoomLevels(-1.0).ok());
   EXPECT_FALSE(SelectZoomLevels(std::nan("")).ok());
   ZoomLevelOptions bad;
