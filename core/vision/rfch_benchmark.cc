@@ -1,0 +1,198 @@
+// RFCH detector speed (seed: 3-10 Hz at 320x240 on a 3 GHz PC). Baseline in
+// the same run: BM_VotesNaive builds each window's histogram from its
+// pixels; BM_Votes uses the cell-block decomposition (rfch_detector.h).
+// The ratio naive/fast is printed at the end.
+#include <chrono>
+#include <cstdio>
+#include <random>
+
+#include "benchmark/benchmark.h"
+#include "core/vision/rfch_detector.h"
+#include "opencv2/imgproc.hpp"
+
+namespace seekmap::vision {
+namespace {
+
+// A photo-like scene: smooth colour blobs plus noise, and an object made
+// of a part of it (so that the object's clusters match part of the scene,
+// as in a real search; a random object would make every pixel background).
+cv::Mat Scene(int w, int h, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  cv::Mat small(h / 16, w / 16, CV_8UC3);
+  for (int y = 0; y < small.rows; ++y) {
+    for (int x = 0; x < small.cols * 3; ++x) small.ptr<uint8_t>(y)[x] = rng() & 255;
+  }
+  cv::Mat scene;
+  cv::resize(small, scene, cv::Size(w, h), 0, 0, cv::INTER_CUBIC);
+  cv::Mat noise(h, w, CV_8UC3);
+  cv::randn(noise, 0, 12);
+  scene += noise;
+  return scene;
+}
+
+const ObjectModel& Model(int index) {
+  static std::vector<ObjectModel>* models = [] {
+    auto* out = new std::vector<ObjectModel>;
+    for (int i = 0; i < 10; ++i) {
+      const cv::Mat train = Scene(320, 240, 100 + i);
+      cv::Mat mask = cv::Mat::zeros(train.size(), CV_8UC1);
+      mask(cv::Rect(100 + 5 * i, 70, 90, 80)).setTo(255);
+      RfchOptions options;  // N = 80, d_max = 10
+      absl::StatusOr<ObjectModel> m = TrainObjectModel("object" + std::to_string(i), train, mask,
+                                                       *ParseDescriptorSet("6d"), options);
+      if (!m.ok()) std::abort();
+      out->push_back(*std::move(m));
+    }
+    return out;
+  }();
+  return (*models)[index];
+}
+
+const cv::Mat& TestScene(int width) {
+  static cv::Mat s320 = [] {
+    // The object region of model 0 pasted into another scene.
+    cv::Mat s = Scene(320, 240, 7);
+    Scene(320, 240, 100)(cv::Rect(100, 70, 90, 80)).copyTo(s(cv::Rect(180, 120, 90, 80)));
+    return s;
+  }();
+  static cv::Mat s640 = [] {
+    cv::Mat s;
+    cv::resize(s320, s, cv::Size(640, 480));
+    return s;
+  }();
+  return width == 320 ? s320 : s640;
+}
+
+const LabelImage& Labels() {
+  static LabelImage labels = [] {
+    LabelImage l;
+    const DescriptorImage d = *ComputeDescriptors(TestScene(320), Model(0).descriptors);
+    Quantiser(Model(0).clusters).Quantise(d.data.data(), d.width, d.height, &l);
+    return l;
+  }();
+  return labels;
+}
+
+double g_fast_seconds = 0, g_naive_seconds = 0;
+
+// The whole pipeline of one object at 320x240: descriptors, quantisation, votes.
+void BM_OneObject320(benchmark::State& state) {
+  const ObjectModel& model = Model(0);
+  const DetectorOptions options;
+  for (auto _ : state) {
+    const DescriptorImage d = *ComputeDescriptors(TestScene(320), model.descriptors);
+    LabelImage l;
+    Quantiser(model.clusters).Quantise(d.data.data(), d.width, d.height, &l);
+    VoteMatrix v = ComputeVotes(l, model, options);
+    benchmark::DoNotOptimize(v.votes.data());
+  }
+}
+BENCHMARK(BM_OneObject320)->Unit(benchmark::kMillisecond);
+
+// Shares of BM_OneObject320.
+void BM_Descriptors320(benchmark::State& state) {
+  for (auto _ : state) {
+    DescriptorImage d = *ComputeDescriptors(TestScene(320), Model(0).descriptors);
+    benchmark::DoNotOptimize(d.data.data());
+  }
+}
+BENCHMARK(BM_Descriptors320)->Unit(benchmark::kMillisecond);
+
+void BM_Quantise320(benchmark::State& state) {
+  const DescriptorImage d = *ComputeDescriptors(TestScene(320), Model(0).descriptors);
+  for (auto _ : state) {
+    LabelImage l;
+    Quantiser(Model(0).clusters).Quantise(d.data.data(), d.width, d.height, &l);
+    benchmark::DoNotOptimize(l.labels.data());
+  }
+  int fg = 0;
+  for (const int16_t v : Labels().labels) fg += v >= 0;
+  state.counters["object_px_share"] = static_cast<double>(fg) / Labels().labels.size();
+}
+BENCHMARK(BM_Quantise320)->Unit(benchmark::kMillisecond);
+
+void BM_QuantiseExhaustive320(benchmark::State& state) {
+  const DescriptorImage d = *ComputeDescriptors(TestScene(320), Model(0).descriptors);
+  for (auto _ : state) {
+    std::vector<int16_t> l(static_cast<size_t>(d.width) * d.height);
+    for (size_t i = 0; i < l.size(); ++i) {
+      l[i] = static_cast<int16_t>(NearestContainingCluster(Model(0).clusters, &d.data[i * d.dims]));
+    }
+    benchmark::DoNotOptimize(l.data());
+  }
+}
+BENCHMARK(BM_QuantiseExhaustive320)->Unit(benchmark::kMillisecond);
+
+// Histograms + matching (the vote matrix from a label image).
+void BM_Votes320(benchmark::State& state) {
+  const auto start = std::chrono::steady_clock::now();
+  int64_t n = 0;
+  for (auto _ : state) {
+    VoteMatrix v = ComputeVotes(Labels(), Model(0), DetectorOptions());
+    benchmark::DoNotOptimize(v.votes.data());
+    ++n;
+  }
+  g_fast_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / n;
+}
+BENCHMARK(BM_Votes320)->Unit(benchmark::kMillisecond);
+
+void BM_VotesNaive320(benchmark::State& state) {
+  const auto start = std::chrono::steady_clock::now();
+  int64_t n = 0;
+  for (auto _ : state) {
+    VoteMatrix v = ComputeVotesNaive(Labels(), Model(0), DetectorOptions());
+    benchmark::DoNotOptimize(v.votes.data());
+    ++n;
+  }
+  g_naive_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / n;
+}
+BENCHMARK(BM_VotesNaive320)->Unit(benchmark::kMillisecond);
+
+// Matching alone: the vote matrix of a scene without object pixels has
+// empty blocks, so this is (nearly) the dense matching of every window.
+void BM_VotesMatchOnly320(benchmark::State& state) {
+  LabelImage empty = Labels();
+  std::fill(empty.labels.begin(), empty.labels.end(), static_cast<int16_t>(kBackgroundLabel));
+  for (auto _ : state) {
+    VoteMatrix v = ComputeVotes(empty, Model(0), DetectorOptions());
+    benchmark::DoNotOptimize(v.votes.data());
+  }
+}
+BENCHMARK(BM_VotesMatchOnly320)->Unit(benchmark::kMillisecond);
+
+// Ten objects (one descriptor set) at 640x480, split over state.range(0) threads.
+void BM_TenObjects640(benchmark::State& state) {
+  RfchDetector detector{DetectorOptions()};
+  std::vector<std::string> names;
+  for (int i = 0; i < 10; ++i) {
+    if (!detector.AddObject(Model(i)).ok()) std::abort();
+    names.push_back(Model(i).name);
+  }
+  for (auto _ : state) {
+    auto d = detector.Detect(TestScene(640), names, static_cast<int>(state.range(0)));
+    benchmark::DoNotOptimize(d->data());
+  }
+}
+BENCHMARK(BM_TenObjects640)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+}  // namespace seekmap::vision
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  using seekmap::vision::g_fast_seconds;
+  using seekmap::vision::g_naive_seconds;
+  if (g_fast_seconds > 0 && g_naive_seconds > 0) {
+    std::printf(
+        "vote matrix 320x240 (6D, N=80, d_max=10, window 40/20): fast %.3f ms (%.0f Hz), "
+        "naive %.3f ms, naive/fast = %.1fx\n",
+        1e3 * g_fast_seconds, 1.0 / g_fast_seconds, 1e3 * g_naive_seconds,
+        g_naive_seconds / g_fast_seconds);
+  }
+  return 0;
+}

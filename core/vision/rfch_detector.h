@@ -1,0 +1,130 @@
+// RFCH object detection (seed section 4.2): the scene is quantised with the
+// object's clusters, a window slides over it and each window's cooccurrence
+// histogram is matched against the object's (histogram intersection or
+// chi-square) into a vote matrix; the strongest window is the object.
+//
+// Speed: no window builds its histogram from scratch. With step = window / K
+// (K integer, default 2) the image is cut into step x step cells; every pixel
+// pair within d_max belongs to one unordered cell pair (c, c + r) with a
+// canonical relative offset r (r.y > 0, or r.y == 0 and r.x >= 0). The pair
+// counts of each such block (cell, r) are accumulated ONCE per scene as
+// sparse (bin, count) lists, enumerating only non-background pixels; a
+// window's histogram is then the sum of the blocks of the cell pairs inside
+// it (for K = 2: 4 cells + 6 cell pairs). Matching runs over the dense
+// histogram. ComputeVotesNaive enumerates each window's pairs directly; both
+// give identical integer counts, hence identical votes.
+#ifndef SEEKMAP_CORE_VISION_RFCH_DETECTOR_H_
+#define SEEKMAP_CORE_VISION_RFCH_DETECTOR_H_
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "core/vision/descriptors.h"
+#include "core/vision/rfch.h"
+#include "opencv2/core.hpp"
+
+namespace seekmap::vision {
+
+enum class Similarity {
+  kIntersection,  // sum_b min(h_model, h_window)
+  kChiSquare,     // 1 - 0.5 * sum_b (h_m - h_w)^2 / (h_m + h_w), in [0, 1]
+};
+
+struct DetectorOptions {
+  // Sliding window side, pixels at detection scale (seed: 40 at 320x240).
+  int window_px = 40;
+  // Window step, pixels; window_px must be a multiple (seed: 50% = 20).
+  int step_px = 20;
+  Similarity similarity = Similarity::kIntersection;
+  // Extension beyond the seed (0 = off, the seed's fixed window): the window
+  // side is this fraction of the object's smaller trained side (rounded to
+  // a multiple of 2 * 4 px, at least 8), step = window / 2.
+  double window_object_fraction = 0.0;
+  // Extension beyond the seed (false = seed): each bin's overlap is weighted
+  // by min(1, h_model / h_scene), h_scene = the histogram of the whole scene
+  // (a background likelihood ratio from the scene's own statistics, no
+  // negatives needed): pairs as common everywhere in the scene as in the
+  // object count less.
+  bool scene_ratio = false;
+  bool IsValid(std::string* error) const;
+};
+
+// One vote per window position: votes[row * cols + col]; the window of
+// (row, col) covers x in [col * step, col * step + window), likewise y.
+struct VoteMatrix {
+  int rows = 0;
+  int cols = 0;
+  int window_px = 0;
+  int step_px = 0;
+  std::vector<float> votes;
+  float At(int row, int col) const { return votes[static_cast<size_t>(row) * cols + col]; }
+};
+
+struct Hypothesis {
+  // Window centre, pixels of the scene given to the detector.
+  double x = 0;
+  double y = 0;
+  double score = 0;
+};
+
+// The options a model is searched with (resolves window_object_fraction).
+DetectorOptions EffectiveOptions(const ObjectModel& model, const DetectorOptions& options);
+
+// Votes of all windows fully inside `labels` (quantised with model.clusters).
+// `options` must be valid and already effective (EffectiveOptions).
+VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
+                        const DetectorOptions& options);
+// Same, each window's histogram built from its pixels: baseline and test
+// reference.
+VoteMatrix ComputeVotesNaive(const LabelImage& labels, const ObjectModel& model,
+                             const DetectorOptions& options);
+
+// Strongest window (score -inf and centre 0 for an empty matrix).
+Hypothesis Strongest(const VoteMatrix& votes);
+// Windows voting >= threshold that are 8-neighbourhood maxima, strongest first.
+std::vector<Hypothesis> Hypotheses(const VoteMatrix& votes, double threshold);
+
+struct Detection {
+  std::string name;
+  VoteMatrix votes;
+  Hypothesis strongest;
+  std::vector<Hypothesis> hypotheses;
+};
+
+// Several objects searched in one scene. Descriptor images are computed once
+// per scene and descriptor set, shared by the objects that use that set;
+// quantisation and voting are split over objects on `num_threads` threads
+// (1 = the calling thread only; the detector creates no other threads).
+class RfchDetector {
+ public:
+  explicit RfchDetector(const DetectorOptions& options);
+  RfchDetector(const RfchDetector&) = delete;
+  RfchDetector& operator=(const RfchDetector&) = delete;
+
+  // InvalidArgument for invalid options or a duplicate name.
+  absl::Status AddObject(ObjectModel model);
+  const ObjectModel* Find(const std::string& name) const;
+
+  // scene: BGR 8UC3 at detection scale. NotFound for an unknown name.
+  absl::StatusOr<std::vector<Detection>> Detect(const cv::Mat& scene_bgr,
+                                                const std::vector<std::string>& names,
+                                                int num_threads = 1) const;
+
+ private:
+  DetectorOptions options_;
+  std::vector<std::unique_ptr<ObjectModel>> models_;
+  std::map<std::string, int> by_name_;
+};
+
+// Runs fn(i) for i in [0, n) on num_threads threads (the calling one and
+// num_threads - 1 it starts and joins).
+void ParallelFor(int n, int num_threads, const std::function<void(int)>& fn);
+
+}  // namespace seekmap::vision
+
+#endif  // SEEKMAP_CORE_VISION_RFCH_DETECTOR_H_

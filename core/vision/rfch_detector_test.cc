@@ -1,0 +1,189 @@
+#include "core/vision/rfch_detector.h"
+
+#include <random>
+
+#include "gtest/gtest.h"
+#include "opencv2/imgproc.hpp"
+
+namespace seekmap::vision {
+namespace {
+
+// A model with n clusters and a random normalised histogram; only the
+// cluster count matters to the vote computation.
+ObjectModel RandomModel(int n, int d_max, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  ObjectModel m;
+  m.name = "random";
+  m.d_max_px = d_max;
+  m.clusters.dims = 1;
+  m.clusters.centres.assign(n, 0.0f);
+  m.clusters.radius_sq.assign(n, 1.0f);
+  m.histogram.resize(NumPairBins(n));
+  double sum = 0;
+  for (float& h : m.histogram) {
+    h = static_cast<float>(rng() % 1000);
+    sum += h;
+  }
+  for (float& h : m.histogram) h = static_cast<float>(h / sum * 0.7);
+  m.object_width = 90;
+  m.object_height = 70;
+  return m;
+}
+
+LabelImage RandomLabels(int w, int h, int n, double background, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  LabelImage l;
+  l.width = w;
+  l.height = h;
+  l.labels.resize(static_cast<size_t>(w) * h);
+  // Blocky labels (like real scenes) plus per-pixel noise.
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const int patch = static_cast<int>((x / 7) * 31 + (y / 5) * 17) % n;
+      const int label = u(rng) < 0.3 ? static_cast<int>(rng() % n) : patch;
+      l.labels[static_cast<size_t>(y) * w + x] =
+          static_cast<int16_t>(u(rng) < background ? kBackgroundLabel : label);
+    }
+  }
+  return l;
+}
+
+struct Case {
+  int n, d_max, window, step, width, height;
+  Similarity similarity;
+  bool scene_ratio;
+};
+
+TEST(RfchDetectorTest, FastVotesEqualNaiveVotesExactly) {
+  const Case cases[] = {
+      {80, 10, 40, 20, 320, 240, Similarity::kIntersection, false},
+      {40, 10, 40, 20, 173, 131, Similarity::kChiSquare, false},     // ragged border
+      {20, 0, 40, 20, 160, 120, Similarity::kIntersection, false},   // label histogram
+      {30, 25, 60, 20, 140, 100, Similarity::kIntersection, false},  // 3x3 cells, reach 2
+      {30, 7, 40, 10, 150, 110, Similarity::kIntersection, false},   // 4x4 cells, reach 1
+      {30, 7, 40, 10, 150, 110, Similarity::kIntersection, true},
+      {80, 10, 40, 20, 160, 120, Similarity::kIntersection, true},
+  };
+  uint64_t seed = 11;
+  for (const Case& c : cases) {
+    const ObjectModel model = RandomModel(c.n, c.d_max, seed++);
+    const LabelImage labels = RandomLabels(c.width, c.height, c.n, 0.4, seed++);
+    DetectorOptions options;
+    options.window_px = c.window;
+    options.step_px = c.step;
+    options.similarity = c.similarity;
+    options.scene_ratio = c.scene_ratio;
+    const VoteMatrix fast = ComputeVotes(labels, model, options);
+    const VoteMatrix naive = ComputeVotesNaive(labels, model, options);
+    ASSERT_EQ(fast.rows, naive.rows);
+    ASSERT_EQ(fast.cols, naive.cols);
+    ASSERT_EQ(fast.rows, (c.height - c.window) / c.step + 1);
+    ASSERT_EQ(fast.votes, naive.votes)
+        << "n " << c.n << " d_max " << c.d_max << " ratio " << c.scene_ratio;
+    double max_vote = 0;
+    for (const float v : fast.votes) max_vote = std::max<double>(max_vote, v);
+    EXPECT_GT(max_vote, 0.0);
+  }
+}
+
+TEST(RfchDetectorTest, EmptyMatrixWhenTheSceneIsSmallerThanTheWindow) {
+  const ObjectModel model = RandomModel(10, 10, 1);
+  const LabelImage labels = RandomLabels(30, 30, 10, 0.2, 2);
+  const VoteMatrix v = ComputeVotes(labels, model, DetectorOptions());
+  EXPECT_EQ(v.rows * v.cols, 0);
+  EXPECT_TRUE(std::isinf(Strongest(v).score));
+}
+
+// A textured, multi-coloured object pasted into random clutter.
+cv::Mat ObjectImage(uint64_t seed) {
+  cv::Mat obj(60, 80, CV_8UC3);
+  std::mt19937_64 rng(seed);
+  const cv::Scalar colours[4] = {{20, 40, 220}, {30, 200, 240}, {200, 60, 20}, {40, 180, 40}};
+  for (int y = 0; y < obj.rows; ++y) {
+    for (int x = 0; x < obj.cols; ++x) {
+      const cv::Scalar& c = colours[((x / 10) + (y / 12)) % 4];
+      obj.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uint8_t>(c[0] + rng() % 10),
+                                          static_cast<uint8_t>(c[1] + rng() % 10),
+                                          static_cast<uint8_t>(c[2] + rng() % 10));
+    }
+  }
+  return obj;
+}
+
+cv::Mat Clutter(int w, int h, uint64_t seed) {
+  cv::Mat img(h, w, CV_8UC3);
+  std::mt19937_64 rng(seed);
+  for (int y = 0; y < h; y += 8) {
+    for (int x = 0; x < w; x += 8) {
+      // Greyish clutter blocks: unlike the saturated object colours.
+      const int v = static_cast<int>(rng() % 200) + 30;
+      const int t = static_cast<int>(rng() % 30);
+      img(cv::Rect(x, y, std::min(8, w - x), std::min(8, h - y)))
+          .setTo(cv::Scalar(v, v + t / 2, v + t));
+    }
+  }
+  return img;
+}
+
+TEST(RfchDetectorTest, FindsAnObjectAtItsKnownPosition) {
+  const cv::Mat object = ObjectImage(3);
+  cv::Mat train = Clutter(200, 150, 4);
+  cv::Mat mask = cv::Mat::zeros(train.size(), CV_8UC1);
+  object.copyTo(train(cv::Rect(60, 45, 80, 60)));
+  mask(cv::Rect(60, 45, 80, 60)).setTo(255);
+  RfchOptions options;
+  options.kmeans.num_clusters = 30;
+  absl::StatusOr<ObjectModel> model =
+      TrainObjectModel("box", train, mask, *ParseDescriptorSet("6d"), options);
+  ASSERT_TRUE(model.ok()) << model.status();
+  // Training leaves the caller's image alone (a cv::Mat::zeros assignment to
+  // a shared header once blackened it in place).
+  EXPECT_EQ(cv::norm(train(cv::Rect(60, 45, 80, 60)), object, cv::NORM_INF), 0.0);
+  EXPECT_EQ(model->object_width, 80);
+  EXPECT_EQ(model->object_height, 60);
+  EXPECT_GT(model->threshold, 0.0);
+
+  RfchDetector detector{DetectorOptions()};
+  ASSERT_TRUE(detector.AddObject(*model).ok());
+  EXPECT_FALSE(detector.AddObject(*model).ok());  // duplicate name
+  for (const auto& [x0, y0] : std::vector<std::pair<int, int>>{{200, 140}, {20, 30}, {230, 10}}) {
+    cv::Mat scene = Clutter(320, 240, 5 + x0);
+    object.copyTo(scene(cv::Rect(x0, y0, 80, 60)));
+    absl::StatusOr<std::vector<Detection>> d = detector.Detect(scene, {"box"}, 2);
+    ASSERT_TRUE(d.ok()) << d.status();
+    ASSERT_EQ(d->size(), 1u);
+    const Hypothesis& h = (*d)[0].strongest;
+    EXPECT_GE(h.x, x0);
+    EXPECT_LE(h.x, x0 + 80);
+    EXPECT_GE(h.y, y0);
+    EXPECT_LE(h.y, y0 + 60);
+    ASSERT_FALSE((*d)[0].hypotheses.empty());
+    EXPECT_DOUBLE_EQ((*d)[0].hypotheses[0].score, h.score);
+  }
+  EXPECT_EQ(detector.Detect(Clutter(320, 240, 1), {"nope"}).status().code(),
+            absl::StatusCode::kNotFound);
+}
+
+TEST(RfchDetectorTest, ObjectSizedWindowAndOptionChecks) {
+  ObjectModel model = RandomModel(10, 10, 1);
+  DetectorOptions options;
+  options.window_object_fraction = 0.5;
+  const DetectorOptions e = EffectiveOptions(model, options);  // 0.5 * 70 = 35 -> 32
+  EXPECT_EQ(e.window_px, 32);
+  EXPECT_EQ(e.step_px, 16);
+  std::string error;
+  EXPECT_TRUE(e.IsValid(&error));
+  options = DetectorOptions();
+  options.step_px = 15;
+  EXPECT_FALSE(options.IsValid(&error));
+}
+
+TEST(RfchDetectorTest, ParallelForVisitsEveryIndexOnce) {
+  std::vector<int> hits(37, 0);
+  ParallelFor(37, 3, [&](int i) { hits[i]++; });
+  for (int h : hits) EXPECT_EQ(h, 1);
+}
+
+}  // namespace
+}  // namespace seekmap::vision
