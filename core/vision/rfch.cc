@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
@@ -11,36 +12,51 @@
 namespace seekmap::vision {
 
 Quantiser::Quantiser(const Clusters& clusters) : clusters_(clusters) {
-  constexpr int kBins = 256 >> kShift;
-  constexpr float kBinSize = 1 << kShift;
-  cell_begin_.assign(kBins * kBins + 1, 0);
   const int dims = clusters.dims;
-  for (int by = 0; by < kBins; ++by) {
-    for (int bx = 0; bx < kBins; ++bx) {
-      cell_begin_[by * kBins + bx] = static_cast<int32_t>(candidates_.size());
-      for (int k = 0; k < clusters.size(); ++k) {
-        const float* c = clusters.Centre(k);
-        // Squared distance from the centre's projection on channels 0 and 1
-        // to the cell's value rectangle (channel 1 = 0 for 1-D descriptors).
-        auto gap = [&](float v, int b) {
-          const float lo = b * kBinSize, hi = lo + kBinSize - 1;
-          return v < lo ? lo - v : v > hi ? v - hi : 0.0f;
-        };
-        const float g0 = gap(c[0], bx);
-        const float g1 = dims > 1 ? gap(c[1], by) : (by == 0 ? 0.0f : 1e9f);
-        if (g0 * g0 + g1 * g1 <= clusters.radius_sq[k]) {
-          candidates_.push_back(static_cast<int16_t>(k));
-        }
+  const int k = clusters.size();
+  // Axes: the channels of largest centre variance.
+  std::vector<std::pair<double, int>> spread;
+  for (int d = 0; d < dims; ++d) {
+    double mean = 0, sq = 0;
+    for (int c = 0; c < k; ++c) mean += clusters.Centre(c)[d];
+    mean /= std::max(1, k);
+    for (int c = 0; c < k; ++c)
+      sq += (clusters.Centre(c)[d] - mean) * (clusters.Centre(c)[d] - mean);
+    spread.emplace_back(-sq, d);
+  }
+  std::stable_sort(spread.begin(), spread.end());
+  num_axes_ = std::min(3, dims);
+  for (int i = 0; i < num_axes_; ++i) axes_[i] = spread[i].second;
+  int num_cells = 1;
+  for (int i = 0; i < num_axes_; ++i) num_cells *= kBins;
+  cell_begin_.assign(num_cells + 1, 0);
+  constexpr float kBinSize = 1 << kShift;
+  auto gap = [](float v, int b) {
+    const float lo = b * kBinSize, hi = lo + kBinSize - 1;
+    return v < lo ? lo - v : v > hi ? v - hi : 0.0f;
+  };
+  for (int cell = 0; cell < num_cells; ++cell) {
+    cell_begin_[cell] = static_cast<int32_t>(candidates_.size());
+    for (int c = 0; c < k; ++c) {
+      // Squared distance from the centre to the cell's box on the axes: a
+      // lower bound of its distance to any vector of the cell.
+      float g2 = 0;
+      int rest = cell;
+      for (int i = 0; i < num_axes_; ++i) {
+        const float g = gap(clusters.Centre(c)[axes_[i]], rest % kBins);
+        rest /= kBins;
+        g2 += g * g;
       }
+      if (g2 <= clusters.radius_sq[c]) candidates_.push_back(static_cast<int16_t>(c));
     }
   }
-  cell_begin_[kBins * kBins] = static_cast<int32_t>(candidates_.size());
+  cell_begin_[num_cells] = static_cast<int32_t>(candidates_.size());
 }
 
 int Quantiser::Label(const uint8_t* v) const {
-  constexpr int kBins = 256 >> kShift;
   const int dims = clusters_.dims;
-  const int cell = (dims > 1 ? (v[1] >> kShift) * kBins : 0) + (v[0] >> kShift);
+  int cell = 0;
+  for (int i = num_axes_ - 1; i >= 0; --i) cell = cell * kBins + (v[axes_[i]] >> kShift);
   int best = kBackgroundLabel;
   float best_d = std::numeric_limits<float>::max();
   for (int i = cell_begin_[cell]; i < cell_begin_[cell + 1]; ++i) {

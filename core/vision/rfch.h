@@ -24,10 +24,11 @@ struct LabelImage {
   int At(int x, int y) const { return labels[static_cast<size_t>(y) * width + x]; }
 };
 
-// Fast nearest-containing-centre quantiser: a 32 x 32 grid over the first
-// two descriptor channels lists, per grid cell, the clusters whose radius
-// sphere reaches that cell; a pixel only visits those, with partial-distance
-// early exit. Gives exactly NearestContainingCluster's labels.
+// Fast nearest-containing-centre quantiser: a grid over (up to) the three
+// descriptor channels along which the centres spread most (16 bins each)
+// lists, per grid cell, the clusters whose radius sphere reaches that cell;
+// a pixel visits only those, with partial-distance early exit. Gives
+// exactly NearestContainingCluster's labels. Keeps a reference to clusters.
 class Quantiser {
  public:
   explicit Quantiser(const Clusters& clusters);
@@ -35,9 +36,12 @@ class Quantiser {
   void Quantise(const uint8_t* descriptors, int width, int height, LabelImage* out) const;
 
  private:
-  static constexpr int kShift = 3;  // 256 >> 3 = 32 bins per axis
+  static constexpr int kShift = 4;  // 256 >> 4 = 16 bins per axis
+  static constexpr int kBins = 256 >> kShift;
   const Clusters& clusters_;
-  std::vector<int32_t> cell_begin_;  // 32 * 32 + 1
+  int num_axes_ = 0;
+  int axes_[3] = {0, 0, 0};
+  std::vector<int32_t> cell_begin_;  // kBins^num_axes + 1
   std::vector<int16_t> candidates_;
 };
 

@@ -197,29 +197,57 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   // rel_index(rx, 0) < rel_index(0, 0), unused otherwise.
   std::vector<int32_t> scratch(static_cast<size_t>(num_rel) * nbins, 0);
   std::vector<std::vector<int32_t>> touched(num_rel);
+  // rel_of[(uy * step + ux) * num_offsets + o]: relative-offset index of the
+  // pair (p, p + o) for p at (ux, uy) inside its cell, -1 beyond the reach;
+  // linear[o]: o as an index offset. No division in the pair loop.
+  const int num_offsets = static_cast<int>(offsets.size());
+  std::vector<int16_t> rel_of(static_cast<size_t>(step) * step * num_offsets);
+  std::vector<int> linear(num_offsets);
+  for (int o = 0; o < num_offsets; ++o) {
+    linear[o] = offsets[o].dy * labels.width + offsets[o].dx;
+  }
+  auto floor_div = [](int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); };
+  for (int uy = 0; uy < step; ++uy) {
+    for (int ux = 0; ux < step; ++ux) {
+      for (int o = 0; o < num_offsets; ++o) {
+        const int rx = floor_div(ux + offsets[o].dx, step),
+                  ry = floor_div(uy + offsets[o].dy, step);
+        rel_of[(static_cast<size_t>(uy) * step + ux) * num_offsets + o] =
+            static_cast<int16_t>(rx > reach || rx < -reach || ry > reach ? -1 : rel_index(rx, ry));
+      }
+    }
+  }
+  const int16_t* lab = labels.labels.data();
   std::vector<int> pixels;  // non-background pixel indices of one cell
   for (int cy = 0; cy < ncy; ++cy) {
     for (int cx = 0; cx < ncx; ++cx) {
       pixels.clear();
       for (int y = cy * step; y < (cy + 1) * step; ++y) {
-        const int16_t* row = labels.labels.data() + static_cast<size_t>(y) * labels.width;
+        const int16_t* row = lab + static_cast<size_t>(y) * labels.width;
         for (int x = cx * step; x < (cx + 1) * step; ++x) {
           if (row[x] >= 0) pixels.push_back(y * labels.width + x);
         }
       }
       if (pixels.empty()) continue;
+      // Cells whose d_max neighbourhood stays inside the grid area need no
+      // bounds checks.
+      const bool interior = cx * step - model.d_max_px >= 0 &&
+                            (cx + 1) * step + model.d_max_px <= x_end &&
+                            (cy + 1) * step + model.d_max_px <= y_end;
       for (const int p : pixels) {
         const int px = p % labels.width, py = p / labels.width;
-        const int a = labels.labels[p];
-        const int32_t* arow = bins.data() + static_cast<size_t>(a) * n;
-        for (const PairOffset& o : offsets) {
-          const int qx = px + o.dx, qy = py + o.dy;
-          if (qx < 0 || qx >= x_end || qy >= y_end) continue;
-          const int b = labels.labels[static_cast<size_t>(qy) * labels.width + qx];
-          if (b < 0) continue;
-          const int rx = qx / step - cx, ry = qy / step - cy;
-          if (rx > reach || rx < -reach || ry > reach) continue;
-          const int ri = rel_index(rx, ry);
+        const int16_t* rel =
+            rel_of.data() +
+            (static_cast<size_t>(py - cy * step) * step + (px - cx * step)) * num_offsets;
+        const int32_t* arow = bins.data() + static_cast<size_t>(lab[p]) * n;
+        for (int o = 0; o < num_offsets; ++o) {
+          if (!interior) {
+            const int qx = px + offsets[o].dx, qy = py + offsets[o].dy;
+            if (qx < 0 || qx >= x_end || qy >= y_end) continue;
+          }
+          const int b = lab[p + linear[o]];
+          const int ri = rel[o];
+          if (b < 0 || ri < 0) continue;
           const int bin = arow[b];
           int32_t& cnt = scratch[static_cast<size_t>(ri) * nbins + bin];
           if (cnt++ == 0) touched[ri].push_back(bin);

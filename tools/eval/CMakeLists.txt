@@ -3,6 +3,8 @@
 # argv)`; seekmap-eval: main.cc dispatching to them by name. The executable
 # lands in build/bin/seekmap-eval (outside tooling relies on that path).
 add_library(seekmap_eval_lib STATIC
+  detect_command.cc
+  ko8_command.cc
   latency_stats.cc
   load_command.cc
   relations_command.cc
@@ -14,7 +16,7 @@ target_link_libraries(seekmap_eval_lib
   PUBLIC seekmap_proto gRPC::grpc++ Eigen3::Eigen absl::status absl::statusor
   PRIVATE seekmap_daemon seekmap_mapping seekmap_replay absl::strings absl::str_format Threads::Threads
           seekmap_flags)
-target_link_libraries(seekmap_eval_lib PRIVATE seekmap_rooms seekmap::opencv_imgcodecs)
+target_link_libraries(seekmap_eval_lib PRIVATE seekmap_rooms seekmap_vision seekmap::opencv_imgcodecs)
 
 add_executable(seekmap-eval main.cc)
 target_link_libraries(seekmap-eval PRIVATE seekmap_eval_lib seekmap_flags)

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <string_view>
 
+#include "tools/eval/detect_command.h"
+#include "tools/eval/ko8_command.h"
 #include "tools/eval/load_command.h"
 #include "tools/eval/relations_command.h"
 #include "tools/eval/rooms_score_command.h"
@@ -26,6 +28,10 @@ struct Subcommand {
 
 // Later issues add detect, ko8, slam, relations, rooms, rooms-score here.
 constexpr auto kSubcommands = std::to_array<Subcommand>({
+    {"detect", "strongest hypothesis per scene (RFCH object detector or a baseline)",
+     seekmap::eval::RunDetect},
+    {"ko8", "object detection rate on CMU KO8 (plain or mosaic protocol)",
+     seekmap::eval::RunKo8Command},
     {"load", "gRPC load test of seekmapd; reports RPC latency and real-time loop misses",
      seekmap::eval::RunLoad},
     {"relations", "Kuemmerle et al. 2009 relations metric of estimated poses",
