@@ -11,14 +11,16 @@ add_library(seekmap_daemon STATIC
   log.cc
   mapping.cc
   notifier.cc
+  object_pipeline.cc
   periodic_loop.cc
   rest_gateway.cc
   sensor_intake.cc)
 target_include_directories(seekmap_daemon PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seekmap_daemon
   PUBLIC seekmap_proto seekmap_store seekmap_sensors seekmap_common seekmap_replay seekmap_sim seekmap_mapping
+         seekmap_vision seekmap_vision_extra
          gRPC::grpc++ absl::status absl::statusor absl::synchronization
-  PRIVATE gRPC::grpc++_reflection PkgConfig::SYSTEMD PkgConfig::HTTPLIB absl::strings
+  PRIVATE seekmap::opencv_imgcodecs gRPC::grpc++_reflection PkgConfig::SYSTEMD PkgConfig::HTTPLIB absl::strings
           Threads::Threads seekmap_flags)
 
 add_executable(seekmapd main.cc)

@@ -183,6 +183,106 @@ grpc::Status SeekmapApi::ClearLabel(const v1::ClearLabelRequest& req, v1::Room* 
   });
 }
 
+grpc::Status SeekmapApi::TeachObject(const v1::TeachObjectRequest& req,
+                                     v1::TeachObjectResponse* resp) noexcept {
+  return Guard("TeachObject", [&]() -> grpc::Status {
+    auto name = NormalizeLabel("name", req.name());
+    if (!name.ok()) return ToGrpc(name.status());
+    auto taught = daemon::TeachObject(*name, req.object_image(), req.background_image(),
+                                      req.mask_png(), req.dry_run(), deps_.objects);
+    if (!taught.ok()) return ToGrpc(taught.status());
+    const vision::TeachingResult& seg = taught->segmentation;
+    resp->set_threshold(static_cast<uint32_t>(std::max(seg.threshold, 0)));
+    resp->set_mask_pixels(static_cast<uint64_t>(seg.mask_pixels));
+    resp->set_bbox_x(static_cast<uint32_t>(seg.bounding_box.x));
+    resp->set_bbox_y(static_cast<uint32_t>(seg.bounding_box.y));
+    resp->set_bbox_width(static_cast<uint32_t>(seg.bounding_box.width));
+    resp->set_bbox_height(static_cast<uint32_t>(seg.bounding_box.height));
+    resp->set_clusters(static_cast<uint32_t>(taught->clusters));
+    resp->set_sift_keypoints(static_cast<uint32_t>(taught->sift_keypoints));
+    v1::Object* object = resp->mutable_object();
+    if (req.dry_run()) {
+      object->set_name(*name);
+      object->set_thumbnail_png(taught->thumbnail_png);
+      object->set_mask_png(taught->mask_png);
+      return grpc::Status::OK;
+    }
+    store::NewObject row;
+    row.name = *name;
+    row.model_version = kObjectModelFormatVersion;
+    row.model = std::move(taught->model);
+    row.thumbnail_png = taught->thumbnail_png;
+    row.mask_png = taught->mask_png;
+    auto stored = deps_.store->InsertObject(row);
+    if (!stored.ok()) return ToGrpc(stored.status());
+    ToProto(*stored, object);
+    object->set_thumbnail_png(taught->thumbnail_png);
+    object->set_mask_png(taught->mask_png);
+    return grpc::Status::OK;
+  });
+}
+
+grpc::Status SeekmapApi::DetectObjects(const v1::DetectObjectsRequest& req,
+                                       v1::DetectObjectsResponse* resp) noexcept {
+  return Guard("DetectObjects", [&]() -> grpc::Status {
+    const auto start = std::chrono::steady_clock::now();
+    if (req.max_hypotheses() > 1000) {
+      return InvalidArgument(
+          absl::StrCat("max_hypotheses: must be in 0..1000, got ", req.max_hypotheses()));
+    }
+    auto image = DecodeImage(req.image(), "image");
+    if (!image.ok()) return ToGrpc(image.status());
+    auto rows = deps_.store->ListObjectModels();
+    if (!rows.ok()) return ToGrpc(rows.status());
+    if (rows->empty()) {
+      return grpc::Status(grpc::StatusCode::NOT_FOUND, "no objects taught yet (TeachObject)");
+    }
+    std::vector<LoadedObject> objects;
+    for (const std::string& wanted : req.names()) {
+      const std::string key = FoldCase(wanted);
+      const bool known = std::any_of(rows->begin(), rows->end(),
+                                     [&](const auto& r) { return FoldCase(r.name) == key; });
+      if (!known) return InvalidArgument(absl::StrCat("names: no object named '", wanted, "'"));
+    }
+    for (const auto& row : *rows) {
+      if (!req.names().empty() &&
+          std::none_of(req.names().begin(), req.names().end(),
+                       [&](const std::string& n) { return FoldCase(n) == FoldCase(row.name); })) {
+        continue;
+      }
+      auto loaded = ParseObjectModel(row.object_id, row.name, row.model_version, row.model);
+      if (!loaded.ok()) return ToGrpc(loaded.status());
+      objects.push_back(*std::move(loaded));
+    }
+    const size_t max_h = req.max_hypotheses() == 0 ? 10 : req.max_hypotheses();
+    auto found = daemon::DetectObjects(*image, objects, req.verify(), max_h, req.vote_matrix(),
+                                       deps_.objects);
+    if (!found.ok()) return ToGrpc(found.status());
+    const auto set = [](const vision::Hypothesis& h, v1::Hypothesis* out) {
+      out->set_x(h.x);
+      out->set_y(h.y);
+      out->set_score(h.score);
+    };
+    for (const auto& r : *found) {
+      v1::ObjectDetection* d = resp->add_detections();
+      d->set_object_id(r.object_id);
+      d->set_name(r.name);
+      for (const auto& h : r.hypotheses) set(h, d->add_hypotheses());
+      set(r.strongest, d->mutable_strongest());
+      d->set_threshold(r.threshold);
+      d->set_verified(r.verified);
+      d->set_sift_matches(static_cast<uint32_t>(r.sift_matches));
+      d->set_verified_x(r.verified_x);
+      d->set_verified_y(r.verified_y);
+      d->set_vote_matrix_png(r.vote_matrix_png);
+    }
+    resp->set_elapsed_ms(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+            .count());
+    return grpc::Status::OK;
+  });
+}
+
 grpc::Status SeekmapApi::ListObjects(const v1::ListObjectsRequest&,
                                      v1::ListObjectsResponse* resp) noexcept {
   return Guard("ListObjects", [&] {

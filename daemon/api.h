@@ -9,6 +9,7 @@
 
 #include "absl/synchronization/mutex.h"
 #include "daemon/mapping.h"
+#include "daemon/object_pipeline.h"
 #include "daemon/periodic_loop.h"
 #include "daemon/sensor_intake.h"
 #include "daemon/store/store.h"
@@ -40,6 +41,7 @@ class SeekmapApi {
     std::chrono::milliseconds command_timeout{2000};
     // Largest mapping state a SaveMap may store, bytes.
     uint64_t max_map_bytes = 0;
+    ObjectPipelineOptions objects;
   };
 
   explicit SeekmapApi(Deps deps);
@@ -50,6 +52,10 @@ class SeekmapApi {
   grpc::Status LabelRoom(const v1::LabelRoomRequest& req, v1::Room* resp) noexcept;
   grpc::Status ClearLabel(const v1::ClearLabelRequest& req, v1::Room* resp) noexcept;
 
+  grpc::Status TeachObject(const v1::TeachObjectRequest& req,
+                           v1::TeachObjectResponse* resp) noexcept;
+  grpc::Status DetectObjects(const v1::DetectObjectsRequest& req,
+                             v1::DetectObjectsResponse* resp) noexcept;
   grpc::Status ListObjects(const v1::ListObjectsRequest& req,
                            v1::ListObjectsResponse* resp) noexcept;
   grpc::Status GetObject(const v1::GetObjectRequest& req, v1::Object* resp) noexcept;

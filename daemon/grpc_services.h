@@ -52,6 +52,14 @@ class RoomServiceImpl final : public v1::RoomService::Service {
 class ObjectServiceImpl final : public v1::ObjectService::Service {
  public:
   explicit ObjectServiceImpl(SeekmapApi* api) : api_(api) {}
+  grpc::Status TeachObject(grpc::ServerContext*, const v1::TeachObjectRequest* req,
+                           v1::TeachObjectResponse* resp) override {
+    return api_->TeachObject(*req, resp);
+  }
+  grpc::Status DetectObjects(grpc::ServerContext*, const v1::DetectObjectsRequest* req,
+                             v1::DetectObjectsResponse* resp) override {
+    return api_->DetectObjects(*req, resp);
+  }
   grpc::Status ListObjects(grpc::ServerContext*, const v1::ListObjectsRequest* req,
                            v1::ListObjectsResponse* resp) override {
     return api_->ListObjects(*req, resp);

@@ -229,6 +229,8 @@ void RestGateway::RegisterRoutes() {
          Call<v1::ClearLabelRequest, v1::Room>(&SeekmapApi::ClearLabel, api, room_id));
 
   s.Get("/v1/objects", Call(&SeekmapApi::ListObjects, api));
+  s.Post("/v1/objects:teach", Call(&SeekmapApi::TeachObject, api));
+  s.Post("/v1/objects:detect", Call(&SeekmapApi::DetectObjects, api));
   s.Get(R"(/v1/objects:byName/(.+))",
         Call<v1::GetObjectRequest, v1::Object>(
             &SeekmapApi::GetObject, api,

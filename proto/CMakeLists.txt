@@ -8,6 +8,7 @@ set(SEEKMAP_PROTOS
   seekmap/v1/map_service.proto
   seekmap/v1/daemon_config.proto
   seekmap/v1/mapping_state.proto
+  seekmap/v1/object_model.proto
   grpc/health/v1/health.proto)
 set(SEEKMAP_GRPC_PROTOS
   seekmap/v1/robot_service.proto

@@ -29,6 +29,12 @@ seekmap_add_test(NAME daemon_integration_test
   LABELS "integration")
 add_dependencies(daemon_integration_test seekmapd)
 
+seekmap_add_test(NAME objects_integration_test
+  SOURCES integration/objects_integration_test.cc
+  LIBS seekmap_testing seekmap_proto PkgConfig::HTTPLIB seekmap::opencv_imgcodecs
+  LABELS "integration")
+add_dependencies(objects_integration_test seekmapd)
+
 seekmap_add_test(NAME notify_test
   SOURCES integration/notify_test.cc
   LIBS seekmap_testing

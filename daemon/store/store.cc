@@ -580,6 +580,24 @@ absl::StatusOr<std::vector<ObjectRecord>> Store::ListObjects() {
   return out;
 }
 
+absl::StatusOr<std::vector<ObjectModelRecord>> Store::ListObjectModels() {
+  absl::MutexLock lock(&mu_);
+  Stmt s(db_, "SELECT id, name, model_version, model FROM objects ORDER BY name_key");
+  std::vector<ObjectModelRecord> out;
+  while (true) {
+    auto row = s.Step("list object models");
+    if (!row.ok()) return row.status();
+    if (!*row) break;
+    ObjectModelRecord o;
+    o.object_id = static_cast<uint64_t>(s.Int(0));
+    o.name = s.Text(1);
+    o.model_version = static_cast<uint32_t>(s.Int(2));
+    o.model = s.Text(3);
+    out.push_back(std::move(o));
+  }
+  return out;
+}
+
 absl::StatusOr<ObjectRecord> Store::GetObjectLocked(const char* where_sql, const std::string& key,
                                                     bool with_images) {
   Stmt s(db_, (std::string(kObjectColumns) + where_sql).c_str());

@@ -49,6 +49,14 @@ struct ObjectRecord {
   std::string mask_png;
 };
 
+// An object's stored model (for detection).
+struct ObjectModelRecord {
+  uint64_t object_id = 0;
+  std::string name;
+  uint32_t model_version = 0;
+  std::string model;
+};
+
 // A new object model to store (teaching fills it).
 struct NewObject {
   std::string name;
@@ -125,6 +133,8 @@ class Store {
   absl::StatusOr<ObjectRecord> GetObject(uint64_t object_id, bool with_images);
   absl::StatusOr<ObjectRecord> GetObjectByName(const std::string& name, bool with_images);
   absl::StatusOr<ObjectRecord> InsertObject(const NewObject& object);
+  // The models of every object, sorted by name.
+  absl::StatusOr<std::vector<ObjectModelRecord>> ListObjectModels();
   absl::StatusOr<ObjectRecord> RenameObject(uint64_t object_id, const std::string& new_name);
   absl::Status DeleteObject(uint64_t object_id);
 

@@ -1,0 +1,106 @@
+#ifndef SEEKMAP_DAEMON_OBJECT_PIPELINE_H_
+#define SEEKMAP_DAEMON_OBJECT_PIPELINE_H_
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/vision/rfch.h"
+#include "core/vision/rfch_detector.h"
+#include "core/vision/sift_verifier.h"
+#include "core/vision/teaching.h"
+#include "opencv2/core.hpp"
+
+namespace seekmap::daemon {
+
+// The daemon's object pipeline between encoded images (API bytes) and the
+// pure core/vision library: decoding and size checks, teaching (segmentation,
+// RFCH models at several scales, SIFT keypoints, thumbnail), the stored model
+// format (seekmap.v1.StoredObjectModel), and detection with optional SIFT
+// verification. No store access and no threads of its own beyond
+// `detect_threads`; the API handlers call it on their own thread.
+struct ObjectPipelineOptions {
+  // Images are scaled to this width before training and detection (the
+  // evaluation protocol's 320 for 640 x 480 cameras); a training image is
+  // scaled by the same factor as the scenes of the same camera.
+  int detection_width_px = 320;
+  // Descriptor set (vision::ParseDescriptorSet name).
+  std::string descriptors = "6d";
+  vision::RfchOptions rfch;
+  vision::DetectorOptions detector;
+  // Scales of the training image (after the detection scaling) a model is
+  // trained at; detection takes the best over them.
+  std::vector<double> train_scales = {1.0};
+  vision::TeachingOptions teaching;
+  vision::SiftVerifierOptions sift;
+  // Longest side of a thumbnail, pixels.
+  int thumbnail_px = 128;
+  // Threads one DetectObjects call may use.
+  int detect_threads = 2;
+};
+
+inline constexpr uint32_t kObjectModelFormatVersion = 1;
+
+// Decodes PNG/JPEG bytes into BGR 8UC3. InvalidArgument naming `field` for
+// empty, undecodable, too small (< 64 x 48) or too large (> 4096 per side).
+absl::StatusOr<cv::Mat> DecodeImage(const std::string& bytes, const std::string& field);
+// Decodes a mask (any depth/channels; non-zero = object) into 8UC1 0/255.
+absl::StatusOr<cv::Mat> DecodeMask(const std::string& bytes, const std::string& field);
+
+struct TaughtObject {
+  vision::TeachingResult segmentation;
+  // seekmap.v1.StoredObjectModel, version kObjectModelFormatVersion; empty
+  // for a dry run.
+  std::string model;
+  std::string thumbnail_png;
+  std::string mask_png;
+  int clusters = 0;
+  int sift_keypoints = 0;
+};
+
+// Teaches `name` from the encoded images: background + object (image
+// differencing) or object + mask. With dry_run only the segmentation, mask
+// and thumbnail are produced. Errors are InvalidArgument naming the field.
+absl::StatusOr<TaughtObject> TeachObject(const std::string& name, const std::string& object_image,
+                                         const std::string& background_image,
+                                         const std::string& mask_png, bool dry_run,
+                                         const ObjectPipelineOptions& options);
+
+// A stored object ready for detection.
+struct LoadedObject {
+  uint64_t object_id = 0;
+  std::string name;
+  std::vector<vision::ObjectModel> rfch;  // one per training scale
+  std::optional<vision::SiftModel> sift;
+  int detection_width_px = 320;
+};
+
+// FailedPrecondition for an unknown version or a corrupt blob.
+absl::StatusOr<LoadedObject> ParseObjectModel(uint64_t object_id, const std::string& name,
+                                              uint32_t format_version, const std::string& blob);
+
+struct ObjectDetectionResult {
+  uint64_t object_id = 0;
+  std::string name;
+  // Pixels of the image given to Detect.
+  vision::Hypothesis strongest;
+  std::vector<vision::Hypothesis> hypotheses;  // strongest first
+  double threshold = 0;
+  bool verified = false;
+  int sift_matches = 0;
+  double verified_x = 0, verified_y = 0;
+  std::string vote_matrix_png;  // when asked for
+};
+
+// Detects `objects` in the decoded BGR image. `verify` runs SIFT on a region
+// of twice the strongest window around it (the API image stands in for the
+// zoomed view the search task takes with the pan-tilt-zoom camera).
+absl::StatusOr<std::vector<ObjectDetectionResult>> DetectObjects(
+    const cv::Mat& image, const std::vector<LoadedObject>& objects, bool verify,
+    size_t max_hypotheses, bool vote_matrix, const ObjectPipelineOptions& options);
+
+}  // namespace seekmap::daemon
+
+#endif  // SEEKMAP_DAEMON_OBJECT_PIPELINE_H_
