@@ -1,2 +1,13 @@
 # seekmap_navgraph: navigation graph, doors and rooms from the robot's motion.
 # Pure library: no files, no threads.
+add_library(seekmap_navgraph STATIC
+  door_detector.cc
+  grid_doorways.cc
+  nav_graph.cc
+  nav_graph_builder.cc
+  room_areas.cc
+  room_partition.cc)
+target_include_directories(seekmap_navgraph PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(seekmap_navgraph
+  PUBLIC seekmap_sensors Eigen3::Eigen absl::status absl::statusor absl::flat_hash_map
+  PRIVATE seekmap::opencv_imgproc absl::strings absl::str_format seekmap_flags)

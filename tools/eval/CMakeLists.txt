@@ -7,6 +7,7 @@ add_library(seekmap_eval_lib STATIC
   load_command.cc
   relations_command.cc
   relations_metric.cc
+  rooms_command.cc
   rooms_score_command.cc
   slam_command.cc)
 target_include_directories(seekmap_eval_lib PUBLIC ${PROJECT_SOURCE_DIR})
@@ -15,6 +16,7 @@ target_link_libraries(seekmap_eval_lib
   PRIVATE seekmap_daemon seekmap_mapping seekmap_replay absl::strings absl::str_format Threads::Threads
           seekmap_flags)
 target_link_libraries(seekmap_eval_lib PRIVATE seekmap_rooms seekmap::opencv_imgcodecs)
+target_link_libraries(seekmap_eval_lib PUBLIC seekmap_navgraph seekmap::opencv_core PRIVATE seekmap_sim)
 
 add_executable(seekmap-eval main.cc)
 target_link_libraries(seekmap-eval PRIVATE seekmap_eval_lib seekmap_flags)

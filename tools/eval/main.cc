@@ -7,6 +7,7 @@
 
 #include "tools/eval/load_command.h"
 #include "tools/eval/relations_command.h"
+#include "tools/eval/rooms_command.h"
 #include "tools/eval/rooms_score_command.h"
 #include "tools/eval/slam_command.h"
 
@@ -31,6 +32,8 @@ constexpr auto kSubcommands = std::to_array<Subcommand>({
     {"relations", "Kuemmerle et al. 2009 relations metric of estimated poses",
      seekmap::eval::RunRelations},
     {"slam", "graph SLAM over a CARMEN log; writes the pose of every scan", seekmap::eval::RunSlam},
+    {"rooms", "rooms by the navigation-graph method on a floor plan toured by the simulator",
+     seekmap::eval::RunRooms},
     {"rooms-score", "precision/recall of a room segmentation against ground truth (Bormann 2016)",
      seekmap::eval::RunRoomsScore},
 });

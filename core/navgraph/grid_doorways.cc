@@ -1,0 +1,119 @@
+#include "core/navgraph/grid_doorways.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace seekmap::navgraph {
+namespace {
+
+struct Hit {
+  int line;   // row (or column) index
+  int begin;  // first free cell along the line
+  int end;    // last free cell
+};
+
+// Works on a transposable view: free(u, v) with u along the run, v across.
+template <typename FreeFn>
+std::vector<Hit> FindRuns(int len_u, int len_v, FreeFn free, const GridDoorwayOptions& o,
+                          double res) {
+  const int min_w = static_cast<int>(std::ceil(o.min_width_m / res));
+  const int max_w = static_cast<int>(std::floor(o.max_width_m / res));
+  const int depth = std::max(1, static_cast<int>(std::lround(o.max_depth_m / res)));
+  const int widen = std::max(1, static_cast<int>(std::lround(o.widen_m / res)));
+  // Run length through (u, v) along u, capped at max_w + widen + 1.
+  const int cap = max_w + widen + 1;
+  auto run_at = [&](int u, int v) {
+    if (!free(u, v)) return 0;
+    int a = u, b = u;
+    while (a - 1 >= 0 && free(a - 1, v) && b - a < cap) --a;
+    while (b + 1 < len_u && free(b + 1, v) && b - a < cap) ++b;
+    return b - a + 1;
+  };
+  std::vector<Hit> hits;
+  for (int v = 0; v < len_v; ++v) {
+    int u = 0;
+    while (u < len_u) {
+      if (!free(u, v)) {
+        ++u;
+        continue;
+      }
+      int e = u;
+      while (e + 1 < len_u && free(e + 1, v)) ++e;
+      const int w = e - u + 1;
+      // Bounded by occupied cells (or the border) on both ends by construction.
+      if (w >= min_w && w <= max_w) {
+        const int mid = (u + e) / 2;
+        bool ok = true;
+        for (int side : {1, -1}) {
+          bool widened = false;
+          for (int k = 1; k <= depth; ++k) {
+            const int vv = v + side * k;
+            if (vv < 0 || vv >= len_v || !free(mid, vv)) break;
+            const int r = run_at(mid, vv);
+            if (r < w) break;  // not the narrowest
+            if (r >= w + widen) {
+              widened = true;
+              break;
+            }
+          }
+          if (!widened) {
+            ok = false;
+            break;
+          }
+        }
+        if (ok) hits.push_back({v, u, e});
+      }
+      u = e + 1;
+    }
+  }
+  // Suppress overlapping hits of one opening: group hits on consecutive lines
+  // with overlapping spans, keep the middle one.
+  std::vector<DoorCut> unused;
+  std::vector<Hit> kept;
+  std::vector<bool> used(hits.size(), false);
+  for (size_t i = 0; i < hits.size(); ++i) {
+    if (used[i]) continue;
+    std::vector<size_t> group = {i};
+    used[i] = true;
+    for (size_t g = 0; g < group.size(); ++g) {
+      const Hit& h = hits[group[g]];
+      for (size_t j = i + 1; j < hits.size(); ++j) {
+        if (used[j] || std::abs(hits[j].line - h.line) > 1) continue;
+        if (hits[j].begin > h.end || hits[j].end < h.begin) continue;
+        used[j] = true;
+        group.push_back(j);
+      }
+    }
+    std::sort(group.begin(), group.end(),
+              [&](size_t a, size_t b) { return hits[a].line < hits[b].line; });
+    kept.push_back(hits[group[group.size() / 2]]);
+  }
+  return kept;
+}
+
+}  // namespace
+
+std::vector<DoorCut> FindGridDoorways(const OccupancyGrid& grid,
+                                      const GridDoorwayOptions& options) {
+  std::vector<DoorCut> cuts;
+  const double res = grid.resolution_m;
+  auto centre = [&](int cx, int cy) {
+    return Eigen::Vector2d(grid.origin_x_m + (cx + 0.5) * res, grid.origin_y_m + (cy + 0.5) * res);
+  };
+  // Runs along x (rows): u = x, v = y.
+  for (const Hit& h : FindRuns(
+           grid.width, grid.height, [&](int u, int v) { return grid.IsFree(u, v); }, options,
+           res)) {
+    cuts.push_back({centre(h.begin, h.line), centre(h.end, h.line)});
+  }
+  // Runs along y (columns): u = y, v = x.
+  for (const Hit& h : FindRuns(
+           grid.height, grid.width, [&](int u, int v) { return grid.IsFree(v, u); }, options,
+           res)) {
+    cuts.push_back({centre(h.line, h.begin), centre(h.line, h.end)});
+  }
+  return cuts;
+}
+
+}  // namespace seekmap::navgraph

@@ -1,0 +1,228 @@
+#include "core/navgraph/room_areas.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <vector>
+
+#include "absl/container/flat_hash_map.h"
+#include "opencv2/core.hpp"
+#include "opencv2/imgproc.hpp"
+
+namespace seekmap::navgraph {
+namespace {
+
+constexpr int kDx4[4] = {1, -1, 0, 0};
+constexpr int kDy4[4] = {0, 0, 1, -1};
+
+// Marks the free cells from `centre` along +-`dir` up to the first occupied
+// cell (or max_len) in `cut`.
+void MarkCut(const OccupancyGrid& grid, const Eigen::Vector2d& centre, const Eigen::Vector2d& dir,
+             double max_len, std::vector<uint8_t>* cut) {
+  const double step = grid.resolution_m / 3.0;
+  for (int sign : {1, -1}) {
+    for (double t = 0.0; t <= max_len; t += step) {
+      const Eigen::Vector2d q = centre + sign * t * dir;
+      const int cx = grid.CellX(q.x()), cy = grid.CellY(q.y());
+      if (!grid.IsFree(cx, cy)) break;
+      (*cut)[cy * grid.width + cx] = 1;
+    }
+  }
+}
+
+// Marks the free cells on segment a-b.
+void MarkSegment(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                 std::vector<uint8_t>* cut) {
+  const double len = (b - a).norm();
+  const double step = grid.resolution_m / 3.0;
+  for (double t = 0.0; t <= len + 1e-9; t += step) {
+    const Eigen::Vector2d q = len > 0 ? Eigen::Vector2d(a + (b - a) * (t / len)) : a;
+    const int cx = grid.CellX(q.x()), cy = grid.CellY(q.y());
+    if (grid.IsFree(cx, cy)) (*cut)[cy * grid.width + cx] = 1;
+  }
+}
+
+}  // namespace
+
+int OccupancyGrid::CellX(double x_m) const {
+  return static_cast<int>(std::floor((x_m - origin_x_m) / resolution_m));
+}
+int OccupancyGrid::CellY(double y_m) const {
+  return static_cast<int>(std::floor((y_m - origin_y_m) / resolution_m));
+}
+
+RoomId RoomAreas::RoomAt(double x_m, double y_m) const {
+  const int cx = static_cast<int>(std::floor((x_m - origin_x_m) / resolution_m));
+  const int cy = static_cast<int>(std::floor((y_m - origin_y_m) / resolution_m));
+  if (cx < 0 || cy < 0 || cx >= width || cy >= height) return RoomId();
+  const int32_t v = labels[cy * width + cx];
+  return v > 0 ? RoomId(v) : RoomId();
+}
+
+int64_t RoomAreas::AreaCells(RoomId room) const {
+  return std::count(labels.begin(), labels.end(), room.value);
+}
+
+RoomAreas AssignRoomAreas(const OccupancyGrid& grid, const NavGraph& graph,
+                          const RoomPartition& partition, const RoomAreaOptions& options) {
+  const int w = grid.width, h = grid.height;
+  const size_t n = static_cast<size_t>(w) * h;
+  RoomAreas out;
+  out.width = w;
+  out.height = h;
+  out.resolution_m = grid.resolution_m;
+  out.origin_x_m = grid.origin_x_m;
+  out.origin_y_m = grid.origin_y_m;
+  out.labels.assign(n, 0);
+  if (n == 0) return out;
+
+  std::vector<uint8_t> cut(n, 0);
+  for (const Node& d : graph.nodes()) {
+    if (!d.IsDoor()) continue;
+    Eigen::Vector2d dir(d.door.bx_m - d.door.ax_m, d.door.by_m - d.door.ay_m);
+    if (dir.norm() < 1e-9) continue;
+    MarkCut(grid, {d.x_m, d.y_m}, dir.normalized(), options.max_cut_half_length_m, &cut);
+  }
+  for (const DoorCut& c : options.map_door_cuts) MarkSegment(grid, c.a, c.b, &cut);
+
+  // Seeded BFS over free, uncut cells.
+  std::deque<int> queue;
+  for (const Node& node : graph.nodes()) {
+    const RoomId room = partition.RoomOfNode(node.id);
+    if (!room.valid()) continue;
+    const int cx = grid.CellX(node.x_m), cy = grid.CellY(node.y_m);
+    if (!grid.IsFree(cx, cy)) continue;
+    const int i = cy * w + cx;
+    if (cut[i] || out.labels[i] != 0) continue;
+    out.labels[i] = room.value;
+    queue.push_back(i);
+  }
+  auto flood = [&](bool cross_cuts) {
+    while (!queue.empty()) {
+      const int i = queue.front();
+      queue.pop_front();
+      const int cx = i % w, cy = i / w;
+      for (int k = 0; k < 4; ++k) {
+        const int nx = cx + kDx4[k], ny = cy + kDy4[k];
+        if (!grid.IsFree(nx, ny)) continue;
+        const int j = ny * w + nx;
+        if (out.labels[j] != 0 || (!cross_cuts && cut[j])) continue;
+        out.labels[j] = out.labels[i];
+        queue.push_back(j);
+      }
+    }
+  };
+  flood(false);
+
+  if (!options.map_door_cuts.empty()) {
+    // Components of free, uncut cells; split rooms spanning several, give
+    // unseeded ones their own id.
+    std::vector<int32_t> comp(n, -1);
+    std::vector<int64_t> comp_size;
+    std::vector<int> stack;
+    for (size_t s = 0; s < n; ++s) {
+      if (comp[s] >= 0 || !grid.free[s] || cut[s]) continue;
+      const int32_t c = static_cast<int32_t>(comp_size.size());
+      comp_size.push_back(0);
+      comp[s] = c;
+      stack.assign(1, static_cast<int>(s));
+      while (!stack.empty()) {
+        const int i = stack.back();
+        stack.pop_back();
+        ++comp_size[c];
+        const int cx = i % w, cy = i / w;
+        for (int k = 0; k < 4; ++k) {
+          const int nx = cx + kDx4[k], ny = cy + kDy4[k];
+          if (!grid.IsFree(nx, ny)) continue;
+          const int j = ny * w + nx;
+          if (comp[j] >= 0 || cut[j]) continue;
+          comp[j] = c;
+          stack.push_back(j);
+        }
+      }
+    }
+    // Cells per (room, component).
+    absl::flat_hash_map<int64_t, int64_t> cells;
+    for (size_t i = 0; i < n; ++i) {
+      if (comp[i] >= 0 && out.labels[i] > 0) {
+        ++cells[(static_cast<int64_t>(out.labels[i]) << 32) | comp[i]];
+      }
+    }
+    absl::flat_hash_map<int32_t, int32_t> largest;  // room -> component
+    absl::flat_hash_map<int32_t, int64_t> largest_cells;
+    for (const auto& [key, count] : cells) {
+      const int32_t room = static_cast<int32_t>(key >> 32);
+      const int32_t c = static_cast<int32_t>(key & 0xffffffff);
+      auto it = largest_cells.find(room);
+      if (it == largest_cells.end() || count > it->second ||
+          (count == it->second && c < largest[room])) {
+        largest_cells[room] = count;
+        largest[room] = c;
+      }
+    }
+    int32_t next_id = std::max<int32_t>(partition.next_room_id, 1);
+    for (const Room& r : partition.rooms) next_id = std::max(next_id, r.id.value + 1);
+    absl::flat_hash_map<int64_t, int32_t> relabel;  // (room, comp) -> new id
+    std::vector<int32_t> unseeded_id(comp_size.size(), 0);
+    for (size_t i = 0; i < n; ++i) {
+      if (comp[i] < 0) continue;
+      const int32_t c = comp[i];
+      if (comp_size[c] < options.min_extra_room_cells) continue;
+      if (out.labels[i] == 0) {
+        if (unseeded_id[c] == 0) {
+          unseeded_id[c] = next_id++;
+          out.extra_rooms.push_back(RoomId(unseeded_id[c]));
+        }
+        out.labels[i] = unseeded_id[c];
+        continue;
+      }
+      const int32_t room = out.labels[i];
+      if (largest[room] == c) continue;
+      const int64_t key = (static_cast<int64_t>(room) << 32) | c;
+      auto it = relabel.find(key);
+      if (it == relabel.end()) {
+        it = relabel.emplace(key, next_id++).first;
+        out.extra_rooms.push_back(RoomId(it->second));
+      }
+      out.labels[i] = it->second;
+    }
+  }
+
+  // Leftovers (cut cells, unreached pockets) join the nearest labelled cell.
+  for (size_t i = 0; i < n; ++i) {
+    if (out.labels[i] != 0) queue.push_back(static_cast<int>(i));
+  }
+  flood(true);
+
+  // Polygons.
+  absl::flat_hash_map<int32_t, int> seen;
+  std::vector<int32_t> ids;
+  for (int32_t v : out.labels) {
+    if (v > 0 && seen.emplace(v, 0).second) ids.push_back(v);
+  }
+  std::sort(ids.begin(), ids.end());
+  cv::Mat mask(h, w, CV_8U);
+  const double eps_px = options.polygon_tolerance_m / grid.resolution_m;
+  for (int32_t id : ids) {
+    for (int y = 0; y < h; ++y) {
+      uint8_t* row = mask.ptr<uint8_t>(y);
+      for (int x = 0; x < w; ++x) row[x] = out.labels[y * w + x] == id ? 255 : 0;
+    }
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+    for (const std::vector<cv::Point>& contour : contours) {
+      std::vector<cv::Point> simple;
+      cv::approxPolyDP(contour, simple, eps_px, true);
+      RoomPolygon polygon;
+      polygon.room = RoomId(id);
+      for (const cv::Point& p : simple) {
+        polygon.vertices_m.emplace_back(grid.origin_x_m + (p.x + 0.5) * grid.resolution_m,
+                                        grid.origin_y_m + (p.y + 0.5) * grid.resolution_m);
+      }
+      out.polygons.push_back(std::move(polygon));
+    }
+  }
+  return out;
+}
+
+}  // namespace seekmap::navgraph

@@ -1,0 +1,93 @@
+// Room areas on an occupancy grid: every free cell gets the room of the
+// graph node nearest to it by geodesic (4-connected BFS) distance over the
+// free grid, with each door cut: the free cells on the line through the
+// door centre along its jambs, up to the first occupied cell either way. Free
+// cells no seed reaches without crossing a cut (the cut cells themselves,
+// corners behind refuted geometry) then take the room of the nearest labelled
+// cell crossing cuts; cells not connected to any node stay 0.
+//
+// Optional map cues (RoomAreaOptions::map_door_cuts, e.g. from
+// FindGridDoorways): extra cuts. A free component (after all cuts) that no
+// graph node reaches, or that holds a room's nodes but is not that room's
+// largest component, becomes an extra room with an id from
+// partition.next_room_id on (extra_rooms; not stable across calls).
+//
+// Polygons: the outer contours (cv::findContours) of each room's cells,
+// simplified with cv::approxPolyDP, in map metres.
+#ifndef SEEKMAP_CORE_NAVGRAPH_ROOM_AREAS_H_
+#define SEEKMAP_CORE_NAVGRAPH_ROOM_AREAS_H_
+
+#include <cstdint>
+#include <vector>
+
+#include "Eigen/Core"
+#include "core/navgraph/ids.h"
+#include "core/navgraph/nav_graph.h"
+#include "core/navgraph/room_partition.h"
+
+namespace seekmap::navgraph {
+
+// Cell (cx, cy) covers [origin + cx * res, origin + (cx + 1) * res) in x,
+// likewise in y; row-major with row 0 at the LOWEST y (the sim World's
+// convention). free[i] != 0 = free.
+struct OccupancyGrid {
+  int width = 0;
+  int height = 0;
+  double resolution_m = 0.05;
+  double origin_x_m = 0.0;
+  double origin_y_m = 0.0;
+  std::vector<uint8_t> free;
+
+  bool InBounds(int cx, int cy) const { return cx >= 0 && cy >= 0 && cx < width && cy < height; }
+  bool IsFree(int cx, int cy) const { return InBounds(cx, cy) && free[cy * width + cx] != 0; }
+  int CellX(double x_m) const;
+  int CellY(double y_m) const;
+};
+
+// A cut across an opening found in the map, map frame.
+struct DoorCut {
+  Eigen::Vector2d a = Eigen::Vector2d::Zero();
+  Eigen::Vector2d b = Eigen::Vector2d::Zero();
+};
+
+struct RoomAreaOptions {
+  // A door cut reaches at most this far from the door centre, metres.
+  // Default 1.0.
+  double max_cut_half_length_m = 1.0;
+  // approxPolyDP tolerance, metres. Default 0.1.
+  double polygon_tolerance_m = 0.1;
+  // Extra rooms from map cues smaller than this stay with their
+  // neighbours, cells. Default 100 (0.25 m^2 at 5 cm).
+  int64_t min_extra_room_cells = 100;
+  std::vector<DoorCut> map_door_cuts;
+};
+
+struct RoomPolygon {
+  RoomId room;
+  std::vector<Eigen::Vector2d> vertices_m;
+};
+
+struct RoomAreas {
+  int width = 0;
+  int height = 0;
+  // Room id per cell (grid layout), 0 = none.
+  std::vector<int32_t> labels;
+  std::vector<RoomPolygon> polygons;
+  // Rooms created by map cues (see above).
+  std::vector<RoomId> extra_rooms;
+  double resolution_m = 0.05;
+  double origin_x_m = 0.0;
+  double origin_y_m = 0.0;
+
+  // The room at a map point; invalid outside the grid or on unassigned cells.
+  RoomId RoomAt(double x_m, double y_m) const;
+  int64_t AreaCells(RoomId room) const;
+};
+
+RoomAreas AssignRoomAreas(const OccupancyGrid& grid, const NavGraph& graph,
+                          const RoomPartition& partition,
+                          const RoomAreaOptions& options = RoomAreaOptions());
+
+}  // namespace seekmap::navgraph
+
+#endif  // SEEKMAP_CORE_NAVGRAPH_ROOM_AREAS_H_

@@ -1,0 +1,286 @@
+#include "tools/eval/rooms_command.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <optional>
+#include <set>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/strings/str_format.h"
+#include "core/navgraph/room_areas.h"
+#include "core/navgraph/room_partition.h"
+#include "drivers/sim/explorer.h"
+#include "drivers/sim/laser_sim.h"
+#include "drivers/sim/sim_robot.h"
+#include "drivers/sim/world.h"
+#include "opencv2/core.hpp"
+#include "opencv2/imgcodecs.hpp"
+#include "opencv2/imgproc.hpp"
+
+namespace seekmap::eval {
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitFailure = 1;
+constexpr int kExitUsage = 2;
+
+int UsageError(const std::string& message) {
+  std::fprintf(stderr, "seekmap-eval rooms: %s\n\n%s", message.c_str(), RoomsUsage().c_str());
+  return kExitUsage;
+}
+
+bool ParseDouble(const std::string& text, double* out) {
+  char* end = nullptr;
+  *out = std::strtod(text.c_str(), &end);
+  return !text.empty() && end == text.c_str() + text.size() && std::isfinite(*out);
+}
+
+}  // namespace
+
+absl::StatusOr<SimulatedRoomsResult> RunSimulatedRooms(const SimulatedRoomsOptions& options) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  if (absl::Status s = options.graph.Validate(); !s.ok()) return s;
+  if (!(options.time_step_s > 0.0 && options.time_step_s <= 0.1)) {
+    return absl::InvalidArgumentError("time step must be in (0, 0.1] s");
+  }
+  absl::StatusOr<drivers::sim::World> world =
+      drivers::sim::World::FromImage(options.map_path, options.resolution_m);
+  if (!world.ok()) return world.status();
+
+  drivers::sim::SimRobotOptions robot_options;
+  drivers::sim::ExplorerOptions explorer_options;
+  explorer_options.robot_radius_m = robot_options.radius_m;
+  const std::optional<sensors::Pose2> start = drivers::sim::Explorer::DefaultStartPose(
+      *world, robot_options.radius_m + explorer_options.safety_margin_m);
+  if (!start.has_value()) {
+    return absl::FailedPreconditionError(
+        absl::StrFormat("%s: no free space wide enough for the robot", options.map_path));
+  }
+  drivers::sim::SimRobot robot(&*world, robot_options, *start, options.seed);
+  drivers::sim::LaserSimOptions laser_options;
+  drivers::sim::LaserSim laser(&*world, laser_options, options.seed + 1);
+  drivers::sim::Explorer explorer(&*world, explorer_options, *start);
+  navgraph::NavGraphBuilder builder(options.graph);
+
+  const double dt = options.time_step_s;
+  const int64_t steps_per_scan =
+      std::max<int64_t>(1, std::llround(1.0 / (laser_options.scan_rate_hz * dt)));
+  sensors::LaserScan scan;
+  int64_t step = 0;
+  for (; step * dt < options.max_duration_s && !explorer.finished(); ++step) {
+    const double t = step * dt;
+    if (step % steps_per_scan == 0) {
+      const sensors::Pose2 truth = robot.true_pose();
+      const sensors::Pose2 laser_pose = drivers::sim::Compose(truth, laser.mount());
+      laser.Scan(laser_pose, &scan);
+      explorer.Observe(laser_pose, scan);
+      scan.timestamp_s = t;
+      scan.has_poses = true;
+      scan.robot_pose = truth;
+      scan.laser_pose = laser_pose;
+      builder.AddPose(t, slam::Rigid2{truth.x, truth.y, truth.theta}, &scan);
+    }
+    const drivers::sim::Explorer::Command c =
+        explorer.Update(robot.true_pose(), t, robot.collided());
+    robot.SetCommand(c.v_mps, c.omega_radps);
+    robot.Step(dt);
+  }
+
+  // The occupancy grid is the floor plan's free space.
+  navgraph::OccupancyGrid grid;
+  grid.width = world->width_cells();
+  grid.height = world->height_cells();
+  grid.resolution_m = world->resolution_m();
+  grid.free.resize(static_cast<size_t>(grid.width) * grid.height);
+  for (int cy = 0; cy < grid.height; ++cy) {
+    for (int cx = 0; cx < grid.width; ++cx) {
+      grid.free[cy * grid.width + cx] = world->IsOccupied(cx, cy) ? 0 : 1;
+    }
+  }
+  const navgraph::RoomPartition partition = builder.rooms();
+  navgraph::RoomAreaOptions area_options;
+  SimulatedRoomsResult result;
+  if (options.map_cues) {
+    area_options.map_door_cuts = navgraph::FindGridDoorways(grid, options.doorways);
+    result.map_doorways = static_cast<int>(area_options.map_door_cuts.size());
+  }
+  const navgraph::RoomAreas areas =
+      navgraph::AssignRoomAreas(grid, builder.graph(), partition, area_options);
+
+  result.labels = cv::Mat(grid.height, grid.width, CV_16U, cv::Scalar(0));
+  std::set<int32_t> ids;
+  for (int cy = 0; cy < grid.height; ++cy) {
+    uint16_t* row = result.labels.ptr<uint16_t>(grid.height - 1 - cy);
+    for (int cx = 0; cx < grid.width; ++cx) {
+      const int32_t v = areas.labels[cy * grid.width + cx];
+      row[cx] = static_cast<uint16_t>(std::clamp<int32_t>(v, 0, 65535));
+      if (v > 0) ids.insert(v);
+    }
+  }
+  result.rooms = static_cast<int>(ids.size());
+  result.graph_rooms = static_cast<int>(partition.rooms.size());
+  result.extra_rooms = static_cast<int>(areas.extra_rooms.size());
+  result.doors = builder.graph().CountNodes(navgraph::NodeKind::kDoor);
+  result.false_doors = builder.graph().CountNodes(navgraph::NodeKind::kFalseDoor);
+  result.nodes = static_cast<int>(builder.graph().nodes().size());
+  result.edges = static_cast<int>(builder.graph().edges().size());
+  result.graph = builder.graph();
+  result.map_door_cuts = area_options.map_door_cuts;
+  result.tour_length_m = robot.distance_travelled_m();
+  result.sim_time_s = step * dt;
+  result.tour_finished = explorer.finished();
+  result.coverage = explorer.coverage();
+  result.wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return result;
+}
+
+cv::Mat RenderRooms(const SimulatedRoomsResult& result, double resolution_m) {
+  const cv::Mat& labels = result.labels;
+  cv::Mat image(labels.rows, labels.cols, CV_8UC3, cv::Scalar(0, 0, 0));
+  for (int r = 0; r < labels.rows; ++r) {
+    for (int c = 0; c < labels.cols; ++c) {
+      const uint32_t v = labels.at<uint16_t>(r, c);
+      if (v == 0) continue;
+      const uint32_t hash = v * 2654435761u;
+      image.at<cv::Vec3b>(r, c) =
+          cv::Vec3b(80 + (hash & 0x7f), 80 + ((hash >> 8) & 0x7f), 80 + ((hash >> 16) & 0x7f));
+    }
+  }
+  auto px = [&](double x, double y) {
+    return cv::Point(static_cast<int>(x / resolution_m),
+                     labels.rows - 1 - static_cast<int>(y / resolution_m));
+  };
+  for (const navgraph::Edge& e : result.graph.edges()) {
+    const navgraph::Node& a = result.graph.node(e.a);
+    const navgraph::Node& b = result.graph.node(e.b);
+    cv::line(image, px(a.x_m, a.y_m), px(b.x_m, b.y_m), cv::Scalar(90, 90, 90), 1);
+  }
+  for (const navgraph::DoorCut& c : result.map_door_cuts) {
+    cv::line(image, px(c.a.x(), c.a.y()), px(c.b.x(), c.b.y()), cv::Scalar(0, 200, 0), 1);
+  }
+  for (const navgraph::Node& n : result.graph.nodes()) {
+    cv::Scalar colour(255, 255, 255);
+    if (n.kind == navgraph::NodeKind::kDoor) colour = cv::Scalar(0, 0, 255);
+    if (n.kind == navgraph::NodeKind::kFalseDoor) colour = cv::Scalar(255, 0, 0);
+    if (n.kind == navgraph::NodeKind::kDoor || n.kind == navgraph::NodeKind::kFalseDoor) {
+      cv::line(image, px(n.door.ax_m, n.door.ay_m), px(n.door.bx_m, n.door.by_m), colour, 1);
+    }
+    cv::circle(image, px(n.x_m, n.y_m), 2, colour, cv::FILLED);
+  }
+  return image;
+}
+
+std::string RoomsUsage() {
+  return "usage: seekmap-eval rooms --map MAP.png --out LABELS.png [--resolution 0.05]\n"
+         "                          [--seed N] [--no-map-cues] [--time-step S]\n"
+         "\n"
+         "Room segmentation of a floor plan by the navigation-graph method (core/navgraph):\n"
+         "a simulated robot (drivers/sim: differential drive, LMS200-like laser, coverage\n"
+         "explorer) tours the map as fast as possible; its TRUE pose (not odometry, no SLAM)\n"
+         "and its scans feed a NavGraphBuilder (waypoint nodes, door detection when passing\n"
+         "narrow openings, false doors refuted by loops); rooms = graph components between\n"
+         "doors. The occupancy grid is the FLOOR PLAN's free space (grey >= 250), not the\n"
+         "space the laser saw; each free cell takes the room of the geodesically nearest node\n"
+         "with doors as cuts. With map cues (default) door-width openings found in the grid\n"
+         "add cuts and rooms; --no-map-cues gives the seed-only result.\n"
+         "\n"
+         "  --map MAP.png      floor plan (grey >= 250 free)\n"
+         "  --out LABELS.png   16-bit grey PNG of the map's size: room id per free pixel,\n"
+         "                     0 = none (score with `seekmap-eval rooms-score`)\n"
+         "  --resolution R     metres per pixel (default 0.05)\n"
+         "  --seed N           noise seed of the simulator (default 1)\n"
+         "  --no-map-cues      seed-only: rooms from the graph alone\n"
+         "  --time-step S      simulation step, seconds, (0, 0.1] (default 0.02)\n"
+         "  --debug-image F    also write a colour picture of rooms, graph and doors\n"
+         "\n"
+         "Prints rooms, doors, nodes, tour length and time. Exit status: 0 ok, 1 the map\n"
+         "cannot be read or the label image not written, 2 usage.\n";
+}
+
+int RunRooms(int argc, char** argv) {
+  SimulatedRoomsOptions options;
+  std::string out_path, debug_path;
+  for (int i = 1; i < argc; ++i) {
+    const std::string_view arg = argv[i];
+    std::string text;
+    auto value = [&](std::string* out) {
+      if (i + 1 >= argc) return false;
+      *out = argv[++i];
+      return true;
+    };
+    if (arg == "--help" || arg == "-h") {
+      std::fputs(RoomsUsage().c_str(), stdout);
+      return kExitOk;
+    } else if (arg == "--map") {
+      if (!value(&options.map_path)) return UsageError("--map needs a file");
+    } else if (arg == "--out") {
+      if (!value(&out_path)) return UsageError("--out needs a file");
+    } else if (arg == "--resolution") {
+      if (!value(&text) || !ParseDouble(text, &options.resolution_m) ||
+          !(options.resolution_m > 0.0)) {
+        return UsageError("--resolution needs a number > 0");
+      }
+    } else if (arg == "--seed") {
+      double seed = 0;
+      if (!value(&text) || !ParseDouble(text, &seed) || seed < 0 || seed != std::floor(seed)) {
+        return UsageError("--seed needs an integer >= 0");
+      }
+      options.seed = static_cast<uint64_t>(seed);
+    } else if (arg == "--debug-image") {
+      if (!value(&debug_path)) return UsageError("--debug-image needs a file");
+    } else if (arg == "--no-map-cues") {
+      options.map_cues = false;
+    } else if (arg == "--time-step") {
+      if (!value(&text) || !ParseDouble(text, &options.time_step_s) ||
+          !(options.time_step_s > 0.0 && options.time_step_s <= 0.1)) {
+        return UsageError("--time-step needs a number in (0, 0.1]");
+      }
+    } else {
+      return UsageError("unknown argument '" + std::string(arg) + "'");
+    }
+  }
+  if (options.map_path.empty()) return UsageError("--map is required");
+  if (out_path.empty()) return UsageError("--out is required");
+  absl::StatusOr<SimulatedRoomsResult> result = RunSimulatedRooms(options);
+  if (!result.ok()) {
+    std::fprintf(stderr, "seekmap-eval rooms: %s\n",
+                 std::string(result.status().message()).c_str());
+    return kExitFailure;
+  }
+  bool written = false;
+  try {
+    written = cv::imwrite(out_path, result->labels);
+  } catch (const cv::Exception& e) {
+    std::fprintf(stderr, "seekmap-eval rooms: cannot write %s: %s\n", out_path.c_str(), e.what());
+    return kExitFailure;
+  }
+  if (!written) {
+    std::fprintf(stderr, "seekmap-eval rooms: cannot write %s\n", out_path.c_str());
+    return kExitFailure;
+  }
+  if (!debug_path.empty() && !cv::imwrite(debug_path, RenderRooms(*result, options.resolution_m))) {
+    std::fprintf(stderr, "seekmap-eval rooms: cannot write %s\n", debug_path.c_str());
+    return kExitFailure;
+  }
+  std::printf("map:          %s\n", options.map_path.c_str());
+  std::printf("mode:         %s\n", options.map_cues ? "graph + map cues" : "graph only (seed)");
+  std::printf("rooms:        %d (graph rooms %d, extra from map cues %d)\n", result->rooms,
+              result->graph_rooms, result->extra_rooms);
+  std::printf("doors:        %d (refuted %d; map doorways %d)\n", result->doors,
+              result->false_doors, result->map_doorways);
+  std::printf("nodes:        %d (edges %d)\n", result->nodes, result->edges);
+  std::printf("tour:         %.1f m, %.1f simulated s, finished %s, coverage %.1f %%\n",
+              result->tour_length_m, result->sim_time_s, result->tour_finished ? "yes" : "no",
+              100.0 * result->coverage);
+  std::printf("time:         %.2f s wall\n", result->wall_s);
+  std::printf("labels:       %s\n", out_path.c_str());
+  return kExitOk;
+}
+
+}  // namespace seekmap::eval
