@@ -11,3 +11,13 @@ target_include_directories(seekmap_navgraph PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seekmap_navgraph
   PUBLIC seekmap_sensors Eigen3::Eigen absl::status absl::statusor absl::flat_hash_map
   PRIVATE seekmap::opencv_imgproc absl::strings absl::str_format seekmap_flags)
+
+if(SEEKMAP_BUILD_TESTS)
+  seekmap_add_test(NAME navgraph_test
+    SOURCES
+      door_detector_test.cc
+      nav_graph_test.cc
+      room_areas_test.cc
+      room_partition_test.cc
+    LIBS seekmap_navgraph)
+endif()

@@ -1,8 +1,6 @@
 #include "core/navgraph/door_detector.h"
 
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <string>
 #include <vector>
@@ -67,11 +65,6 @@ std::optional<DoorObservation> DoorDetector::AddScan(const slam::Rigid2& laser_p
   last_position_ = position;
 
   const std::optional<Opening> opening = MeasureOpening(scan, options_);
-  if (std::getenv("NAVGRAPH_DEBUG")) {
-    std::fprintf(stderr, "scan at %.2f %.2f th %.2f width %.3f inpass %d len %.2f\n", position.x(),
-                 position.y(), laser_pose.theta, opening ? opening->width_m : -1.0, in_passage_,
-                 passage_length_m_);
-  }
   const bool narrow = opening.has_value() && opening->width_m >= options_.min_door_width_m &&
                       opening->width_m <= options_.max_door_width_m;
   if (narrow) {

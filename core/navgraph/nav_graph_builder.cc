@@ -156,7 +156,8 @@ void NavGraphBuilder::AddPose(double /*time_s*/, const slam::Rigid2& pose,
       current_ok = v != Visibility::kBlocked;
       current_d = d;
     }
-    if (v == Visibility::kVisible && d < best_visible_d) {
+    // Without a scan nothing is known: every node counts as visible.
+    if ((v == Visibility::kVisible || scan == nullptr) && d < best_visible_d) {
       best_visible = n.id;
       best_visible_d = d;
     } else if (v == Visibility::kUnknown && d < best_unknown_d) {
@@ -246,16 +247,13 @@ absl::StatusOr<NavGraphBuilder> NavGraphBuilder::Restore(const NavGraphOptions& 
     return absl::InvalidArgumentError("navgraph state: truncated (no 'graph' line)");
   }
   const std::string_view head = state.substr(0, graph_at + 1);
-  absl::StatusOr<NavGraph> graph = NavGraph::Parse(state.substr(graph_at + 7));
-  int head_lines = 0;
-  for (char c : head) head_lines += c == '\n' ? 1 : 0;
-  if (!graph.ok()) {
-    return absl::InvalidArgumentError(absl::StrCat("navgraph state (graph starts after line ",
-                                                   head_lines + 1,
-                                                   "): ", std::string(graph.status().message())));
-  }
+  // The head first (its line numbers are the file's), then the graph.
+  struct RoomOf {
+    int line;
+    int32_t node, room;
+  };
+  std::vector<RoomOf> room_of;
   RoomPartition rooms;
-  rooms.room_of_node.assign(graph->nodes().size(), RoomId());
   int line_no = 0;
   for (std::string_view line : internal::SplitKeepEmpty(head, '\n')) {
     ++line_no;
@@ -268,16 +266,28 @@ absl::StatusOr<NavGraphBuilder> NavGraphBuilder::Restore(const NavGraphOptions& 
     int32_t a = 0, b = 0;
     if (f.size() == 2 && f[0] == "next_room" && parse(f[1], &a) && a >= 1) {
       rooms.next_room_id = a;
-    } else if (f.size() == 3 && f[0] == "room_of" && parse(f[1], &a) && parse(f[2], &b)) {
-      if (a < 0 || a >= static_cast<int32_t>(rooms.room_of_node.size()) || b < 1) {
-        return absl::InvalidArgumentError(absl::StrFormat(
-            "navgraph state line %d: room_of refers to unknown node or bad room", line_no));
-      }
-      rooms.room_of_node[a] = RoomId(b);
+    } else if (f.size() == 3 && f[0] == "room_of" && parse(f[1], &a) && parse(f[2], &b) && a >= 0 &&
+               b >= 1) {
+      room_of.push_back({line_no, a, b});
     } else {
       return absl::InvalidArgumentError(absl::StrFormat(
           "navgraph state line %d: expected 'next_room N' or 'room_of NODE ROOM'", line_no));
     }
+  }
+  absl::StatusOr<NavGraph> graph = NavGraph::Parse(state.substr(graph_at + 7));
+  if (!graph.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("navgraph state (graph starts after line ",
+                                                   line_no,
+                                                   "): ", std::string(graph.status().message())));
+  }
+  rooms.room_of_node.assign(graph->nodes().size(), RoomId());
+  for (const RoomOf& r : room_of) {
+    if (r.node >= static_cast<int32_t>(rooms.room_of_node.size())) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "navgraph state line %d: room_of refers to unknown node %d", r.line, r.node));
+    }
+    rooms.room_of_node[r.node] = RoomId(r.room);
+    rooms.next_room_id = std::max(rooms.next_room_id, r.room + 1);
   }
   builder.graph_ = *std::move(graph);
   builder.last_rooms_ = rooms;

@@ -16,7 +16,8 @@
 // A node is reachable when the segment robot -> node crosses no door (the
 // jamb line extended by door_crossing_extension_m) and, with a scan, the
 // beam towards it is not blocked (a node behind the robot's 180 degree field
-// of view counts as unknown: usable only closer than min_node_spacing_m).
+// of view counts as unknown: usable only closer than min_node_spacing_m;
+// without a scan every node counts as visible).
 // Node spacing default 2.0 m: a few nodes per room, and rooms of 2 x 2 m
 // still get their own node.
 //
@@ -38,9 +39,9 @@
 namespace seekmap::navgraph {
 
 struct NavGraphOptions {
-  // Defaults: 2.0, 1.0, 0.3, 0.6, 0.3, 0.15, 0.2 metres.
+  // Defaults: 2.0, 0.5, 0.3, 0.6, 0.3, 0.15, 0.2 metres.
   double node_spacing_m = 2.0;
-  double min_node_spacing_m = 1.0;
+  double min_node_spacing_m = 0.5;
   // The robot is in a door node's region only this close to it.
   double door_region_radius_m = 0.3;
   double door_merge_distance_m = 0.6;

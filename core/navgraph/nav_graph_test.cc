@@ -1,0 +1,170 @@
+#include "core/navgraph/nav_graph.h"
+
+#include <cmath>
+#include <string>
+
+#include "core/navgraph/nav_graph_builder.h"
+#include "gtest/gtest.h"
+
+namespace seekmap::navgraph {
+namespace {
+
+// Drives the builder along a straight line from (x0, y) to (x1, y) in 5 cm
+// steps, without scans.
+void DriveX(NavGraphBuilder* b, double x0, double x1, double y, double* t) {
+  const int steps = static_cast<int>(std::abs(x1 - x0) / 0.05);
+  for (int i = 0; i <= steps; ++i) {
+    const double x = x0 + (x1 - x0) * i / steps;
+    b->AddPose(*t, slam::Rigid2{x, y, x1 > x0 ? 0.0 : M_PI}, nullptr);
+    *t += 0.1;
+  }
+}
+
+TEST(NavGraphBuilderTest, NodesAreSpacedAlongThePath) {
+  NavGraphOptions options;
+  NavGraphBuilder b(options);
+  double t = 0;
+  DriveX(&b, 0.0, 10.0, 0.0, &t);
+  const NavGraph& g = b.graph();
+  // A node at the start and one each time the robot is farther than 2 m
+  // from all nodes (5 cm steps: at 2.05, 4.1, ...).
+  ASSERT_EQ(g.nodes().size(), 5u);
+  for (size_t i = 0; i < g.nodes().size(); ++i) {
+    EXPECT_NEAR(g.nodes()[i].x_m, 2.05 * i, 1e-6) << i;
+  }
+  // A chain: consecutive nodes connected.
+  EXPECT_EQ(g.edges().size(), 4u);
+  for (size_t i = 0; i + 1 < g.nodes().size(); ++i) {
+    EXPECT_TRUE(g.FindEdge(NodeId(i), NodeId(i + 1)).valid()) << i;
+  }
+}
+
+TEST(NavGraphBuilderTest, NoNewNodeNearAnExistingOneAndEdgesOnReturn) {
+  NavGraphBuilder b{NavGraphOptions()};
+  double t = 0;
+  DriveX(&b, 0.0, 6.0, 0.0, &t);
+  const size_t nodes = b.graph().nodes().size();
+  // Back along the same line, 0.3 m aside: no new node, the edges are
+  // traversed again.
+  DriveX(&b, 6.0, 0.0, 0.3, &t);
+  EXPECT_EQ(b.graph().nodes().size(), nodes);
+  for (const Edge& e : b.graph().edges()) EXPECT_GE(e.traversals, 2) << e.id.value;
+  EXPECT_EQ(b.current_node(), NodeId(0));
+}
+
+TEST(NavGraphBuilderTest, PlacesByName) {
+  NavGraphBuilder b{NavGraphOptions()};
+  double t = 0;
+  DriveX(&b, 0.0, 5.0, 0.0, &t);
+  const NodeId charger = b.AddPlace("charger", slam::Rigid2{3.9, 0.5, 0.0});
+  const NodeId sofa = b.AddPlace("the sofa", slam::Rigid2{0.2, -0.5, 0.0});
+  EXPECT_EQ(b.graph().node(charger).kind, NodeKind::kPlace);
+  EXPECT_EQ(b.FindPlace("charger"), charger);
+  EXPECT_EQ(b.FindPlace("the sofa"), sofa);
+  EXPECT_FALSE(b.FindPlace("bed").valid());
+  // Connected to the nearest waypoint: the one at x = 4.1.
+  ASSERT_EQ(b.graph().incident(charger).size(), 1u);
+  EXPECT_NEAR(b.graph().node(b.graph().Other(b.graph().incident(charger)[0], charger)).x_m, 4.1,
+              1e-6);
+  // Same name again moves the place.
+  EXPECT_EQ(b.AddPlace("charger", slam::Rigid2{1.0, 0.5, 0.0}), charger);
+  EXPECT_DOUBLE_EQ(b.graph().node(charger).x_m, 1.0);
+  // Places belong to the room of their waypoint.
+  const RoomPartition rooms = b.rooms();
+  EXPECT_EQ(rooms.rooms.size(), 1u);
+  EXPECT_EQ(rooms.RoomOfNode(charger), rooms.RoomOfNode(NodeId(0)));
+}
+
+NavGraph SampleGraph() {
+  NavGraph g;
+  const NodeId a = g.AddNode(NodeKind::kWaypoint, 0.125, -3.5, 0.1);
+  const NodeId d = g.AddNode(NodeKind::kDoor, 1.0, 0.0, M_PI / 3);
+  g.mutable_node(d).door = {1.0, 0.4, 1.0, -0.4};
+  g.mutable_node(d).passages = 2;
+  const NodeId p = g.AddNode(NodeKind::kPlace, 2.0, 1.0 / 3.0, 0.0);
+  g.mutable_node(p).name = "living room sofa";
+  const NodeId f = g.AddNode(NodeKind::kFalseDoor, 3.0, 0.0, 0.0);
+  g.mutable_node(f).door = {3.0, 0.5, 3.0, -0.5};
+  g.ConnectNodes(a, d);
+  g.ConnectNodes(d, p);
+  g.ConnectNodes(d, p);
+  g.ConnectNodes(p, f);
+  return g;
+}
+
+TEST(NavGraphTest, SerialisationRoundTripIsExact) {
+  const NavGraph g = SampleGraph();
+  const std::string text = g.Serialize();
+  absl::StatusOr<NavGraph> back = NavGraph::Parse(text);
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->Serialize(), text);
+  ASSERT_EQ(back->nodes().size(), 4u);
+  EXPECT_EQ(back->node(NodeId(2)).name, "living room sofa");
+  EXPECT_EQ(back->node(NodeId(2)).y_m, 1.0 / 3.0);
+  EXPECT_EQ(back->node(NodeId(1)).door.ay_m, 0.4);
+  EXPECT_EQ(back->node(NodeId(1)).passages, 2);
+  EXPECT_EQ(back->edges()[1].traversals, 2);
+  EXPECT_EQ(back->node(NodeId(3)).kind, NodeKind::kFalseDoor);
+}
+
+TEST(NavGraphTest, CorruptInputNamesTheLine) {
+  const std::string good = SampleGraph().Serialize();
+  struct Case {
+    std::string text;
+    std::string expect;
+  };
+  const Case cases[] = {
+      {"", "empty input"},
+      {"seekmap_navgraph 2\nend\n", "unsupported version"},
+      {"hello\n", "line 1"},
+      {"seekmap_navgraph 1\nnode 0 waypoint 1 2\nend\n", "line 2"},
+      {"seekmap_navgraph 1\nnode 0 sofa 1 2 3 0\nend\n", "unknown node kind"},
+      {"seekmap_navgraph 1\nnode 0 waypoint 1 x 3 0\nend\n", "bad node coordinates"},
+      {"seekmap_navgraph 1\nnode 1 waypoint 1 2 3 0\nend\n", "out of order"},
+      {"seekmap_navgraph 1\nnode 0 waypoint 1 2 3 0\nedge 0 0 5 1\nend\n", "line 3: edge 0 refers"},
+      {"seekmap_navgraph 1\nnode 0 waypoint 1 2 3 0\n", "truncated"},
+      {good.substr(0, good.size() / 2), "line"},
+  };
+  for (const Case& c : cases) {
+    absl::StatusOr<NavGraph> g = NavGraph::Parse(c.text);
+    ASSERT_FALSE(g.ok()) << c.text;
+    EXPECT_EQ(g.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_NE(std::string(g.status().message()).find(c.expect), std::string::npos)
+        << g.status() << " for\n"
+        << c.text;
+  }
+}
+
+TEST(NavGraphBuilderTest, StateRoundTripKeepsRoomIds) {
+  NavGraphBuilder b{NavGraphOptions()};
+  double t = 0;
+  DriveX(&b, 0.0, 6.0, 0.0, &t);
+  b.AddPlace("charger", slam::Rigid2{1.0, 0.2, 0.0});
+  const RoomPartition rooms = b.rooms();
+  const std::string state = b.SerializeState();
+  absl::StatusOr<NavGraphBuilder> restored = NavGraphBuilder::Restore(NavGraphOptions(), state);
+  ASSERT_TRUE(restored.ok()) << restored.status();
+  EXPECT_EQ(restored->SerializeState(), state);
+  EXPECT_EQ(restored->rooms().room_of_node, rooms.room_of_node);
+  EXPECT_EQ(restored->FindPlace("charger"), b.FindPlace("charger"));
+
+  absl::StatusOr<NavGraphBuilder> bad =
+      NavGraphBuilder::Restore(NavGraphOptions(), "seekmap_navgraph_state 1\nroom_of x 1\ngraph\n");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(std::string(bad.status().message()).find("line 2"), std::string::npos) << bad.status();
+}
+
+TEST(NavGraphOptionsTest, ValidationNamesTheField) {
+  NavGraphOptions options;
+  options.node_spacing_m = -1;
+  EXPECT_NE(std::string(options.Validate().message()).find("navgraph.node_spacing_m"),
+            std::string::npos);
+  options = NavGraphOptions();
+  options.door.max_door_width_m = 0.1;
+  EXPECT_NE(std::string(options.Validate().message()).find("door.max_door_width_m"),
+            std::string::npos);
+  EXPECT_TRUE(NavGraphOptions().Validate().ok());
+}
+
+}  // namespace
+}  // namespace seekmap::navgraph

@@ -1,0 +1,106 @@
+#include "core/navgraph/room_areas.h"
+
+#include "core/navgraph/grid_doorways.h"
+#include "gtest/gtest.h"
+
+namespace seekmap::navgraph {
+namespace {
+
+// 4 x 2 m at 0.1 m: outer walls one cell thick, a wall at column 20 with a
+// 0.8 m doorway (rows 6-13).
+OccupancyGrid TwoRoomGrid() {
+  OccupancyGrid g;
+  g.width = 40;
+  g.height = 20;
+  g.resolution_m = 0.1;
+  g.free.assign(800, 1);
+  for (int y = 0; y < 20; ++y) {
+    for (int x = 0; x < 40; ++x) {
+      const bool border = x == 0 || y == 0 || x == 39 || y == 19;
+      const bool wall = x == 20 && (y < 6 || y > 13);
+      if (border || wall) g.free[y * 40 + x] = 0;
+    }
+  }
+  return g;
+}
+
+TEST(RoomAreasTest, TwoRoomsSplitAtTheDoor) {
+  const OccupancyGrid grid = TwoRoomGrid();
+  NavGraph g;
+  const NodeId a = g.AddNode(NodeKind::kWaypoint, 0.5, 0.5, 0);
+  const NodeId a2 = g.AddNode(NodeKind::kWaypoint, 1.5, 1.0, 0);
+  const NodeId d = g.AddNode(NodeKind::kDoor, 2.05, 1.0, 0);
+  g.mutable_node(d).door = {2.05, 0.6, 2.05, 1.4};
+  // The right room's node sits close to the door: geodesic distance with the
+  // cut still gives the whole left room to the left nodes.
+  const NodeId b = g.AddNode(NodeKind::kWaypoint, 2.3, 1.0, 0);
+  g.ConnectNodes(a, a2);
+  g.ConnectNodes(a2, d);
+  g.ConnectNodes(d, b);
+  const RoomPartition p = PartitionRooms(g, RoomPartition());
+  ASSERT_EQ(p.rooms.size(), 2u);
+  const RoomAreas areas = AssignRoomAreas(grid, g, p);
+  const RoomId left = p.RoomOfNode(a), right = p.RoomOfNode(b);
+  for (int y = 1; y < 19; ++y) {
+    for (int x = 1; x < 39; ++x) {
+      if (!grid.IsFree(x, y) || x == 20) continue;
+      EXPECT_EQ(areas.labels[y * 40 + x], x < 20 ? left.value : right.value) << x << "," << y;
+    }
+  }
+  EXPECT_EQ(areas.RoomAt(1.0, 1.0), left);
+  EXPECT_EQ(areas.RoomAt(3.5, 0.3), right);
+  EXPECT_FALSE(areas.RoomAt(0.05, 0.05).valid());  // wall
+  EXPECT_FALSE(areas.RoomAt(-1.0, 0.5).valid());   // outside
+  EXPECT_EQ(areas.AreaCells(left) + areas.AreaCells(right), 18 * 38 - 10);
+  // One outline per room, about the room's box.
+  ASSERT_EQ(areas.polygons.size(), 2u);
+  for (const RoomPolygon& poly : areas.polygons) {
+    EXPECT_GE(poly.vertices_m.size(), 4u);
+    for (const Eigen::Vector2d& v : poly.vertices_m) {
+      EXPECT_GE(v.y(), 0.1);
+      EXPECT_LE(v.y(), 1.9);
+      if (poly.room == left) {
+        EXPECT_LE(v.x(), 2.1);
+      }
+      if (poly.room == right) {
+        EXPECT_GE(v.x(), 2.0);
+      }
+    }
+  }
+}
+
+TEST(RoomAreasTest, MapCueSplitsARoomTheGraphDidNot) {
+  const OccupancyGrid grid = TwoRoomGrid();
+  const std::vector<DoorCut> cuts = FindGridDoorways(grid);
+  ASSERT_EQ(cuts.size(), 1u);
+  EXPECT_NEAR(cuts[0].a.x(), 2.05, 0.01);
+  EXPECT_NEAR(std::abs(cuts[0].b.y() - cuts[0].a.y()), 0.7, 0.01);  // cell centres
+  // One room in the graph (no door seen), nodes on both sides.
+  NavGraph g;
+  const NodeId a = g.AddNode(NodeKind::kWaypoint, 1.0, 1.0, 0);
+  const NodeId b = g.AddNode(NodeKind::kWaypoint, 3.0, 1.0, 0);
+  g.ConnectNodes(a, b);
+  const RoomPartition p = PartitionRooms(g, RoomPartition());
+  ASSERT_EQ(p.rooms.size(), 1u);
+  EXPECT_EQ(AssignRoomAreas(grid, g, p).RoomAt(3.0, 1.0), p.RoomOfNode(a));
+  RoomAreaOptions options;
+  options.map_door_cuts = cuts;
+  const RoomAreas areas = AssignRoomAreas(grid, g, p, options);
+  EXPECT_EQ(areas.RoomAt(1.0, 1.0), p.RoomOfNode(a));
+  ASSERT_EQ(areas.extra_rooms.size(), 1u);
+  EXPECT_EQ(areas.RoomAt(3.0, 1.0), areas.extra_rooms[0]);
+  EXPECT_EQ(areas.extra_rooms[0], RoomId(p.next_room_id));
+}
+
+TEST(GridDoorwaysTest, CorridorsAndWideOpeningsAreNotDoorways) {
+  OccupancyGrid g;
+  g.width = 60;
+  g.height = 9;  // a 0.7 m wide, 6 m long corridor (rows 1-7)
+  g.resolution_m = 0.1;
+  g.free.assign(540, 1);
+  for (int x = 0; x < 60; ++x) g.free[x] = g.free[8 * 60 + x] = 0;
+  EXPECT_TRUE(FindGridDoorways(g).empty());
+}
+
+}  // namespace
+}  // namespace seekmap::navgraph
