@@ -1,5 +1,6 @@
 #include "core/navgraph/nav_graph.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -135,6 +136,32 @@ EdgeId NavGraph::ConnectNodes(NodeId a, NodeId b) {
   incident_[b.value].push_back(edge.id);
   edge_index_[key] = edge.id;
   return edge.id;
+}
+
+void NavGraph::RemoveEdge(EdgeId e) {
+  NAVGRAPH_CHECK(e.valid() && e.value < static_cast<int32_t>(edges_.size()), "bad edge %d",
+                 e.value);
+  auto unlink = [&](NodeId n, EdgeId id) {
+    std::vector<EdgeId>& list = incident_[n.value];
+    list.erase(std::find(list.begin(), list.end(), id));
+  };
+  const Edge removed = edges_[e.value];
+  unlink(removed.a, e);
+  unlink(removed.b, e);
+  edge_index_.erase(PairKey(removed.a, removed.b));
+  const EdgeId last(static_cast<int32_t>(edges_.size()) - 1);
+  if (e != last) {
+    Edge moved = edges_[last.value];
+    for (NodeId n : {moved.a, moved.b}) {
+      for (EdgeId& id : incident_[n.value]) {
+        if (id == last) id = e;
+      }
+    }
+    moved.id = e;
+    edges_[e.value] = moved;
+    edge_index_[PairKey(moved.a, moved.b)] = e;
+  }
+  edges_.pop_back();
 }
 
 std::string NavGraph::Serialize() const {

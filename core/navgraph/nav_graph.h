@@ -72,6 +72,8 @@ class NavGraph {
   // Adds or re-traverses the edge a-b (a != b, both valid); returns it.
   EdgeId ConnectNodes(NodeId a, NodeId b);
   Node& mutable_node(NodeId id);
+  // Removes edge `e`; the last edge takes its id (edge ids are positions).
+  void RemoveEdge(EdgeId e);
 
   // Text format, version 1 (one record per line, '#' comments):
   //   seekmap_navgraph 1

@@ -107,7 +107,7 @@ void NavGraphBuilder::HandleDoor(const DoorObservation& door, double /*theta*/) 
   for (const Node& n : graph_.nodes()) {
     if (n.kind != NodeKind::kDoor && n.kind != NodeKind::kFalseDoor) continue;
     if ((Pos(n) - door.centre).norm() > options_.door_merge_distance_m) continue;
-    if (n.kind == NodeKind::kDoor) {
+    if (n.kind == NodeKind::kDoor && n.id != current_) {
       ++graph_.mutable_node(n.id).passages;
       MoveTo(n.id);
     }
@@ -118,6 +118,19 @@ void NavGraphBuilder::HandleDoor(const DoorObservation& door, double /*theta*/) 
   Node& node = graph_.mutable_node(id);
   node.door = door.jambs;
   node.passages = 1;
+  // Earlier moves across this door (made when the detector missed it) now
+  // go through it: u - v becomes u - door - v.
+  const Eigen::Vector2d a(door.jambs.ax_m, door.jambs.ay_m), b(door.jambs.bx_m, door.jambs.by_m);
+  const Eigen::Vector2d ext = (b - a).normalized() * options_.door_crossing_extension_m;
+  for (size_t i = graph_.edges().size(); i-- > 0;) {
+    const Edge e = graph_.edges()[i];
+    if (!SegmentsIntersect(Pos(graph_.node(e.a)), Pos(graph_.node(e.b)), a - ext, b + ext)) {
+      continue;
+    }
+    graph_.RemoveEdge(e.id);
+    graph_.ConnectNodes(e.a, id);
+    graph_.ConnectNodes(id, e.b);
+  }
   MoveTo(id);
 }
 
@@ -129,6 +142,23 @@ void NavGraphBuilder::AddPose(double /*time_s*/, const slam::Rigid2& pose,
     const slam::Rigid2 laser{scan->laser_pose.x, scan->laser_pose.y, scan->laser_pose.theta};
     laser_pose = pose * slam::Between(robot, laser);
   }
+  const Eigen::Vector2d p = pose.translation();
+  // Crossing a known door's jamb line is passing it, whether or not the
+  // detector recognises the passage this time.
+  if (have_last_position_ && current_.valid()) {
+    for (const Node& d : graph_.nodes()) {
+      if (!d.IsDoor() || d.id == current_) continue;
+      const Eigen::Vector2d a(d.door.ax_m, d.door.ay_m), b(d.door.bx_m, d.door.by_m);
+      const Eigen::Vector2d u = (b - a).normalized() * options_.door_crossing_extension_m;
+      if (SegmentsIntersect(last_position_, p, a - u, b + u)) {
+        ++graph_.mutable_node(d.id).passages;
+        MoveTo(d.id);
+        break;
+      }
+    }
+  }
+  have_last_position_ = true;
+  last_position_ = p;
   if (scan != nullptr && options_.detect_doors) {
     if (const std::optional<DoorObservation> door = detector_.AddScan(laser_pose, *scan)) {
       HandleDoor(*door, pose.theta);
@@ -136,7 +166,6 @@ void NavGraphBuilder::AddPose(double /*time_s*/, const slam::Rigid2& pose,
     // Inside a possible doorway: no node yet, the passage decides.
     if (detector_.in_passage()) return;
   }
-  const Eigen::Vector2d p = pose.translation();
   if (!current_.valid() && graph_.nodes().empty()) {
     current_ = graph_.AddNode(NodeKind::kWaypoint, p.x(), p.y(), pose.theta);
     return;

@@ -8,8 +8,11 @@
 //     robot moves from the region of one node to another;
 //   * door nodes where the DoorDetector sees the robot pass a short narrow
 //     opening (a door within door_merge_distance_m of an earlier one is the
-//     same door), so that the robot's moves through a door are
-//     waypoint - door - waypoint;
+//     same door; earlier edges whose straight segment crosses a new door's
+//     jamb line are re-routed through it), so that the robot's moves through a door are
+//     waypoint - door - waypoint; crossing a known door's jamb line (extended
+//     by door_crossing_extension_m) is passing it even when the detector
+//     misses the passage this time;
 //   * after each new edge, doors that no longer separate rooms are refuted
 //     (DropFalseDoors): the robot connected two nodes of "different rooms"
 //     without passing the door between them.
@@ -102,6 +105,8 @@ class NavGraphBuilder {
   NodeId current_;
   int false_doors_ = 0;
   RoomPartition last_rooms_;
+  bool have_last_position_ = false;
+  Eigen::Vector2d last_position_ = Eigen::Vector2d::Zero();
 };
 
 }  // namespace seekmap::navgraph

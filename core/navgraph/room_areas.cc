@@ -194,6 +194,34 @@ RoomAreas AssignRoomAreas(const OccupancyGrid& grid, const NavGraph& graph,
   }
   flood(true);
 
+  // Free space no node reaches at all (never visited, cut off by walls):
+  // each component of at least min_extra_room_cells is a room of its own.
+  {
+    int32_t next_id = std::max<int32_t>(partition.next_room_id, 1);
+    for (const Room& r : partition.rooms) next_id = std::max(next_id, r.id.value + 1);
+    for (RoomId r : out.extra_rooms) next_id = std::max(next_id, r.value + 1);
+    std::vector<int> component;
+    for (size_t s = 0; s < n; ++s) {
+      if (!grid.free[s] || out.labels[s] != 0) continue;
+      component.assign(1, static_cast<int>(s));
+      out.labels[s] = -1;
+      for (size_t k = 0; k < component.size(); ++k) {
+        const int i = component[k];
+        const int cx = i % w, cy = i / w;
+        for (int d = 0; d < 4; ++d) {
+          const int nx = cx + kDx4[d], ny = cy + kDy4[d];
+          if (!grid.IsFree(nx, ny) || out.labels[ny * w + nx] != 0) continue;
+          out.labels[ny * w + nx] = -1;
+          component.push_back(ny * w + nx);
+        }
+      }
+      const bool keep = static_cast<int64_t>(component.size()) >= options.min_extra_room_cells;
+      if (keep) out.extra_rooms.push_back(RoomId(next_id));
+      for (int i : component) out.labels[i] = keep ? next_id : 0;
+      if (keep) ++next_id;
+    }
+  }
+
   // Polygons.
   absl::flat_hash_map<int32_t, int> seen;
   std::vector<int32_t> ids;

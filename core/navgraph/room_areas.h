@@ -4,7 +4,9 @@
 // door centre along its jambs, up to the first occupied cell either way. Free
 // cells no seed reaches without crossing a cut (the cut cells themselves,
 // corners behind refuted geometry) then take the room of the nearest labelled
-// cell crossing cuts; cells not connected to any node stay 0.
+// cell crossing cuts. Free components no node reaches at all (never
+// visited) become extra rooms of their own when they have at least
+// min_extra_room_cells cells (else they stay 0).
 //
 // Optional map cues (RoomAreaOptions::map_door_cuts, e.g. from
 // FindGridDoorways): extra cuts. A free component (after all cuts) that no

@@ -25,4 +25,7 @@ install(TARGETS seekmap-eval RUNTIME DESTINATION bin)
 if(SEEKMAP_BUILD_TESTS)
   seekmap_add_test(NAME latency_stats_test SOURCES latency_stats_test.cc LIBS seekmap_eval_lib)
   seekmap_add_test(NAME relations_metric_test SOURCES relations_metric_test.cc LIBS seekmap_eval_lib)
+  # Real data (IPA floor plans), a few seconds: label eval.
+  seekmap_add_test(NAME rooms_eval_test SOURCES rooms_eval_test.cc
+    LIBS seekmap_eval_lib seekmap_rooms seekmap::opencv_imgcodecs LABELS eval)
 endif()

@@ -198,6 +198,10 @@ std::string RoomsUsage() {
          "  --no-map-cues      seed-only: rooms from the graph alone\n"
          "  --time-step S      simulation step, seconds, (0, 0.1] (default 0.02)\n"
          "  --debug-image F    also write a colour picture of rooms, graph and doors\n"
+         "  --door-max-width M         widest opening the laser door detector accepts\n"
+         "  --node-spacing M, --min-node-spacing M   graph node spacing (NavGraphOptions)\n"
+         "  --doorway-min-width M, --doorway-max-width M, --doorway-depth M,\n"
+         "  --doorway-widen M          map-cue parameters (core/navgraph/grid_doorways.h)\n"
          "\n"
          "Prints rooms, doors, nodes, tour length and time. Exit status: 0 ok, 1 the map\n"
          "cannot be read or the label image not written, 2 usage.\n";
@@ -234,6 +238,20 @@ int RunRooms(int argc, char** argv) {
       options.seed = static_cast<uint64_t>(seed);
     } else if (arg == "--debug-image") {
       if (!value(&debug_path)) return UsageError("--debug-image needs a file");
+    } else if (arg == "--doorway-max-width" || arg == "--doorway-min-width" ||
+               arg == "--doorway-depth" || arg == "--doorway-widen" || arg == "--door-max-width" ||
+               arg == "--node-spacing" || arg == "--min-node-spacing") {
+      double v = 0;
+      if (!value(&text) || !ParseDouble(text, &v) || !(v > 0.0)) {
+        return UsageError(std::string(arg) + " needs a number > 0");
+      }
+      if (arg == "--doorway-max-width") options.doorways.max_width_m = v;
+      if (arg == "--doorway-min-width") options.doorways.min_width_m = v;
+      if (arg == "--doorway-depth") options.doorways.max_depth_m = v;
+      if (arg == "--doorway-widen") options.doorways.widen_m = v;
+      if (arg == "--door-max-width") options.graph.door.max_door_width_m = v;
+      if (arg == "--node-spacing") options.graph.node_spacing_m = v;
+      if (arg == "--min-node-spacing") options.graph.min_node_spacing_m = v;
     } else if (arg == "--no-map-cues") {
       options.map_cues = false;
     } else if (arg == "--time-step") {

@@ -1,0 +1,79 @@
+// Regression of the navigation-graph room segmentation on three small IPA
+// floor plans (label eval: needs the data set, a few seconds in Release).
+// Bounds are a little below what was measured when they were set (see the
+// commit that changed them); the full evaluation is
+// tools/eval/rooms_eval_all.sh.
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <string>
+
+#include "core/rooms/room_labels.h"
+#include "core/rooms/segmentation_metric.h"
+#include "gtest/gtest.h"
+#include "opencv2/imgcodecs.hpp"
+#include "tools/eval/rooms_command.h"
+
+namespace seekmap::eval {
+namespace {
+
+std::string DataRoot() {
+  const char* env = std::getenv("SEEKMAP_DATA");
+  return env != nullptr && env[0] != '\0' ? env : SEEKMAP_DATA_DEFAULT;
+}
+
+struct Case {
+  const char* map;
+  bool map_cues;
+  double min_precision;
+  double min_recall;
+};
+
+class RoomsEvalTest : public testing::TestWithParam<Case> {};
+
+TEST_P(RoomsEvalTest, ScoresAboveTheBound) {
+  const Case& c = GetParam();
+  const std::string dir = DataRoot() + "/rooms/ipa/maps";
+  const std::string map = dir + "/" + c.map + ".png";
+  std::string base = c.map;
+  if (const size_t f = base.find("_furnitures"); f != std::string::npos) base.resize(f);
+  const std::string gt_path = dir + "/" + base + "_gt_segmentation.png";
+  if (!std::filesystem::exists(map) || !std::filesystem::exists(gt_path)) {
+    GTEST_SKIP() << "SKIPPED: IPA room data not found at " << dir << " (set SEEKMAP_DATA)";
+  }
+  SimulatedRoomsOptions options;
+  options.map_path = map;
+  options.map_cues = c.map_cues;
+  absl::StatusOr<SimulatedRoomsResult> result = RunSimulatedRooms(options);
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_TRUE(result->tour_finished);
+
+  cv::Mat gt_grey = cv::imread(gt_path, cv::IMREAD_GRAYSCALE);
+  rooms::IpaGroundTruthOptions gt_options;
+  gt_options.max_dropped_room_area_px = 0;  // as rooms-score: the metric drops them
+  absl::StatusOr<cv::Mat> gt = rooms::RoomsFromIpaGroundTruth(gt_grey, gt_options);
+  ASSERT_TRUE(gt.ok()) << gt.status();
+  absl::StatusOr<cv::Mat> labels = rooms::LabelsFromGreyImage(result->labels);
+  ASSERT_TRUE(labels.ok()) << labels.status();
+  absl::StatusOr<rooms::SegmentationScores> scores = rooms::ScoreSegmentation(*labels, *gt);
+  ASSERT_TRUE(scores.ok()) << scores.status();
+  std::cout << "[rooms] " << c.map << (c.map_cues ? " (graph + map cues)" : " (graph only)")
+            << ": precision " << 100.0 * scores->precision_mean << " %, recall "
+            << 100.0 * scores->recall_mean << " %, rooms " << result->rooms << ", doors "
+            << result->doors << ", wall " << result->wall_s << " s\n";
+  EXPECT_GE(scores->precision_mean, c.min_precision);
+  EXPECT_GE(scores->recall_mean, c.min_recall);
+}
+
+INSTANTIATE_TEST_SUITE_P(Ipa, RoomsEvalTest,
+                         testing::Values(Case{"lab_ipa", true, 0.90, 0.97},
+                                         Case{"Freiburg52_scan", true, 0.90, 0.97},
+                                         Case{"lab_c_scan_furnitures", true, 0.85, 0.75},
+                                         Case{"lab_c_scan", false, 0.85, 0.97}),
+                         [](const testing::TestParamInfo<Case>& info) {
+                           return std::string(info.param.map) +
+                                  (info.param.map_cues ? "_combined" : "_seed_only");
+                         });
+
+}  // namespace
+}  // namespace seekmap::eval
