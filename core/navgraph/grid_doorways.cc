@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 namespace seekmap::navgraph {
@@ -94,6 +95,50 @@ std::vector<Hit> FindRuns(int len_u, int len_v, FreeFn free, const GridDoorwayOp
 
 }  // namespace
 
+bool WallsContinue(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                   double min_wall_m) {
+  if (min_wall_m <= 0.0) return true;
+  const Eigen::Vector2d along = b - a;
+  if (along.norm() < 1e-9) return false;
+  const Eigen::Vector2d u = along.normalized();
+  const Eigen::Vector2d perp(-u.y(), u.x());
+  const double res = grid.resolution_m;
+  const double step = res / 2.0;
+  auto occupied_near = [&](const Eigen::Vector2d& q) {
+    for (double off : {-res, 0.0, res}) {
+      const Eigen::Vector2d r = q + off * perp;
+      if (!grid.IsFree(grid.CellX(r.x()), grid.CellY(r.y()))) return true;
+    }
+    return false;
+  };
+  auto occupied_at = [&](const Eigen::Vector2d& q) {
+    return !grid.IsFree(grid.CellX(q.x()), grid.CellY(q.y()));
+  };
+  for (const auto& [start, dir] : {std::pair(a, Eigen::Vector2d(-u)), std::pair(b, u)}) {
+    double t = 0.0;
+    // Step onto the obstacle.
+    while (t <= 0.2 + res && !occupied_at(start + t * dir)) t += step;
+    if (t > 0.2 + res) return false;
+    for (const double end = t + min_wall_m; t <= end; t += step) {
+      if (!occupied_near(start + t * dir)) return false;
+    }
+  }
+  return true;
+}
+
+int RefuteDoorsByMap(const OccupancyGrid& grid, double min_wall_m, NavGraph* graph) {
+  int refuted = 0;
+  for (const Node& n : graph->nodes()) {
+    if (!n.IsDoor()) continue;
+    if (WallsContinue(grid, {n.door.ax_m, n.door.ay_m}, {n.door.bx_m, n.door.by_m}, min_wall_m)) {
+      continue;
+    }
+    graph->mutable_node(n.id).kind = NodeKind::kFalseDoor;
+    ++refuted;
+  }
+  return refuted;
+}
+
 std::vector<DoorCut> FindGridDoorways(const OccupancyGrid& grid,
                                       const GridDoorwayOptions& options) {
   std::vector<DoorCut> cuts;
@@ -105,13 +150,15 @@ std::vector<DoorCut> FindGridDoorways(const OccupancyGrid& grid,
   for (const Hit& h : FindRuns(
            grid.width, grid.height, [&](int u, int v) { return grid.IsFree(u, v); }, options,
            res)) {
-    cuts.push_back({centre(h.begin, h.line), centre(h.end, h.line)});
+    const DoorCut cut{centre(h.begin, h.line), centre(h.end, h.line)};
+    if (WallsContinue(grid, cut.a, cut.b, options.min_wall_m)) cuts.push_back(cut);
   }
   // Runs along y (columns): u = y, v = x.
   for (const Hit& h : FindRuns(
            grid.height, grid.width, [&](int u, int v) { return grid.IsFree(v, u); }, options,
            res)) {
-    cuts.push_back({centre(h.line, h.begin), centre(h.line, h.end)});
+    const DoorCut cut{centre(h.line, h.begin), centre(h.line, h.end)};
+    if (WallsContinue(grid, cut.a, cut.b, options.min_wall_m)) cuts.push_back(cut);
   }
   return cuts;
 }

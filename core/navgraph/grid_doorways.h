@@ -12,20 +12,38 @@
 
 #include <vector>
 
+#include "core/navgraph/nav_graph.h"
 #include "core/navgraph/room_areas.h"
 
 namespace seekmap::navgraph {
 
 struct GridDoorwayOptions {
-  // Defaults 0.5, 1.3, 0.5, 0.3 metres.
+  // Defaults 0.5, 1.8, 0.5, 0.3 metres (1.8: floor plans' ground truth also
+  // closes wide openings between a room and a corridor; measured on five IPA
+  // maps against 1.3, see the commit message).
   double min_width_m = 0.5;
-  double max_width_m = 1.3;
+  double max_width_m = 1.8;
   double max_depth_m = 0.5;
   double widen_m = 0.3;
+  // A doorway is a hole in a WALL: beyond each end of the cut, along its
+  // line, obstacles continue for at least this long (within one cell of the
+  // line), metres. Tells doors from gaps between pieces of furniture.
+  // Default 0.3; 0 disables the test.
+  double min_wall_m = 0.3;
 };
 
 std::vector<DoorCut> FindGridDoorways(const OccupancyGrid& grid,
                                       const GridDoorwayOptions& options = GridDoorwayOptions());
+
+// Whether obstacles continue for min_wall_m along the line a-b beyond both
+// a and b (after at most 0.2 m of free space next to each end: laser jamb
+// points lie on the obstacle's surface).
+bool WallsContinue(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                   double min_wall_m);
+
+// Map cue on the graph's doors: a door whose jambs are not walls
+// (WallsContinue fails) becomes a kFalseDoor. Returns how many.
+int RefuteDoorsByMap(const OccupancyGrid& grid, double min_wall_m, NavGraph* graph);
 
 }  // namespace seekmap::navgraph
 

@@ -92,6 +92,27 @@ TEST(RoomAreasTest, MapCueSplitsARoomTheGraphDidNot) {
   EXPECT_EQ(areas.extra_rooms[0], RoomId(p.next_room_id));
 }
 
+TEST(GridDoorwaysTest, DoorsInWallsStayGapsBetweenFurnitureGo) {
+  const OccupancyGrid walls = TwoRoomGrid();
+  // Two 0.2 m blocks 0.8 m apart in an open 4 x 2 m room.
+  OccupancyGrid furniture = walls;
+  for (int y = 1; y < 19; ++y) furniture.free[y * 40 + 20] = 1;
+  for (int y : {4, 5, 14, 15}) {
+    for (int x : {19, 20}) furniture.free[y * 40 + x] = 0;
+  }
+  const Eigen::Vector2d a(2.05, 0.6), b(2.05, 1.4);
+  EXPECT_TRUE(WallsContinue(walls, a, b, 0.3));
+  EXPECT_FALSE(WallsContinue(furniture, a, b, 0.3));
+  EXPECT_TRUE(WallsContinue(furniture, a, b, 0.0));  // test disabled
+  NavGraph g;
+  const NodeId d = g.AddNode(NodeKind::kDoor, 2.05, 1.0, 0);
+  g.mutable_node(d).door = {a.x(), a.y(), b.x(), b.y()};
+  NavGraph g2 = g;
+  EXPECT_EQ(RefuteDoorsByMap(walls, 0.3, &g), 0);
+  EXPECT_EQ(RefuteDoorsByMap(furniture, 0.3, &g2), 1);
+  EXPECT_EQ(g2.node(d).kind, NodeKind::kFalseDoor);
+}
+
 TEST(GridDoorwaysTest, CorridorsAndWideOpeningsAreNotDoorways) {
   OccupancyGrid g;
   g.width = 60;

@@ -102,15 +102,20 @@ absl::StatusOr<SimulatedRoomsResult> RunSimulatedRooms(const SimulatedRoomsOptio
       grid.free[cy * grid.width + cx] = world->IsOccupied(cx, cy) ? 0 : 1;
     }
   }
-  const navgraph::RoomPartition partition = builder.rooms();
-  navgraph::RoomAreaOptions area_options;
   SimulatedRoomsResult result;
+  navgraph::NavGraph graph = builder.graph();
+  if (options.map_cues) {
+    result.map_refuted_doors =
+        navgraph::RefuteDoorsByMap(grid, options.doorways.min_wall_m, &graph);
+  }
+  const navgraph::RoomPartition partition =
+      navgraph::PartitionRooms(graph, navgraph::RoomPartition());
+  navgraph::RoomAreaOptions area_options;
   if (options.map_cues) {
     area_options.map_door_cuts = navgraph::FindGridDoorways(grid, options.doorways);
     result.map_doorways = static_cast<int>(area_options.map_door_cuts.size());
   }
-  const navgraph::RoomAreas areas =
-      navgraph::AssignRoomAreas(grid, builder.graph(), partition, area_options);
+  const navgraph::RoomAreas areas = navgraph::AssignRoomAreas(grid, graph, partition, area_options);
 
   result.labels = cv::Mat(grid.height, grid.width, CV_16U, cv::Scalar(0));
   std::set<int32_t> ids;
@@ -125,11 +130,11 @@ absl::StatusOr<SimulatedRoomsResult> RunSimulatedRooms(const SimulatedRoomsOptio
   result.rooms = static_cast<int>(ids.size());
   result.graph_rooms = static_cast<int>(partition.rooms.size());
   result.extra_rooms = static_cast<int>(areas.extra_rooms.size());
-  result.doors = builder.graph().CountNodes(navgraph::NodeKind::kDoor);
-  result.false_doors = builder.graph().CountNodes(navgraph::NodeKind::kFalseDoor);
-  result.nodes = static_cast<int>(builder.graph().nodes().size());
-  result.edges = static_cast<int>(builder.graph().edges().size());
-  result.graph = builder.graph();
+  result.doors = graph.CountNodes(navgraph::NodeKind::kDoor);
+  result.false_doors = graph.CountNodes(navgraph::NodeKind::kFalseDoor);
+  result.nodes = static_cast<int>(graph.nodes().size());
+  result.edges = static_cast<int>(graph.edges().size());
+  result.graph = graph;
   result.map_door_cuts = area_options.map_door_cuts;
   result.tour_length_m = robot.distance_travelled_m();
   result.sim_time_s = step * dt;
@@ -201,7 +206,8 @@ std::string RoomsUsage() {
          "  --door-max-width M         widest opening the laser door detector accepts\n"
          "  --node-spacing M, --min-node-spacing M   graph node spacing (NavGraphOptions)\n"
          "  --doorway-min-width M, --doorway-max-width M, --doorway-depth M,\n"
-         "  --doorway-widen M          map-cue parameters (core/navgraph/grid_doorways.h)\n"
+         "  --doorway-widen M, --min-wall M\n"
+         "                             map-cue parameters (core/navgraph/grid_doorways.h)\n"
          "\n"
          "Prints rooms, doors, nodes, tour length and time. Exit status: 0 ok, 1 the map\n"
          "cannot be read or the label image not written, 2 usage.\n";
@@ -240,10 +246,10 @@ int RunRooms(int argc, char** argv) {
       if (!value(&debug_path)) return UsageError("--debug-image needs a file");
     } else if (arg == "--doorway-max-width" || arg == "--doorway-min-width" ||
                arg == "--doorway-depth" || arg == "--doorway-widen" || arg == "--door-max-width" ||
-               arg == "--node-spacing" || arg == "--min-node-spacing") {
+               arg == "--node-spacing" || arg == "--min-node-spacing" || arg == "--min-wall") {
       double v = 0;
-      if (!value(&text) || !ParseDouble(text, &v) || !(v > 0.0)) {
-        return UsageError(std::string(arg) + " needs a number > 0");
+      if (!value(&text) || !ParseDouble(text, &v) || !(v >= 0.0)) {
+        return UsageError(std::string(arg) + " needs a number >= 0");
       }
       if (arg == "--doorway-max-width") options.doorways.max_width_m = v;
       if (arg == "--doorway-min-width") options.doorways.min_width_m = v;
@@ -251,6 +257,7 @@ int RunRooms(int argc, char** argv) {
       if (arg == "--doorway-widen") options.doorways.widen_m = v;
       if (arg == "--door-max-width") options.graph.door.max_door_width_m = v;
       if (arg == "--node-spacing") options.graph.node_spacing_m = v;
+      if (arg == "--min-wall") options.doorways.min_wall_m = v;
       if (arg == "--min-node-spacing") options.graph.min_node_spacing_m = v;
     } else if (arg == "--no-map-cues") {
       options.map_cues = false;
@@ -290,8 +297,8 @@ int RunRooms(int argc, char** argv) {
   std::printf("mode:         %s\n", options.map_cues ? "graph + map cues" : "graph only (seed)");
   std::printf("rooms:        %d (graph rooms %d, extra from map cues %d)\n", result->rooms,
               result->graph_rooms, result->extra_rooms);
-  std::printf("doors:        %d (refuted %d; map doorways %d)\n", result->doors,
-              result->false_doors, result->map_doorways);
+  std::printf("doors:        %d (refuted %d, of which by the map %d; map doorways %d)\n",
+              result->doors, result->false_doors, result->map_refuted_doors, result->map_doorways);
   std::printf("nodes:        %d (edges %d)\n", result->nodes, result->edges);
   std::printf("tour:         %.1f m, %.1f simulated s, finished %s, coverage %.1f %%\n",
               result->tour_length_m, result->sim_time_s, result->tour_finished ? "yes" : "no",

@@ -38,6 +38,7 @@ struct SimulatedRoomsResult {
   int doors = 0;
   int false_doors = 0;
   int map_doorways = 0;
+  int map_refuted_doors = 0;  // laser doors whose jambs are not walls
   int nodes = 0;
   int edges = 0;
   double tour_length_m = 0.0;
