@@ -295,8 +295,8 @@ int RunRooms(int argc, char** argv) {
   }
   std::printf("map:          %s\n", options.map_path.c_str());
   std::printf("mode:         %s\n", options.map_cues ? "graph + map cues" : "graph only (seed)");
-  std::printf("rooms:        %d (graph rooms %d, extra from map cues %d)\n", result->rooms,
-              result->graph_rooms, result->extra_rooms);
+  std::printf("rooms:        %d (graph rooms %d, extra: unreached or cut off by map cues %d)\n",
+              result->rooms, result->graph_rooms, result->extra_rooms);
   std::printf("doors:        %d (refuted %d, of which by the map %d; map doorways %d)\n",
               result->doors, result->false_doors, result->map_refuted_doors, result->map_doorways);
   std::printf("nodes:        %d (edges %d)\n", result->nodes, result->edges);
