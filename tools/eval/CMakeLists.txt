@@ -9,6 +9,7 @@ add_library(seekmap_eval_lib STATIC
   load_command.cc
   relations_command.cc
   relations_metric.cc
+  rooms_command.cc
   rooms_score_command.cc
   slam_command.cc)
 target_include_directories(seekmap_eval_lib PUBLIC ${PROJECT_SOURCE_DIR})
@@ -17,6 +18,7 @@ target_link_libraries(seekmap_eval_lib
   PRIVATE seekmap_daemon seekmap_mapping seekmap_replay absl::strings absl::str_format Threads::Threads
           seekmap_flags)
 target_link_libraries(seekmap_eval_lib PRIVATE seekmap_rooms seekmap_vision seekmap::opencv_imgcodecs)
+target_link_libraries(seekmap_eval_lib PUBLIC seekmap_navgraph seekmap::opencv_core PRIVATE seekmap_sim)
 
 add_executable(seekmap-eval main.cc)
 target_link_libraries(seekmap-eval PRIVATE seekmap_eval_lib seekmap_flags)
@@ -25,6 +27,9 @@ install(TARGETS seekmap-eval RUNTIME DESTINATION bin)
 if(SEEKMAP_BUILD_TESTS)
   seekmap_add_test(NAME latency_stats_test SOURCES latency_stats_test.cc LIBS seekmap_eval_lib)
   seekmap_add_test(NAME relations_metric_test SOURCES relations_metric_test.cc LIBS seekmap_eval_lib)
+  # Real data (IPA floor plans), a few seconds: label eval.
+  seekmap_add_test(NAME rooms_eval_test SOURCES rooms_eval_test.cc
+    LIBS seekmap_eval_lib seekmap_rooms seekmap::opencv_imgcodecs LABELS eval)
 endif()
 
 # seekmap_eval_baselines: stock OpenCV detectors (hue-saturation

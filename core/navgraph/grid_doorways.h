@@ -1,0 +1,50 @@
+// Map cue for rooms: door-width openings of an occupancy grid, found as
+// short axis-aligned narrowings. For a row (column) of the grid, a free run
+// bounded by occupied cells on both ends whose length is in
+// [min_width_m, max_width_m] is a doorway when, walking from its middle
+// perpendicular to it, the free space widens by at least widen_m within
+// max_depth_m on BOTH sides (a hole in a wall, not a corridor) and the run is
+// the narrowest of that stretch. Overlapping hits of one opening are reduced
+// to the middle one. Only axis-aligned openings are found (most floor plans
+// are drawn that way); the cut is the run itself.
+#ifndef SEEKMAP_CORE_NAVGRAPH_GRID_DOORWAYS_H_
+#define SEEKMAP_CORE_NAVGRAPH_GRID_DOORWAYS_H_
+
+#include <vector>
+
+#include "core/navgraph/nav_graph.h"
+#include "core/navgraph/room_areas.h"
+
+namespace seekmap::navgraph {
+
+struct GridDoorwayOptions {
+  // Defaults 0.5, 1.8, 0.5, 0.3 metres (1.8: floor plans' ground truth also
+  // closes wide openings between a room and a corridor; measured on five IPA
+  // maps against 1.3, see the commit message).
+  double min_width_m = 0.5;
+  double max_width_m = 1.8;
+  double max_depth_m = 0.5;
+  double widen_m = 0.3;
+  // A doorway is a hole in a WALL: beyond each end of the cut, along its
+  // line, obstacles continue for at least this long (within one cell of the
+  // line), metres. Tells doors from gaps between pieces of furniture.
+  // Default 0.3; 0 disables the test.
+  double min_wall_m = 0.3;
+};
+
+std::vector<DoorCut> FindGridDoorways(const OccupancyGrid& grid,
+                                      const GridDoorwayOptions& options = GridDoorwayOptions());
+
+// Whether obstacles continue for min_wall_m along the line a-b beyond both
+// a and b (after at most 0.2 m of free space next to each end: laser jamb
+// points lie on the obstacle's surface).
+bool WallsContinue(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                   double min_wall_m);
+
+// Map cue on the graph's doors: a door whose jambs are not walls
+// (WallsContinue fails) becomes a kFalseDoor. Returns how many.
+int RefuteDoorsByMap(const OccupancyGrid& grid, double min_wall_m, NavGraph* graph);
+
+}  // namespace seekmap::navgraph
+
+#endif  // SEEKMAP_CORE_NAVGRAPH_GRID_DOORWAYS_H_
