@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "Eigen/Eigenvalues"
 #include "absl/strings/str_cat.h"
 
 namespace seekmap::mapping {
@@ -40,6 +41,10 @@ bool MapBuilderOptions::IsValid(std::string* error) const {
   }
   if (!(sampling_ratio >= 0.0 && sampling_ratio <= 1.0)) {
     *error = "sampling_ratio: must be in [0, 1]";
+    return false;
+  }
+  if (!(min_information_ratio > 0.0 && min_information_ratio <= 1.0)) {
+    *error = "min_information_ratio: must be in (0, 1]";
     return false;
   }
   if (!(max_constraint_distance_m >= 0.0)) {
@@ -239,14 +244,31 @@ void MapBuilder::TryLoopClosure(int n, int s) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   if (!match.has_value()) return;
-  const slam::Rigid2 refined =
-      loop_refiner_.Refine(match->pose, match->pose, node.points, submap.submap->grid());
+  slam::ScanRefinerSummary refine_summary;
+  const slam::Rigid2 refined = loop_refiner_.Refine(match->pose, match->pose, node.points,
+                                                    submap.submap->grid(), &refine_summary);
+
   pose_graph::Constraint c;
   c.from = submap.graph_id;
   c.to = node.graph_id;
   c.measurement = slam::Between(submap.local_pose, refined);
   c.information =
       Information(options_.loop_closure_translation_weight, options_.loop_closure_rotation_weight);
+  if (options_.loop_closure_information_from_hessian) {
+    // The submap frame has the grid frame's axes (zero rotation), so the
+    // Hessian's translational block is already in the constraint's frame.
+    const Eigen::Matrix2d h = refine_summary.occupied_space_hessian.topLeftCorner<2, 2>();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eigen(h);
+    const double largest = eigen.eigenvalues()(1);
+    if (!(largest > 0.0) || !std::isfinite(largest)) return;
+    const Eigen::Vector2d ratios =
+        (eigen.eigenvalues() / largest).cwiseMax(options_.min_information_ratio).cwiseMin(1.0);
+    const double w2 =
+        options_.loop_closure_translation_weight * options_.loop_closure_translation_weight;
+    c.information.topLeftCorner<2, 2>() =
+        w2 * eigen.eigenvectors() * ratios.asDiagonal() * eigen.eigenvectors().transpose();
+    c.information = 0.5 * (c.information + c.information.transpose()).eval();
+  }
   c.loss = {pose_graph::LossType::kHuber, options_.huber_scale};
   optimizer_.AddConstraint(c);
   absl::MutexLock lock(&mu_);
@@ -257,6 +279,7 @@ void MapBuilder::Optimize() {
   nodes_since_optimization_ = 0;
   if (nodes_.empty()) return;
   const pose_graph::SolveSummary summary = optimizer_.Solve();
+
   std::vector<slam::Rigid2> corrections;
   corrections.reserve(nodes_.size());
   for (const GlobalNode& node : nodes_) {

@@ -25,6 +25,13 @@ namespace seekmap::mapping {
 // did better, the comment says so. One parameter set for every log.
 struct MapBuilderOptions {
   MapBuilderOptions() {
+    // Hits at 0.6 instead of Cartographer's 0.55: with 0.55 the misses of
+    // later rays erode the near side of walls seen ahead, which moves them
+    // away from a forward-looking laser, and local SLAM under-estimated
+    // forward motion on intel.clf's straight runs by 2.9% (1.8% with 0.6;
+    // 0.7 was no better); with the loop then closing, Intel 0.024 m mean
+    // relations error instead of 0.055 m (with the local-pose weights below).
+    local.submaps.inserter.hit_probability = 0.6;
     // 3 m / 15 deg instead of Cartographer's 7 m / 30 deg: 6x cheaper per
     // search (2.3 vs ~18 ms on intel) at sampling 0.1 the whole log runs at
     // ~50x real time; the wide window made the worker fall minutes behind.
@@ -52,10 +59,22 @@ struct MapBuilderOptions {
   double loop_closure_translation_weight = 1.1e4;
   double loop_closure_rotation_weight = 1e5;
   // Between consecutive nodes: their relative local SLAM pose
-  // (Cartographer: 1e5 each; 1e3 gave 0.055 m instead of 0.064 m mean
-  // translational error on intel's relations).
-  double local_pose_translation_weight = 1e3;
-  double local_pose_rotation_weight = 1e3;
+  // (Cartographer: 1e5 each). Below the loop-closure weights (1e3 was
+  // tried) a single noisy closure drags its node away from its neighbours:
+  // on intel's prefix relations under 10 s apart, 0.030 m with 1e3 and
+  // 0.020 m with 1e5.
+  double local_pose_translation_weight = 1e5;
+  double local_pose_rotation_weight = 1e5;
+  // Shape the translational information of a loop closure by the
+  // refinement's occupied-space Hessian: the best-constrained direction
+  // gets loop_closure_translation_weight^2, a weaker one proportionally
+  // less (never below min_information_ratio of it). A scan in a corridor
+  // then pins the across-corridor offset but hardly the along-corridor
+  // one, where B&B's best cell is arbitrary (on intel.clf such matches,
+  // 1-3 m off along the corridor at the start of the log, kept the loop
+  // from closing). False = isotropic, as Cartographer.
+  bool loop_closure_information_from_hessian = true;
+  double min_information_ratio = 1e-2;
   // Huber scale on loop closures, in whitened residual units (Cartographer: 1e1).
   double huber_scale = 1e1;
   pose_graph::PoseGraphOptimizerOptions optimizer;

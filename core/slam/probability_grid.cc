@@ -156,6 +156,10 @@ bool RangeDataInserterOptions::IsValid(std::string* error) const {
     if (error) *error = absl::StrCat("hit_probability must be in (0.5, 1), got ", hit_probability);
     return false;
   }
+  if (!(free_space_margin_m >= 0.0)) {
+    if (error) *error = absl::StrCat("free_space_margin_m must be >= 0, got ", free_space_margin_m);
+    return false;
+  }
   if (!(miss_probability > 0.0 && miss_probability < 0.5)) {
     if (error) {
       *error = absl::StrCat("miss_probability must be in (0, 0.5), got ", miss_probability);
@@ -231,8 +235,17 @@ void RangeDataInserter::Insert(const RangeData& range_data, ProbabilityGrid* gri
   for (const auto& p : range_data.returns) grid->ApplyLookupTable(grid->CellIndex(p), hit_table_);
   if (options_.insert_free_space) {
     const Eigen::Vector2f begin = to_cells(range_data.origin);
+    const float margin_cells = static_cast<float>(options_.free_space_margin_m) * inv_resolution;
     for (const auto& p : range_data.returns) {
-      CastRay(begin, to_cells(p), /*include_end=*/false, miss_table_, grid);
+      Eigen::Vector2f end = to_cells(p);
+      if (margin_cells > 0.f) {
+        const float length = (end - begin).norm();
+        if (length <= margin_cells) continue;
+        end = begin + (end - begin) * ((length - margin_cells) / length);
+        CastRay(begin, end, /*include_end=*/true, miss_table_, grid);
+      } else {
+        CastRay(begin, end, /*include_end=*/false, miss_table_, grid);
+      }
     }
     for (const auto& p : range_data.misses) {
       CastRay(begin, to_cells(p), /*include_end=*/true, miss_table_, grid);

@@ -115,6 +115,15 @@ struct RangeDataInserterOptions {
   double miss_probability = 0.49;
   // Whether rays mark free space at all.
   bool insert_free_space = true;
+  // Free-space rays towards a return stop this far before it. Misses on
+  // the cells just in front of a hit erode the near side of a wall's band
+  // of hits (range noise, grazing rays), which moves the wall away from
+  // the sensor; with a forward-looking 180 deg laser every wall ahead moves
+  // ahead and scan matching under-estimates forward motion (on intel.clf
+  // by 2.9% along straight runs with 0, 2.5% with 0.1 m, 4.0% with
+  // 0.05 m; a stronger hit_probability helped more, see MapBuilderOptions).
+  // Cartographer: 0.
+  double free_space_margin_m = 0.0;
 
   bool IsValid(std::string* error) const;
 };

@@ -137,6 +137,13 @@ Rigid2 ScanRefiner::Refine(const Rigid2& prior, const Rigid2& initial_pose,
   if (summary != nullptr) {
     summary->num_iterations = iteration;
     summary->final_cost = cost;
+    // The regularizers add weight^2 to the diagonal and nothing else.
+    summary->occupied_space_hessian = jtj;
+    summary->occupied_space_hessian(0, 0) -=
+        options_.translation_weight * options_.translation_weight;
+    summary->occupied_space_hessian(1, 1) -=
+        options_.translation_weight * options_.translation_weight;
+    summary->occupied_space_hessian(2, 2) -= options_.rotation_weight * options_.rotation_weight;
   }
   return pose;
 }

@@ -37,6 +37,10 @@ struct ScanRefinerSummary {
   int num_iterations = 0;
   double initial_cost = 0.0;
   double final_cost = 0.0;
+  // J^T J of the occupied-space term alone at the returned pose, ordered
+  // (x, y, theta) of the pose in the grid frame: how well the grid pins
+  // each direction down (near-singular along a featureless corridor).
+  Eigen::Matrix3d occupied_space_hessian = Eigen::Matrix3d::Zero();
 };
 
 // Continuous refinement of a scan pose against a probability grid:

@@ -94,6 +94,28 @@ int RunSlam(int argc, char** argv) {
         options.intra_submap_translation_weight = v;
       else if (key == "intra_r")
         options.intra_submap_rotation_weight = v;
+      else if (key == "hit")
+        options.local.submaps.inserter.hit_probability = v;
+      else if (key == "miss")
+        options.local.submaps.inserter.miss_probability = v;
+      else if (key == "free_space_margin")
+        options.local.submaps.inserter.free_space_margin_m = v;
+      else if (key == "num_range_data")
+        options.local.submaps.num_range_data = static_cast<int>(v);
+      else if (key == "refiner_t")
+        options.local.scan_refiner.translation_weight = v;
+      else if (key == "refiner_r")
+        options.local.scan_refiner.rotation_weight = v;
+      else if (key == "lc_refiner_t")
+        options.loop_closure_refiner.translation_weight = v;
+      else if (key == "lc_refiner_r")
+        options.loop_closure_refiner.rotation_weight = v;
+      else if (key == "lc_hessian")
+        options.loop_closure_information_from_hessian = v != 0.0;
+      else if (key == "min_info_ratio")
+        options.min_information_ratio = v;
+      else if (key == "max_iterations")
+        options.optimizer.max_iterations = static_cast<int>(v);
       else {
         std::cerr << "seekmap-eval slam: unknown --set key '" << key << "'\n";
         return 2;
