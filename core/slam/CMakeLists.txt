@@ -4,6 +4,7 @@
 # filter and the LocalSlam front end. Pure: no files, no threads.
 add_library(seekmap_slam STATIC
   fast_correlative_scan_matcher.cc
+  line_extractor.cc
   local_slam.cc
   motion_filter.cc
   probability_grid.cc
@@ -19,6 +20,7 @@ target_link_libraries(seekmap_slam
 if(SEEKMAP_BUILD_TESTS)
   seekmap_add_test(NAME fast_correlative_scan_matcher_test
     SOURCES fast_correlative_scan_matcher_test.cc LIBS seekmap_slam)
+  seekmap_add_test(NAME line_extractor_test SOURCES line_extractor_test.cc LIBS seekmap_slam)
   seekmap_add_test(NAME range_data_test SOURCES range_data_test.cc LIBS seekmap_slam)
   seekmap_add_test(NAME probability_grid_test SOURCES probability_grid_test.cc LIBS seekmap_slam)
   seekmap_add_test(NAME real_time_correlative_scan_matcher_test
