@@ -129,6 +129,67 @@ cv::Mat DifferenceImage(const cv::Mat& a, const cv::Mat& b) {
   return result;
 }
 
+cv::Mat CompensateBrightness(const cv::Mat& background, const cv::Mat& with_object) {
+  CV_Assert(background.size() == with_object.size() && background.type() == with_object.type());
+  const int channels = background.channels();
+  std::vector<double> gain(channels, 1.0), offset(channels, 0.0);
+  constexpr int kStep = 4;
+  for (int c = 0; c < channels; ++c) {
+    // Two passes: all samples, then only those within 3 robust sigmas of the
+    // first fit.
+    double a = 1.0, b = 0.0, limit = 1e30;
+    for (int pass = 0; pass < 2; ++pass) {
+      double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+      std::vector<float> residuals;
+      for (int y = 0; y < background.rows; y += kStep) {
+        const uint8_t* pb = background.ptr<uint8_t>(y);
+        const uint8_t* pw = with_object.ptr<uint8_t>(y);
+        for (int x = 0; x < background.cols; x += kStep) {
+          const double u = pb[x * channels + c], v = pw[x * channels + c];
+          const double r = v - (a * u + b);
+          if (std::abs(r) > limit) continue;
+          n += 1;
+          sx += u;
+          sy += v;
+          sxx += u * u;
+          sxy += u * v;
+        }
+      }
+      const double det = n * sxx - sx * sx;
+      if (n < 10 || det <= 1e-9 * n * n) break;
+      a = (n * sxy - sx * sy) / det;
+      b = (sy - a * sx) / n;
+      // Robust sigma of the residuals of this fit, for the second pass.
+      residuals.clear();
+      for (int y = 0; y < background.rows; y += kStep) {
+        const uint8_t* pb = background.ptr<uint8_t>(y);
+        const uint8_t* pw = with_object.ptr<uint8_t>(y);
+        for (int x = 0; x < background.cols; x += kStep) {
+          residuals.push_back(
+              static_cast<float>(std::abs(pw[x * channels + c] - (a * pb[x * channels + c] + b))));
+        }
+      }
+      std::nth_element(residuals.begin(), residuals.begin() + residuals.size() / 2,
+                       residuals.end());
+      limit = std::max(3.0, 3.0 * 1.4826 * residuals[residuals.size() / 2]);
+    }
+    if (a >= 0.5 && a <= 2.0) {
+      gain[c] = a;
+      offset[c] = b;
+    }
+  }
+  cv::Mat mapped;
+  if (channels == 1) {
+    background.convertTo(mapped, CV_8U, gain[0], offset[0]);
+    return mapped;
+  }
+  std::vector<cv::Mat> planes;
+  cv::split(background, planes);
+  for (int c = 0; c < channels; ++c) planes[c].convertTo(planes[c], CV_8U, gain[c], offset[c]);
+  cv::merge(planes, mapped);
+  return mapped;
+}
+
 ThresholdChoice SearchThreshold(const cv::Mat& difference, const TeachingOptions& options) {
   CV_Assert(difference.type() == CV_8UC1);
   std::array<Moments, 256> bins{};
@@ -304,7 +365,9 @@ absl::StatusOr<TeachingResult> TeachFromPair(const cv::Mat& background, const cv
     return absl::InvalidArgumentError(
         "image types differ: both must be BGR 8UC3 or both grey 8UC1");
   }
-  const cv::Mat diff = DifferenceImage(background, with_object);
+  const cv::Mat diff = DifferenceImage(
+      options.compensate_brightness ? CompensateBrightness(background, with_object) : background,
+      with_object);
   const ThresholdChoice choice = SearchThreshold(diff, options);
   if (choice.threshold < 0) {
     cv::Mat changed;

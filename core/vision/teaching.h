@@ -19,6 +19,14 @@
 namespace seekmap::vision {
 
 struct TeachingOptions {
+  // Before the difference, the background view is mapped per channel by the
+  // gain and offset that best explain the with-object view (least squares on
+  // every 4th pixel of every 4th row, refitted once without the pixels whose
+  // residual exceeds 3 robust sigmas: the object's). Compensates auto exposure
+  // and light drift between the two shots. Gains outside [0.5, 2] are taken as
+  // a failed fit: no compensation.
+  bool compensate_brightness = true;
+
   // Thresholds tried on the difference image (inclusive); a pixel is kept by
   // threshold t when its difference is > t. The seed tries 1..150.
   int min_threshold = 1;
@@ -37,8 +45,9 @@ struct TeachingOptions {
   // than it saves penalty, w < 1 / (12 (f + g)), about 0.1 for f + g <= 0.8;
   // a higher weight keeps noise, a lower one lets elongated objects lose their
   // far, weakly different parts to a high threshold, which the growing step
-  // (2.) then brings back. On the KO8 composites (teaching_ko8_test) 0.05 and
-  // 0.1 give 96.5% / 95.8% of masks with IoU >= 0.85, 0.2 gives 69.6%.
+  // (2.) then brings back. On the KO8 composites (teaching_ko8_test) 0.05 /
+  // 0.1 / 0.2 give 97.5% / 97.6% / 96.8% of masks with IoU >= 0.85 (without
+  // brightness compensation: 96.5% / 95.8% / 69.6%).
   double discarded_pixel_penalty = 0.1;
 
   // Morphology (square kernels, side in pixels, odd, >= 1; 1 = off).
@@ -110,6 +119,11 @@ absl::StatusOr<TeachingResult> TeachFromMask(const cv::Mat& image, const cv::Mat
 
 // Per-pixel absolute difference, maximum over channels: 8UC1.
 cv::Mat DifferenceImage(const cv::Mat& a, const cv::Mat& b);
+
+// `background` mapped per channel by the robust gain/offset fit onto
+// `with_object` described at TeachingOptions::compensate_brightness (same
+// size and type, 8UC1 or 8UC3).
+cv::Mat CompensateBrightness(const cv::Mat& background, const cv::Mat& with_object);
 
 struct ThresholdChoice {
   int threshold = -1;  // -1: no threshold keeps any pixel.

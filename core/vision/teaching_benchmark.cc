@@ -9,6 +9,7 @@
 #include <map>
 #include <opencv2/imgproc.hpp>
 #include <string>
+#include <utility>
 
 #include "core/vision/teaching.h"
 
@@ -74,18 +75,19 @@ class RatioReporter : public benchmark::ConsoleReporter {
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& run : runs) {
       if (run.run_type == Run::RT_Iteration) {
-        times_[run.benchmark_name()] = run.GetAdjustedRealTime();
+        times_[run.benchmark_name()] = {run.GetAdjustedRealTime(), run.GetAdjustedCPUTime()};
       }
     }
     ConsoleReporter::ReportRuns(runs);
   }
-  double Time(const std::string& name) const {
+  // {real, cpu} time per iteration; zeros when the benchmark did not run.
+  std::pair<double, double> Time(const std::string& name) const {
     const auto it = times_.find(name);
-    return it == times_.end() ? 0.0 : it->second;
+    return it == times_.end() ? std::pair{0.0, 0.0} : it->second;
   }
 
  private:
-  std::map<std::string, double> times_;
+  std::map<std::string, std::pair<double, double>> times_;
 };
 
 }  // namespace
@@ -95,10 +97,12 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   seekmap::vision::RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
-  const double naive = reporter.Time("BM_ThresholdSearchNaive");
-  const double histogram = reporter.Time("BM_ThresholdSearchHistogram");
-  if (naive > 0.0 && histogram > 0.0) {
-    std::printf("threshold search: naive / histogram = %.1fx (same run)\n", naive / histogram);
+  const auto [naive_real, naive_cpu] = reporter.Time("BM_ThresholdSearchNaive");
+  const auto [histogram_real, histogram_cpu] = reporter.Time("BM_ThresholdSearchHistogram");
+  if (naive_real > 0.0 && histogram_real > 0.0) {
+    std::printf(
+        "threshold search: naive / histogram = %.1fx real time, %.1fx CPU time (same run)\n",
+        naive_real / histogram_real, naive_cpu / histogram_cpu);
   }
   benchmark::Shutdown();
   return 0;

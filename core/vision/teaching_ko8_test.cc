@@ -122,9 +122,10 @@ TEST(TeachingKo8Test, CompositesOnNegativesRecoverTheMask) {
       "teaching ko8 overall: IoU>=0.85 in %d/%d pairs = %.1f%% (target 90%%), mean IoU %.3f, "
       "%d pairs refused\n",
       passed, pairs, 100.0 * rate, iou_sum / pairs, failed_to_teach);
-  // Measured 766/800 = 95.8% (mean IoU 0.953) with the defaults; the bound is
+  // Measured 781/800 = 97.6% (mean IoU 0.971) with the defaults; the bound is
   // slightly relaxed so that a harmless change of rounding does not fail it.
-  EXPECT_GE(rate, 0.93);
+  // (With gain 0.9..1.1 and offset -20..+20 instead: 777/800 = 97.1%.)
+  EXPECT_GE(rate, 0.95);
 }
 
 }  // namespace

@@ -94,6 +94,21 @@ TEST(TeachingTest, HistogramSearchEqualsNaiveSearch) {
   EXPECT_DOUBLE_EQ(fast.score, naive.score);
 }
 
+TEST(TeachingTest, CompensatesExposureChange) {
+  // Gain 0.8 and offset +25 on the with-object view (auto exposure).
+  const Pair p = MakePair(21);
+  cv::Mat darker;
+  p.with_object.convertTo(darker, CV_8UC3, 0.8, 25);
+  const absl::StatusOr<TeachingResult> result = TeachFromPair(p.background, darker);
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_GT(IoU(result->mask, p.truth), 0.9);
+  const cv::Mat mapped = CompensateBrightness(p.background, darker);
+  cv::Mat expected;
+  p.background.convertTo(expected, CV_8UC3, 0.8, 25);
+  cv::Mat outside = cv::Mat(p.truth == 0);
+  EXPECT_LT(cv::norm(mapped, expected, cv::NORM_L1, outside) / cv::countNonZero(outside), 3 * 2.0);
+}
+
 TEST(TeachingTest, GreyImagesWork) {
   const Pair p = MakePair(9);
   cv::Mat a, b;
@@ -121,9 +136,17 @@ TEST(TeachingTest, PairErrorsSayWhatIsWrong) {
               "too small");
   cv::Mat big(100, 5000, CV_8UC3, cv::Scalar::all(0));
   ExpectError(TeachFromPair(big, big).status(), "too large");
-  // The whole view changed (lights on): mask too large.
+  // The light changed (uniformly): compensated, nothing else changed.
   cv::Mat brighter = p.background + cv::Scalar::all(60);
-  ExpectError(TeachFromPair(p.background, brighter).status(), "too large");
+  ExpectError(TeachFromPair(p.background, brighter).status(), "no difference");
+  // Without compensation the whole view differs: mask too large.
+  TeachingOptions uncompensated;
+  uncompensated.compensate_brightness = false;
+  ExpectError(TeachFromPair(p.background, brighter, uncompensated).status(), "too large");
+  // Most of the view changed (the camera moved): too large either way.
+  cv::Mat moved = p.background.clone();
+  Texture(640, 480, 77)(cv::Rect(0, 0, 640, 400)).copyTo(moved(cv::Rect(0, 0, 640, 400)));
+  ExpectError(TeachFromPair(p.background, moved).status(), "too large");
   // A change of a few pixels only: too small or removed as noise.
   cv::Mat speck = p.background.clone();
   cv::rectangle(speck, {100, 100, 4, 4}, cv::Scalar(255, 255, 255), cv::FILLED);
