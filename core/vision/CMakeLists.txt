@@ -19,7 +19,8 @@ if(SEEKMAP_BUILD_TESTS)
   seekmap_add_test(NAME teaching_test SOURCES teaching_test.cc
     LIBS seekmap_vision_extra seekmap::opencv_imgproc)
   # Composites the KO8 training objects onto the KO8 negatives (800 pairs,
-  # about half a minute); skips loudly without the data.
+  # 31 s on an idle core, about 2 min on a loaded one); skips loudly without
+  # the data.
   seekmap_add_test(NAME teaching_ko8_test SOURCES teaching_ko8_test.cc
     LIBS seekmap_vision_extra seekmap::opencv_imgcodecs LABELS eval)
   seekmap_add_test(NAME zoom_planner_test SOURCES zoom_planner_test.cc LIBS seekmap_vision_extra)

@@ -17,6 +17,10 @@
 //   "template": cv::matchTemplate of the masked object crop, TM_CCOEFF_NORMED
 //       with the mask, at scales 0.5, 0.6, ..., 1.5; strongest = mask centre
 //       of the best match over all scales.
+// Cost per 320x240 KO8 scene (plain protocol, this 2-core machine while
+// shared): backproject 4-6 ms, sift 65 ms, template 1.7 s (11 masked
+// matchTemplate calls; the masked TM_CCOEFF_NORMED is ~2.4x slower than an
+// unmasked one).
 // Not thread-safe; one detector per thread.
 
 #include <memory>
