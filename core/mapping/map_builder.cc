@@ -27,6 +27,14 @@ bool MapBuilderOptions::IsValid(std::string* error) const {
     *error = absl::StrCat("loop_closure_matcher.", *error);
     return false;
   }
+  if (!loop_closure_voxel_filter.IsValid(error)) {
+    *error = absl::StrCat("loop_closure_voxel_filter.", *error);
+    return false;
+  }
+  if (!line_extractor.IsValid(error)) {
+    *error = absl::StrCat("line_extractor.", *error);
+    return false;
+  }
   if (!loop_closure_refiner.IsValid(error)) {
     *error = absl::StrCat("loop_closure_refiner.", *error);
     return false;
@@ -104,9 +112,24 @@ absl::Status MapBuilder::AddScan(const sensors::LaserScan& scan) {
     data.id = insertion.node_id;
     data.local_pose = node.local_pose;
     data.points = node.matching_points;
+    data.search_points =
+        slam::AdaptiveVoxelFilter(result->range_data.returns, options_.loop_closure_voxel_filter);
     data.submaps = insertion.insertion_submaps;
     for (slam::SubmapId id : insertion.insertion_submaps) {
       data.submap_local_poses.push_back(local_->submaps().submap(id).local_pose());
+    }
+    MapNode map_node;
+    map_node.local_pose = node.local_pose;
+    map_node.range_data = std::move(result->range_data);
+    if (options_.extract_lines) {
+      const slam::Rigid2 laser_to_tracking = slam::SensorToTracking(scan);
+      for (const slam::LineSegment& line : slam::ExtractLines(scan, options_.line_extractor)) {
+        map_node.lines.push_back(line.Transformed(laser_to_tracking));
+      }
+    }
+    {
+      absl::MutexLock lock(&mu_);
+      map_nodes_.push_back(std::move(map_node));
     }
     last_node_ = insertion.node_id.value;
     RunOrSchedule([this, data = std::move(data)]() mutable { AddNodeToGraph(std::move(data)); });
@@ -150,6 +173,7 @@ void MapBuilder::AddNodeToGraph(NodeData data) {
   GlobalNode node;
   node.local_pose = data.local_pose;
   node.points = std::move(data.points);
+  node.search_points = std::move(data.search_points);
   node.graph_id =
       optimizer_.AddNode(correction * data.local_pose, pose_graph::NodeKind::kTrajectory);
   if (nodes_.empty()) optimizer_.SetFixed(node.graph_id, true);
@@ -193,7 +217,7 @@ void MapBuilder::AddNodeToGraph(NodeData data) {
   }
   // Search this node against the finished submaps it is not part of.
   for (auto& [id, submap] : submaps_) {
-    if (submap.matcher == nullptr) continue;
+    if (submap.submap == nullptr) continue;
     bool own = false;
     for (int s : nodes_[index].submaps) own = own || s == id;
     if (!own && Sample()) TryLoopClosure(index, id);
@@ -207,17 +231,42 @@ void MapBuilder::AddNodeToGraph(NodeData data) {
 void MapBuilder::OnSubmapFinished(int id, const slam::Submap* finished) {
   GlobalSubmap& submap = submaps_.at(id);
   submap.submap = finished;
-  submap.matcher = std::make_unique<slam::FastCorrelativeScanMatcher>(
-      finished->grid(), options_.loop_closure_matcher);
   {
     absl::MutexLock lock(&mu_);
     ++stats_.finished_submaps;
+    stats_.finished_submap_bytes += finished->grid().MemoryBytes();
   }
   for (int n = 0; n < static_cast<int>(nodes_.size()); ++n) {
     bool own = false;
     for (int s : nodes_[n].submaps) own = own || s == id;
     if (!own && Sample()) TryLoopClosure(n, id);
   }
+}
+
+const slam::FastCorrelativeScanMatcher& MapBuilder::MatcherFor(int s) {
+  GlobalSubmap& submap = submaps_.at(s);
+  if (submap.matcher != nullptr) {
+    matcher_lru_.splice(matcher_lru_.begin(), matcher_lru_, submap.lru_position);
+    return *submap.matcher;
+  }
+  submap.matcher = std::make_unique<slam::FastCorrelativeScanMatcher>(
+      submap.submap->grid(), options_.loop_closure_matcher);
+  matcher_bytes_ += submap.matcher->MemoryBytes();
+  matcher_lru_.push_front(s);
+  submap.lru_position = matcher_lru_.begin();
+  // Evict the least recently used, never the one just built.
+  while (matcher_bytes_ > options_.max_matcher_cache_bytes && matcher_lru_.size() > 1) {
+    GlobalSubmap& old = submaps_.at(matcher_lru_.back());
+    matcher_bytes_ -= old.matcher->MemoryBytes();
+    old.matcher.reset();
+    matcher_lru_.pop_back();
+  }
+  {
+    absl::MutexLock lock(&mu_);
+    ++stats_.matcher_builds;
+    stats_.matcher_cache_bytes = matcher_bytes_;
+  }
+  return *submap.matcher;
 }
 
 void MapBuilder::TryLoopClosure(int n, int s) {
@@ -237,7 +286,7 @@ void MapBuilder::TryLoopClosure(int n, int s) {
   // estimate: L_s * inv(G_s) * G_n.
   const slam::Rigid2 initial = submap.local_pose * slam::Between(submap_global, node_global);
   const auto t0 = std::chrono::steady_clock::now();
-  auto match = submap.matcher->Match(initial, node.points);
+  auto match = MatcherFor(s).Match(initial, node.search_points);
   {
     absl::MutexLock lock(&mu_);
     stats_.loop_closure_seconds +=
@@ -314,6 +363,38 @@ std::vector<TrajectoryPose> MapBuilder::Trajectory() const {
 slam::Rigid2 MapBuilder::LatestPose() const {
   absl::MutexLock lock(&mu_);
   return scans_.empty() ? slam::Rigid2() : PoseOf(scans_.back());
+}
+
+OccupancyGrid MapBuilder::RenderOccupancyGrid(double resolution_m) const {
+  std::vector<std::pair<const slam::RangeData*, slam::Rigid2>> input;
+  {
+    absl::MutexLock lock(&mu_);
+    input.reserve(map_nodes_.size());
+    for (size_t n = 0; n < map_nodes_.size(); ++n) {
+      const slam::Rigid2 correction =
+          node_corrections_.empty() ? slam::Rigid2()
+                                    : node_corrections_[std::min(n, node_corrections_.size() - 1)];
+      input.emplace_back(&map_nodes_[n].range_data, correction * map_nodes_[n].local_pose);
+    }
+  }
+  // map_nodes_ only grows (deque: stable references) and appended nodes
+  // never change, so reading them without the lock is safe.
+  return mapping::RenderOccupancyGrid(input, resolution_m, options_.local.submaps.inserter);
+}
+
+std::vector<slam::LineSegment> MapBuilder::Lines() const {
+  absl::MutexLock lock(&mu_);
+  std::vector<slam::LineSegment> lines;
+  for (size_t n = 0; n < map_nodes_.size(); ++n) {
+    const slam::Rigid2 correction =
+        node_corrections_.empty() ? slam::Rigid2()
+                                  : node_corrections_[std::min(n, node_corrections_.size() - 1)];
+    const slam::Rigid2 pose = correction * map_nodes_[n].local_pose;
+    for (const slam::LineSegment& line : map_nodes_[n].lines) {
+      lines.push_back(line.Transformed(pose));
+    }
+  }
+  return lines;
 }
 
 MapBuilderStats MapBuilder::Stats() const {

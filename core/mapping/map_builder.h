@@ -1,7 +1,9 @@
 #ifndef SEEKMAP_CORE_MAPPING_MAP_BUILDER_H_
 #define SEEKMAP_CORE_MAPPING_MAP_BUILDER_H_
 
+#include <deque>
 #include <functional>
+#include <list>
 #include <map>
 #include <memory>
 #include <optional>
@@ -11,9 +13,11 @@
 #include "absl/base/thread_annotations.h"
 #include "absl/status/statusor.h"
 #include "absl/synchronization/mutex.h"
+#include "core/mapping/occupancy_grid.h"
 #include "core/pose_graph/pose_graph_optimizer.h"
 #include "core/sensors/sensor_types.h"
 #include "core/slam/fast_correlative_scan_matcher.h"
+#include "core/slam/line_extractor.h"
 #include "core/slam/local_slam.h"
 #include "core/slam/rigid2.h"
 #include "core/slam/scan_refiner.h"
@@ -32,6 +36,14 @@ struct MapBuilderOptions {
     // 0.7 was no better); with the loop then closing, Intel 0.024 m mean
     // relations error instead of 0.055 m (with the local-pose weights below).
     local.submaps.inserter.hit_probability = 0.6;
+    // Refinement regularised towards the odometry prediction (as
+    // Cartographer) with weight 2 instead of towards the correlative match
+    // with 0.5: along ACES's long corridors scan matching alone under-
+    // estimated forward motion by 6% (2.4% now) and relations under 10 s
+    // apart improved from 0.044 to 0.034 m (ACES) and 0.0151 to 0.0147 m
+    // (intel prefix).
+    local.regularize_towards_prediction = true;
+    local.scan_refiner.translation_weight = 2.0;
     // 3 m / 15 deg instead of Cartographer's 7 m / 30 deg: 6x cheaper per
     // search (2.3 vs ~18 ms on intel) at sampling 0.1 the whole log runs at
     // ~50x real time; the wide window made the worker fall minutes behind.
@@ -45,6 +57,17 @@ struct MapBuilderOptions {
   // Loop-closure search of a node against a finished submap (Hess et al.
   // 2016, Sec. V): branch and bound, then continuous refinement.
   slam::FastCorrelativeScanMatcherOptions loop_closure_matcher;
+  // The cloud branch and bound searches with, thinned from the node's range
+  // data (Cartographer's loop_closure_adaptive_voxel_filter: 0.9 m, 100
+  // points, 50 m); the search costs in proportion to its size. The
+  // refinement after it uses the denser matching cloud.
+  slam::AdaptiveVoxelFilterOptions loop_closure_voxel_filter = [] {
+    slam::AdaptiveVoxelFilterOptions o;
+    o.max_length_m = 0.9;
+    o.min_num_points = 100;
+    o.max_range_m = 50.0;
+    return o;
+  }();
   slam::ScanRefinerOptions loop_closure_refiner;
   // Only submaps whose origin is within this distance of the node's current
   // global estimate are searched (Cartographer: 15 m).
@@ -75,6 +98,13 @@ struct MapBuilderOptions {
   // from closing). False = isotropic, as Cartographer.
   bool loop_closure_information_from_hessian = true;
   double min_information_ratio = 1e-2;
+  // Upper bound on the memory of branch-and-bound precomputation grids
+  // (7 byte grids per finished submap); the least recently searched
+  // submaps' grids are dropped and rebuilt when searched again (a few ms).
+  size_t max_matcher_cache_bytes = size_t{256} << 20;
+  // Lines extracted from each inserted scan (kept with the map).
+  bool extract_lines = true;
+  slam::LineExtractorOptions line_extractor;
   // Huber scale on loop closures, in whitened residual units (Cartographer: 1e1).
   double huber_scale = 1e1;
   pose_graph::PoseGraphOptimizerOptions optimizer;
@@ -99,6 +129,10 @@ struct MapBuilderStats {
   int optimizations = 0;
   double optimization_seconds = 0.0;
   double loop_closure_seconds = 0.0;
+  // Memory: finished submap grids and the B&B precomputation cache.
+  size_t finished_submap_bytes = 0;
+  size_t matcher_cache_bytes = 0;
+  int matcher_builds = 0;
 };
 
 // Graph SLAM: local SLAM (core/slam) on the caller's thread, global SLAM
@@ -134,25 +168,46 @@ class MapBuilder {
   slam::Rigid2 LatestPose() const;
   MapBuilderStats Stats() const;
 
+  // The occupancy grid of every inserted scan at its current (optimised)
+  // pose, `resolution_m` per cell, cropped to the known cells. Callable
+  // from any thread; renders outside the lock (about 1 s for intel.clf's
+  // 6800 nodes at 0.05 m). Call after the schedule ran dry for the final map.
+  OccupancyGrid RenderOccupancyGrid(double resolution_m) const;
+
+  // The line features of every inserted scan in the map frame at the
+  // current poses (extract_lines), in insertion order.
+  std::vector<slam::LineSegment> Lines() const;
+
  private:
   struct NodeData {
     slam::NodeId id;
     slam::Rigid2 local_pose;
     slam::PointCloud points;
+    slam::PointCloud search_points;
     std::vector<slam::SubmapId> submaps;
     std::vector<slam::Rigid2> submap_local_poses;
   };
   struct GlobalNode {
     pose_graph::NodeId graph_id;
     slam::Rigid2 local_pose;
-    slam::PointCloud points;
-    std::vector<int> submaps;  // submaps it was inserted into
+    slam::PointCloud points;         // refinement
+    slam::PointCloud search_points;  // branch and bound
+    std::vector<int> submaps;        // submaps it was inserted into
   };
   struct GlobalSubmap {
     pose_graph::NodeId graph_id;
     slam::Rigid2 local_pose;
     const slam::Submap* submap = nullptr;  // set once finished (immutable then)
+    // Built on first search; dropped by the LRU (matcher_lru_).
     std::unique_ptr<slam::FastCorrelativeScanMatcher> matcher;
+    std::list<int>::iterator lru_position;
+  };
+  // What the map keeps of an inserted scan (caller-thread written, under
+  // mu_; elements never change once appended).
+  struct MapNode {
+    slam::Rigid2 local_pose;
+    slam::RangeData range_data;            // tracking frame, voxel filtered
+    std::vector<slam::LineSegment> lines;  // tracking frame
   };
   struct ScanRecord {
     double timestamp_s;
@@ -173,6 +228,7 @@ class MapBuilder {
   void Optimize();
   slam::Rigid2 GlobalPose(pose_graph::NodeId id) const;
   bool Sample();
+  const slam::FastCorrelativeScanMatcher& MatcherFor(int submap);
 
   const MapBuilderOptions options_;
   Schedule schedule_;
@@ -186,12 +242,16 @@ class MapBuilder {
   pose_graph::PoseGraphOptimizer optimizer_;
   std::vector<GlobalNode> nodes_;
   std::map<int, GlobalSubmap> submaps_;
+  std::list<int> matcher_lru_;  // submaps with a matcher, most recent first
+  size_t matcher_bytes_ = 0;
   int nodes_since_optimization_ = 0;
   uint64_t sample_state_ = 0;
 
   // Shared between the two.
   mutable absl::Mutex mu_;
   std::vector<ScanRecord> scans_ ABSL_GUARDED_BY(mu_);
+  // Index = node; a deque so that references stay valid while it grows.
+  std::deque<MapNode> map_nodes_ ABSL_GUARDED_BY(mu_);
   // Correction local -> global per node from the last optimisation.
   std::vector<slam::Rigid2> node_corrections_ ABSL_GUARDED_BY(mu_);
   MapBuilderStats stats_ ABSL_GUARDED_BY(mu_);

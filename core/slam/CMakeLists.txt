@@ -36,7 +36,8 @@ if(SEEKMAP_BUILD_TESTS)
 endif()
 
 if(SEEKMAP_BUILD_BENCHMARKS)
-  add_executable(slam_benchmark real_time_correlative_scan_matcher_benchmark.cc)
+  add_executable(slam_benchmark real_time_correlative_scan_matcher_benchmark.cc
+    fast_correlative_scan_matcher_benchmark.cc)
   target_link_libraries(slam_benchmark PRIVATE seekmap_slam benchmark::benchmark seekmap_flags)
   set_target_properties(slam_benchmark PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
 

@@ -46,6 +46,10 @@ bool FastCorrelativeScanMatcherOptions::IsValid(std::string* error) const {
     *error = "angular_search_window_rad: must be in [0, pi]";
     return false;
   }
+  if (!(max_range_for_angular_step_m > 0.0)) {
+    *error = "max_range_for_angular_step_m: must be > 0";
+    return false;
+  }
   if (!(min_score >= kMinProbability && min_score <= kMaxProbability)) {
     *error = "min_score: must be in [0.1, 0.9]";
     return false;
@@ -89,11 +93,18 @@ FastCorrelativeScanMatcher::FastCorrelativeScanMatcher(
   }
 }
 
+size_t FastCorrelativeScanMatcher::MemoryBytes() const {
+  size_t bytes = 0;
+  for (const PrecomputationGrid& g : grids_) bytes += g.cells.capacity();
+  return bytes;
+}
+
 FastCorrelativeScanMatcher::DiscreteScans FastCorrelativeScanMatcher::Discretize(
     const Rigid2& initial_pose, const PointCloud& points) const {
   DiscreteScans scans;
   float max_range = 0.f;
   for (const auto& p : points) max_range = std::max(max_range, p.norm());
+  max_range = std::min(max_range, static_cast<float>(options_.max_range_for_angular_step_m));
   const double r = resolution_m_;
   // Angular step so that the farthest point moves by about one cell
   // (Hess et al. 2016, eq. (7)).

@@ -21,6 +21,12 @@ struct FastCorrelativeScanMatcherOptions {
   double linear_search_window_m = 7.0;
   // Angular search window, +- radians (Cartographer: 30 deg).
   double angular_search_window_rad = 30.0 * M_PI / 180.0;
+  // The angular step moves a point at this range by one cell (Hess et al.
+  // 2016, eq. (7), with the scan's farthest point capped here, as in the
+  // real-time matcher): farther points may move by a little more per step,
+  // which the continuous refinement after the search absorbs. Without the
+  // cap fr-clinic's 50 m returns gave 3x more angles than intel's.
+  double max_range_for_angular_step_m = 15.0;
   // Candidates scoring below this are not matches (mean cell probability).
   double min_score = 0.55;
 
@@ -52,6 +58,9 @@ class FastCorrelativeScanMatcher {
   // resolution (the baseline for the benchmark; identical result).
   std::optional<FastMatchResult> MatchExhaustive(const Rigid2& initial_pose,
                                                  const PointCloud& points) const;
+
+  // Bytes held by the precomputation grids.
+  size_t MemoryBytes() const;
 
  private:
   // Max over a (2^k)-cell block starting at each cell; cells outside read 0.

@@ -109,6 +109,38 @@ Eigen::Array2i ProbabilityGrid::GrowToInclude(const Eigen::Vector2f& min_corner,
   return Eigen::Array2i(off_x, off_y);
 }
 
+void ProbabilityGrid::CropToKnownCells(int margin_cells) {
+  if (!update_indices_.empty()) std::abort();
+  int min_x = width_, min_y = height_, max_x = -1, max_y = -1;
+  for (int j = 0; j < height_; ++j) {
+    const uint16_t* row = cells_.data() + static_cast<size_t>(j) * width_;
+    for (int i = 0; i < width_; ++i) {
+      if (row[i] == kUnknownValue) continue;
+      min_x = std::min(min_x, i);
+      max_x = std::max(max_x, i);
+      min_y = std::min(min_y, j);
+      max_y = std::max(max_y, j);
+    }
+  }
+  std::vector<int>().swap(update_indices_);
+  if (max_x < 0) return;
+  min_x = std::max(0, min_x - margin_cells);
+  min_y = std::max(0, min_y - margin_cells);
+  max_x = std::min(width_ - 1, max_x + margin_cells);
+  max_y = std::min(height_ - 1, max_y + margin_cells);
+  const int new_width = max_x - min_x + 1;
+  const int new_height = max_y - min_y + 1;
+  std::vector<uint16_t> cells(static_cast<size_t>(new_width) * new_height);
+  for (int j = 0; j < new_height; ++j) {
+    std::copy_n(cells_.begin() + static_cast<size_t>(j + min_y) * width_ + min_x, new_width,
+                cells.begin() + static_cast<size_t>(j) * new_width);
+  }
+  cells_.swap(cells);
+  width_ = new_width;
+  height_ = new_height;
+  origin_ += Eigen::Vector2d(min_x, min_y) * resolution_m_;
+}
+
 int ProbabilityGrid::NumKnownCells() const {
   return static_cast<int>(
       std::count_if(cells_.begin(), cells_.end(), [](uint16_t v) { return v != kUnknownValue; }));

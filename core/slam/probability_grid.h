@@ -86,6 +86,16 @@ class ProbabilityGrid {
   Eigen::Array2i GrowToInclude(const Eigen::Vector2f& min_corner, const Eigen::Vector2f& max_corner,
                                int margin_cells = 1);
 
+  // Shrinks the grid to the bounding box of its known cells plus
+  // `margin_cells` (alignment and every known value kept; an all-unknown
+  // grid is left alone) and frees the scratch space of insertions. For
+  // finished submaps: a grid that grew by doubling is mostly unknown.
+  void CropToKnownCells(int margin_cells = 1);
+  // Bytes held by the cells and scratch buffers.
+  size_t MemoryBytes() const {
+    return cells_.capacity() * sizeof(uint16_t) + update_indices_.capacity() * sizeof(int);
+  }
+
   // Number of known cells (linear scan; for tests and statistics).
   int NumKnownCells() const;
 

@@ -104,3 +104,26 @@ TEST(ProbabilityGridTest, BicubicInterpolationMatchesCellsAndGradient) {
 
 }  // namespace
 }  // namespace seekmap::slam
+
+namespace seekmap::slam {
+namespace {
+
+TEST(ProbabilityGridCropTest, KeepsKnownCellsAtTheirPositions) {
+  ProbabilityGrid grid(0.05, Eigen::Vector2f::Zero(), 100);
+  grid.SetProbability(grid.CellIndex({0.52f, -0.31f}), 0.8f);
+  grid.SetProbability(grid.CellIndex({-0.4f, 0.9f}), 0.2f);
+  const Eigen::Vector2f a(0.52f, -0.31f), b(-0.4f, 0.9f);
+  grid.CropToKnownCells(1);
+  EXPECT_LT(grid.width(), 100);
+  EXPECT_NEAR(grid.GetProbability(grid.CellIndex(a)), 0.8f, 1e-4);
+  EXPECT_NEAR(grid.GetProbability(grid.CellIndex(b)), 0.2f, 1e-4);
+  EXPECT_EQ(grid.NumKnownCells(), 2);
+  // Known cells span about 19-20 x 25-26 cells, plus a margin cell each side.
+  EXPECT_GE(grid.width(), 21);
+  EXPECT_LE(grid.width(), 22);
+  EXPECT_GE(grid.height(), 27);
+  EXPECT_LE(grid.height(), 28);
+}
+
+}  // namespace
+}  // namespace seekmap::slam

@@ -2,7 +2,9 @@
 // (per-candidate transform and lookup) real-time correlative scan matching
 // on identical inputs: a synthetic room grid and a 360-beam scan, Intel-like
 // windows (+-0.15 m, +-20 deg). After the Google Benchmark runs, main()
-// times both again on the same input and prints the speed ratio.
+// times both again on the same input and prints the speed ratio, then
+// does the same for the branch-and-bound loop-closure search
+// (fast_correlative_scan_matcher_benchmark.cc).
 
 #include <time.h>
 
@@ -104,6 +106,10 @@ void ReportRatio() {
 }
 
 }  // namespace
+
+// fast_correlative_scan_matcher_benchmark.cc.
+void ReportBranchAndBoundRatio();
+
 }  // namespace seekmap::slam
 
 int main(int argc, char** argv) {
@@ -112,5 +118,6 @@ int main(int argc, char** argv) {
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   seekmap::slam::ReportRatio();
+  seekmap::slam::ReportBranchAndBoundRatio();
   return 0;
 }

@@ -36,6 +36,11 @@ void Submap::InsertRangeData(const RangeData& range_data, const RangeDataInserte
   ++num_range_data_;
 }
 
+void Submap::Finish() {
+  finished_ = true;
+  grid_.CropToKnownCells();
+}
+
 Submaps::Submaps(const SubmapOptions& options) : options_(options), inserter_(options.inserter) {
   std::string error;
   if (!options_.IsValid(&error)) std::abort();

@@ -40,7 +40,8 @@ class Submap {
 
   // `range_data` in the local frame. Aborts if finished.
   void InsertRangeData(const RangeData& range_data, const RangeDataInserter& inserter);
-  void Finish() { finished_ = true; }
+  // Marks the grid final and crops it to its known cells.
+  void Finish();
 
  private:
   Rigid2 local_pose_;

@@ -13,6 +13,7 @@
 
 #include "absl/strings/str_format.h"
 #include "core/mapping/map_builder.h"
+#include "core/mapping/map_server.h"
 #include "daemon/mapping.h"
 #include "daemon/message_queue.h"
 #include "daemon/sensor_intake.h"
@@ -24,6 +25,7 @@ namespace {
 
 constexpr const char* kUsage =
     R"(usage: seekmap-eval slam --log FILE --out POSES.txt [--skip-malformed]
+                         [--map-out PREFIX [--map-resolution M]]
 
 Runs seekmap's graph SLAM (local scan-to-submap matching, loop closure by
 branch and bound, sparse pose-graph optimisation on a background worker)
@@ -35,6 +37,9 @@ pose (metres, radians). Progress goes to stderr; the last line of output
 gives the wall time and the real-time factor (log duration / wall time).
 A malformed log line is an error with its line number unless
 --skip-malformed (then it is skipped and counted).
+
+With --map-out, also writes the occupancy grid of the optimised map in ROS
+map_server format: PREFIX.pgm + PREFIX.yaml (default 0.05 m per pixel).
 
 Score with: seekmap-eval relations --poses POSES.txt --relations FILE.relations
 )";
@@ -48,7 +53,8 @@ double PeakRssMiB() {
 }  // namespace
 
 int RunSlam(int argc, char** argv) {
-  std::string log_path, out_path;
+  std::string log_path, out_path, map_prefix;
+  double map_resolution_m = 0.05;
   bool skip_malformed = false;
   mapping::MapBuilderOptions options;
   for (int i = 1; i < argc; ++i) {
@@ -60,6 +66,14 @@ int RunSlam(int argc, char** argv) {
       log_path = argv[++i];
     } else if (arg == "--out" && i + 1 < argc) {
       out_path = argv[++i];
+    } else if (arg == "--map-out" && i + 1 < argc) {
+      map_prefix = argv[++i];
+    } else if (arg == "--map-resolution" && i + 1 < argc) {
+      map_resolution_m = std::stod(argv[++i]);
+      if (!(map_resolution_m > 0.0)) {
+        std::cerr << "seekmap-eval slam: --map-resolution must be > 0\n";
+        return 2;
+      }
     } else if (arg == "--skip-malformed") {
       skip_malformed = true;
     } else if (arg == "--set" && i + 1 < argc) {
@@ -110,6 +124,20 @@ int RunSlam(int argc, char** argv) {
         options.loop_closure_refiner.translation_weight = v;
       else if (key == "lc_refiner_r")
         options.loop_closure_refiner.rotation_weight = v;
+      else if (key == "reg_pred")
+        options.local.regularize_towards_prediction = v != 0.0;
+      else if (key == "rtcsm_t")
+        options.local.correlative_scan_matcher.translation_delta_cost_weight = v;
+      else if (key == "max_range")
+        options.local.range_data.max_range_m = v;
+      else if (key == "lc_voxel")
+        options.loop_closure_voxel_filter.max_length_m = v;
+      else if (key == "lc_min_points")
+        options.loop_closure_voxel_filter.min_num_points = static_cast<int>(v);
+      else if (key == "lc_step_range")
+        options.loop_closure_matcher.max_range_for_angular_step_m = v;
+      else if (key == "matcher_cache_mb")
+        options.max_matcher_cache_bytes = static_cast<size_t>(v * 1048576.0);
       else if (key == "lc_hessian")
         options.loop_closure_information_from_hessian = v != 0.0;
       else if (key == "min_info_ratio")
@@ -202,6 +230,20 @@ int RunSlam(int argc, char** argv) {
         << absl::StrFormat(" %.6f %.6f %.6f\n", p.pose.x, p.pose.y, p.pose.theta);
   }
   out.close();
+  if (!map_prefix.empty()) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const mapping::OccupancyGrid grid = map_builder->RenderOccupancyGrid(map_resolution_m);
+    if (absl::Status s = mapping::WriteMapServer(grid, map_prefix); !s.ok()) {
+      std::cerr << "seekmap-eval slam: " << s.message() << "\n";
+      return 1;
+    }
+    std::cout << absl::StrFormat(
+        "map: %s.pgm + %s.yaml, %d x %d cells of %.3f m, origin (%.3f, %.3f), %zu line "
+        "features, rendered in %.1f s\n",
+        map_prefix, map_prefix, grid.width, grid.height, grid.resolution_m, grid.origin.x(),
+        grid.origin.y(), map_builder->Lines().size(),
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
   const auto stats = map_builder->Stats();
   const auto progress = replay->Progress();
   const double wall = std::chrono::duration<double>(end - start).count();
@@ -211,6 +253,10 @@ int RunSlam(int argc, char** argv) {
       stats.scans, scan_errors, stats.nodes, stats.submaps, stats.loop_closure_searches,
       stats.loop_closures, stats.optimizations, stats.optimization_seconds,
       static_cast<int>(progress.skipped_lines), PeakRssMiB());
+  std::cout << absl::StrFormat(
+      "memory: finished submap grids %.1f MiB, B&B precomputation cache %.1f MiB (%d builds)\n",
+      stats.finished_submap_bytes / 1048576.0, stats.matcher_cache_bytes / 1048576.0,
+      stats.matcher_builds);
   std::cout << absl::StrFormat("wall time %.1f s, log %.1f s, real-time factor %.1fx\n", wall,
                                progress.log_duration_s,
                                wall > 0 ? progress.log_duration_s / wall : 0.0);
