@@ -104,12 +104,22 @@ bool WallsContinue(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Ei
   const Eigen::Vector2d perp(-u.y(), u.x());
   const double res = grid.resolution_m;
   const double step = res / 2.0;
-  auto occupied_near = [&](const Eigen::Vector2d& q) {
-    for (double off : {-res, 0.0, res}) {
-      const Eigen::Vector2d r = q + off * perp;
-      if (!grid.IsFree(grid.CellX(r.x()), grid.CellY(r.y()))) return true;
+  // Obstacles along `dir` from `from` for min_wall_m, within two cells of
+  // the line through `from` along `dir`.
+  auto continues = [&](const Eigen::Vector2d& from, const Eigen::Vector2d& dir) {
+    const Eigen::Vector2d side(-dir.y(), dir.x());
+    for (double t = 0.0; t <= min_wall_m; t += step) {
+      bool hit = false;
+      for (double off : {-2 * res, -res, 0.0, res, 2 * res}) {
+        const Eigen::Vector2d r = from + t * dir + off * side;
+        if (!grid.IsFree(grid.CellX(r.x()), grid.CellY(r.y()))) {
+          hit = true;
+          break;
+        }
+      }
+      if (!hit) return false;
     }
-    return false;
+    return true;
   };
   auto occupied_at = [&](const Eigen::Vector2d& q) {
     return !grid.IsFree(grid.CellX(q.x()), grid.CellY(q.y()));
@@ -119,9 +129,10 @@ bool WallsContinue(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Ei
     // Step onto the obstacle.
     while (t <= 0.2 + res && !occupied_at(start + t * dir)) t += step;
     if (t > 0.2 + res) return false;
-    for (const double end = t + min_wall_m; t <= end; t += step) {
-      if (!occupied_near(start + t * dir)) return false;
-    }
+    const Eigen::Vector2d jamb = start + t * dir;
+    // A wall in line with the opening, or one meeting it at a right angle
+    // (a door next to a room's corner).
+    if (!continues(jamb, dir) && !continues(jamb, perp) && !continues(jamb, -perp)) return false;
   }
   return true;
 }

@@ -25,19 +25,19 @@ struct GridDoorwayOptions {
   double max_width_m = 1.8;
   double max_depth_m = 0.5;
   double widen_m = 0.3;
-  // A doorway is a hole in a WALL: beyond each end of the cut, along its
-  // line, obstacles continue for at least this long (within one cell of the
-  // line), metres. Tells doors from gaps between pieces of furniture.
-  // Default 0.3; 0 disables the test.
+  // A doorway is a hole in a WALL: from each end of the cut, obstacles
+  // continue for at least this long along the cut's line or at a right
+  // angle to it (a door beside a room's corner), within two cells, metres. Tells doors from gaps
+  // between pieces of furniture. Default 0.3; 0 disables the test.
   double min_wall_m = 0.3;
 };
 
 std::vector<DoorCut> FindGridDoorways(const OccupancyGrid& grid,
                                       const GridDoorwayOptions& options = GridDoorwayOptions());
 
-// Whether obstacles continue for min_wall_m along the line a-b beyond both
-// a and b (after at most 0.2 m of free space next to each end: laser jamb
-// points lie on the obstacle's surface).
+// Whether obstacles continue for min_wall_m beyond both a and b, along the
+// line a-b or at a right angle to it (after at most 0.2 m of free space next to each end: laser
+// jamb points lie on the obstacle's surface).
 bool WallsContinue(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
                    double min_wall_m);
 

@@ -167,7 +167,10 @@ RoomAreas AssignRoomAreas(const OccupancyGrid& grid, const NavGraph& graph,
     for (size_t i = 0; i < n; ++i) {
       if (comp[i] < 0) continue;
       const int32_t c = comp[i];
-      if (comp_size[c] < options.min_extra_room_cells) continue;
+      if (static_cast<double>(comp_size[c]) * grid.resolution_m * grid.resolution_m <
+          options.min_cue_room_m2) {
+        continue;
+      }
       if (out.labels[i] == 0) {
         if (unseeded_id[c] == 0) {
           unseeded_id[c] = next_id++;

@@ -11,7 +11,7 @@
 // Optional map cues (RoomAreaOptions::map_door_cuts, e.g. from
 // FindGridDoorways): extra cuts. A free component (after all cuts) that no
 // graph node reaches, or that holds a room's nodes but is not that room's
-// largest component, becomes an extra room with an id from
+// largest component, becomes an extra room (if >= min_cue_room_m2) with an id from
 // partition.next_room_id on (extra_rooms; not stable across calls).
 //
 // Polygons: the outer contours (cv::findContours) of each room's cells,
@@ -61,6 +61,10 @@ struct RoomAreaOptions {
   // Extra rooms from map cues smaller than this stay with their
   // neighbours, cells. Default 100 (0.25 m^2 at 5 cm).
   int64_t min_extra_room_cells = 100;
+  // A component cut off by map cues becomes a room only from this area on,
+  // square metres (smaller pieces, e.g. between furniture and a wall, stay
+  // with their room). Default 3.0.
+  double min_cue_room_m2 = 3.0;
   std::vector<DoorCut> map_door_cuts;
 };
 

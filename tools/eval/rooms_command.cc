@@ -111,6 +111,7 @@ absl::StatusOr<SimulatedRoomsResult> RunSimulatedRooms(const SimulatedRoomsOptio
   const navgraph::RoomPartition partition =
       navgraph::PartitionRooms(graph, navgraph::RoomPartition());
   navgraph::RoomAreaOptions area_options;
+  area_options.min_cue_room_m2 = options.min_cue_room_m2;
   if (options.map_cues) {
     area_options.map_door_cuts = navgraph::FindGridDoorways(grid, options.doorways);
     result.map_doorways = static_cast<int>(area_options.map_door_cuts.size());
@@ -206,7 +207,7 @@ std::string RoomsUsage() {
          "  --door-max-width M         widest opening the laser door detector accepts\n"
          "  --node-spacing M, --min-node-spacing M   graph node spacing (NavGraphOptions)\n"
          "  --doorway-min-width M, --doorway-max-width M, --doorway-depth M,\n"
-         "  --doorway-widen M, --min-wall M\n"
+         "  --doorway-widen M, --min-wall M, --min-cue-room M2\n"
          "                             map-cue parameters (core/navgraph/grid_doorways.h)\n"
          "\n"
          "Prints rooms, doors, nodes, tour length and time. Exit status: 0 ok, 1 the map\n"
@@ -246,7 +247,8 @@ int RunRooms(int argc, char** argv) {
       if (!value(&debug_path)) return UsageError("--debug-image needs a file");
     } else if (arg == "--doorway-max-width" || arg == "--doorway-min-width" ||
                arg == "--doorway-depth" || arg == "--doorway-widen" || arg == "--door-max-width" ||
-               arg == "--node-spacing" || arg == "--min-node-spacing" || arg == "--min-wall") {
+               arg == "--node-spacing" || arg == "--min-node-spacing" || arg == "--min-wall" ||
+               arg == "--min-cue-room") {
       double v = 0;
       if (!value(&text) || !ParseDouble(text, &v) || !(v >= 0.0)) {
         return UsageError(std::string(arg) + " needs a number >= 0");
@@ -258,6 +260,7 @@ int RunRooms(int argc, char** argv) {
       if (arg == "--door-max-width") options.graph.door.max_door_width_m = v;
       if (arg == "--node-spacing") options.graph.node_spacing_m = v;
       if (arg == "--min-wall") options.doorways.min_wall_m = v;
+      if (arg == "--min-cue-room") options.min_cue_room_m2 = v;
       if (arg == "--min-node-spacing") options.graph.min_node_spacing_m = v;
     } else if (arg == "--no-map-cues") {
       options.map_cues = false;

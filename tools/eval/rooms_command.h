@@ -11,6 +11,7 @@
 #include "absl/status/statusor.h"
 #include "core/navgraph/grid_doorways.h"
 #include "core/navgraph/nav_graph_builder.h"
+#include "core/navgraph/room_areas.h"
 #include "opencv2/core/mat.hpp"
 
 namespace seekmap::eval {
@@ -26,6 +27,7 @@ struct SimulatedRoomsOptions {
   double max_duration_s = 14400.0;
   navgraph::NavGraphOptions graph;
   navgraph::GridDoorwayOptions doorways;
+  double min_cue_room_m2 = navgraph::RoomAreaOptions().min_cue_room_m2;
 };
 
 struct SimulatedRoomsResult {
