@@ -9,6 +9,7 @@ add_library(seekmap_daemon STATIC
   daemon.cc
   grpc_services.cc
   log.cc
+  map_products.cc
   mapping.cc
   notifier.cc
   object_pipeline.cc
@@ -18,7 +19,7 @@ add_library(seekmap_daemon STATIC
 target_include_directories(seekmap_daemon PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seekmap_daemon
   PUBLIC seekmap_proto seekmap_store seekmap_sensors seekmap_common seekmap_replay seekmap_sim seekmap_mapping
-         seekmap_vision seekmap_vision_extra
+         seekmap_vision seekmap_vision_extra seekmap_navgraph
          gRPC::grpc++ absl::status absl::statusor absl::synchronization
   PRIVATE seekmap::opencv_imgcodecs gRPC::grpc++_reflection PkgConfig::SYSTEMD PkgConfig::HTTPLIB absl::strings
           Threads::Threads seekmap_flags)

@@ -8,7 +8,9 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/common/names.h"
+#include "core/mapping/map_server.h"
 #include "daemon/log.h"
+#include "opencv2/imgcodecs.hpp"
 
 namespace seekmap::daemon {
 namespace {
@@ -140,19 +142,58 @@ grpc::Status SeekmapApi::GetStatus(const v1::GetStatusRequest&,
   });
 }
 
+namespace {
+
+// Fills a room from the map products (mapped rooms) and its label.
+void FillRoom(uint64_t room_id, const std::string& label, const MapProducts& products,
+              navgraph::RoomId robot_room, v1::Room* out) {
+  out->set_room_id(room_id);
+  out->set_label(label);
+  const navgraph::RoomId id(static_cast<int32_t>(room_id));
+  const navgraph::Room* room = room_id <= INT32_MAX ? products.rooms.FindRoom(id) : nullptr;
+  out->set_mapped(room != nullptr);
+  if (room == nullptr) return;
+  out->set_nodes(static_cast<uint32_t>(room->nodes.size()));
+  const double cell_m2 = products.areas.resolution_m * products.areas.resolution_m;
+  out->set_area_m2(static_cast<double>(products.areas.AreaCells(id)) * cell_m2);
+  for (const navgraph::RoomPolygon& poly : products.areas.polygons) {
+    if (poly.room != id) continue;
+    for (const Eigen::Vector2d& v : poly.vertices_m) {
+      v1::Point2D* p = out->add_polygon();
+      p->set_x_m(v.x());
+      p->set_y_m(v.y());
+    }
+    break;  // the first (largest) outline
+  }
+  out->set_robot_inside(robot_room.valid() && robot_room == id);
+}
+
+std::string LabelOf(const std::vector<store::RoomLabel>& labels, uint64_t room_id) {
+  for (const auto& l : labels) {
+    if (l.room_id == room_id) return l.label;
+  }
+  return "";
+}
+
+}  // namespace
+
 grpc::Status SeekmapApi::ListRooms(const v1::ListRoomsRequest&,
                                    v1::ListRoomsResponse* resp) noexcept {
   return Guard("ListRooms", [&] {
     auto active = deps_.store->ListActiveRoomLabels();
     if (!active.ok()) return ToGrpc(active.status());
     resp->set_map(active->first.name);
-    // Room segmentation is not part of the mapping state yet, so every
-    // room known here is one a user labelled (mapped = false).
-    for (const auto& label : active->second) {
-      v1::Room* room = resp->add_rooms();
-      room->set_room_id(label.room_id);
-      room->set_label(label.label);
-      room->set_mapped(false);
+    const auto products = deps_.mapping->Products();
+    const navgraph::RoomId robot_room = deps_.mapping->Get()->current_room;
+    std::vector<uint64_t> ids;
+    for (const navgraph::Room& r : products->rooms.rooms) ids.push_back(r.id.value);
+    // Labelled rooms the current segmentation does not have are listed too
+    // (mapped = false), so that no label is silently lost.
+    for (const auto& l : active->second) ids.push_back(l.room_id);
+    std::sort(ids.begin(), ids.end());
+    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    for (uint64_t id : ids) {
+      FillRoom(id, LabelOf(active->second, id), *products, robot_room, resp->add_rooms());
     }
     return grpc::Status::OK;
   });
@@ -160,14 +201,26 @@ grpc::Status SeekmapApi::ListRooms(const v1::ListRoomsRequest&,
 
 grpc::Status SeekmapApi::LabelRoom(const v1::LabelRoomRequest& req, v1::Room* resp) noexcept {
   return Guard("LabelRoom", [&] {
-    if (req.room_id() == 0) return InvalidArgument("room_id: must be set (non-zero)");
+    uint64_t room_id = req.room_id();
+    const navgraph::RoomId robot_room = deps_.mapping->Get()->current_room;
+    if (req.current_room()) {
+      if (room_id != 0) {
+        return InvalidArgument("room_id: must be 0 (unset) when current_room is true");
+      }
+      if (!robot_room.valid()) {
+        return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
+                            "current_room: the robot is in no known room yet");
+      }
+      room_id = static_cast<uint64_t>(robot_room.value);
+    }
+    if (room_id == 0) {
+      return InvalidArgument("room_id: must be set (non-zero), or current_room true");
+    }
     auto name = NormalizeLabel("name", req.name());
     if (!name.ok()) return ToGrpc(name.status());
-    auto stored = deps_.store->SetActiveRoomLabel(req.room_id(), *name);
+    auto stored = deps_.store->SetActiveRoomLabel(room_id, *name);
     if (!stored.ok()) return ToGrpc(stored.status());
-    resp->set_room_id(req.room_id());
-    resp->set_label(*name);
-    resp->set_mapped(false);
+    FillRoom(room_id, *name, *deps_.mapping->Products(), robot_room, resp);
     return grpc::Status::OK;
   });
 }
@@ -177,8 +230,169 @@ grpc::Status SeekmapApi::ClearLabel(const v1::ClearLabelRequest& req, v1::Room* 
     if (req.room_id() == 0) return InvalidArgument("room_id: must be set (non-zero)");
     auto cleared = deps_.store->ClearActiveRoomLabel(req.room_id());
     if (!cleared.ok()) return ToGrpc(cleared.status());
-    resp->set_room_id(req.room_id());
-    resp->set_mapped(false);
+    FillRoom(req.room_id(), "", *deps_.mapping->Products(), deps_.mapping->Get()->current_room,
+             resp);
+    return grpc::Status::OK;
+  });
+}
+
+grpc::Status SeekmapApi::GetNavGraph(const v1::GetNavGraphRequest&, v1::NavGraph* resp) noexcept {
+  return Guard("GetNavGraph", [&] {
+    auto active = deps_.store->ActiveMap();
+    if (!active.ok()) return ToGrpc(active.status());
+    resp->set_map(active->name);
+    const auto products = deps_.mapping->Products();
+    for (const navgraph::Node& n : products->graph.nodes()) {
+      v1::NavNode* out = resp->add_nodes();
+      out->set_node_id(static_cast<uint64_t>(n.id.value));
+      out->mutable_pose()->set_x_m(n.x_m);
+      out->mutable_pose()->set_y_m(n.y_m);
+      out->mutable_pose()->set_theta_rad(n.theta_rad);
+      const navgraph::RoomId room = products->rooms.RoomOfNode(n.id);
+      out->set_room_id(room.valid() ? static_cast<uint64_t>(room.value) : 0);
+      out->set_door(n.IsDoor());
+      if (n.IsDoor()) out->set_door_width_m(n.door.width_m());
+      if (n.kind == navgraph::NodeKind::kPlace) {
+        v1::Place* place = resp->add_places();
+        place->set_name(n.name);
+        *place->mutable_pose() = out->pose();
+        place->set_node_id(out->node_id());
+        place->set_room_id(out->room_id());
+      }
+    }
+    for (const navgraph::Edge& e : products->graph.edges()) {
+      v1::NavEdge* out = resp->add_edges();
+      out->set_from_node_id(static_cast<uint64_t>(e.a.value));
+      out->set_to_node_id(static_cast<uint64_t>(e.b.value));
+      out->set_traversals(static_cast<uint32_t>(e.traversals));
+    }
+    resp->set_dropped_doors(static_cast<uint32_t>(products->dropped_doors));
+    return grpc::Status::OK;
+  });
+}
+
+grpc::Status SeekmapApi::RoomAt(const v1::RoomAtRequest& req, v1::Room* resp) noexcept {
+  return Guard("RoomAt", [&] {
+    if (!std::isfinite(req.x_m()) || !std::isfinite(req.y_m())) {
+      return InvalidArgument("x_m, y_m: must be finite numbers");
+    }
+    const auto products = deps_.mapping->Products();
+    const navgraph::RoomId room = products->areas.RoomAt(req.x_m(), req.y_m());
+    if (!room.valid() || room.value == 0) {
+      return grpc::Status(grpc::StatusCode::NOT_FOUND,
+                          absl::StrCat("no room at (", req.x_m(), ", ", req.y_m(), ")"));
+    }
+    auto active = deps_.store->ListActiveRoomLabels();
+    if (!active.ok()) return ToGrpc(active.status());
+    const uint64_t id = static_cast<uint64_t>(room.value);
+    FillRoom(id, LabelOf(active->second, id), *products, deps_.mapping->Get()->current_room, resp);
+    return grpc::Status::OK;
+  });
+}
+
+grpc::Status SeekmapApi::AddPlace(const v1::AddPlaceRequest& req, v1::Place* resp) noexcept {
+  return Guard("AddPlace", [&]() -> grpc::Status {
+    auto name = NormalizeLabel("name", req.name());
+    if (!name.ok()) return ToGrpc(name.status());
+    std::optional<slam::Rigid2> pose;
+    if (req.has_pose()) {
+      const auto& p = req.pose();
+      if (!std::isfinite(p.x_m()) || !std::isfinite(p.y_m()) || !std::isfinite(p.theta_rad())) {
+        return InvalidArgument("pose: must be finite numbers");
+      }
+      pose = slam::Rigid2{p.x_m(), p.y_m(), p.theta_rad()};
+    }
+    auto added = deps_.mapping->commands().Post<v1::Place>(
+        [name = *name, pose](MappingState& s) -> absl::StatusOr<v1::Place> {
+          const slam::Rigid2 at = pose.value_or(slam::Rigid2{s.pose.x, s.pose.y, s.pose.theta});
+          const navgraph::NodeId node = s.nav->AddPlace(name, at);
+          v1::Place place;
+          place.set_name(name);
+          place.mutable_pose()->set_x_m(at.x);
+          place.mutable_pose()->set_y_m(at.y);
+          place.mutable_pose()->set_theta_rad(at.theta);
+          place.set_node_id(static_cast<uint64_t>(node.value));
+          const navgraph::RoomId room = s.nav->rooms().RoomOfNode(node);
+          place.set_room_id(room.valid() ? static_cast<uint64_t>(room.value) : 0);
+          return place;
+        });
+    auto got = AwaitCommand(added, deps_.command_timeout, "mapping");
+    if (!got.ok()) return ToGrpc(got.status());
+    *resp = *std::move(got);
+    return grpc::Status::OK;
+  });
+}
+
+namespace {
+
+// map_server colours of one occupancy cell (percent, -1 unknown).
+uint8_t MapServerGrey(int8_t v) {
+  if (v == mapping::OccupancyGrid::kUnknown) return 205;
+  if (v > 65) return 0;
+  if (v < 20) return 254;
+  return 205;
+}
+
+}  // namespace
+
+grpc::Status SeekmapApi::GetMap(const v1::GetMapRequest& req, v1::GetMapResponse* resp) noexcept {
+  return Guard("GetMap", [&]() -> grpc::Status {
+    if (!v1::MapImageFormat_IsValid(req.format())) {
+      return InvalidArgument(absl::StrCat("format: unknown value ", req.format()));
+    }
+    const auto products = deps_.mapping->Products();
+    const mapping::OccupancyGrid& grid = products->grid;
+    if (grid.width == 0 || grid.height == 0) {
+      return grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                          "no map yet (no laser scans integrated, or SLAM is disabled)");
+    }
+    const v1::MapImageFormat format = req.format() == v1::MAP_IMAGE_FORMAT_PGM
+                                          ? v1::MAP_IMAGE_FORMAT_PGM
+                                          : v1::MAP_IMAGE_FORMAT_PNG;
+    if (format == v1::MAP_IMAGE_FORMAT_PGM) {
+      resp->set_image(mapping::EncodeMapServer(grid, "map.pgm").pgm);
+    } else {
+      cv::Mat image(grid.height, grid.width, CV_8UC1);
+      for (int j = 0; j < grid.height; ++j) {
+        uint8_t* row = image.ptr<uint8_t>(grid.height - 1 - j);
+        for (int i = 0; i < grid.width; ++i) row[i] = MapServerGrey(grid.at(i, j));
+      }
+      std::vector<uint8_t> png;
+      cv::imencode(".png", image, png);
+      resp->set_image(std::string(png.begin(), png.end()));
+    }
+    resp->set_format(format);
+    resp->set_width(static_cast<uint32_t>(grid.width));
+    resp->set_height(static_cast<uint32_t>(grid.height));
+    resp->set_resolution_m(grid.resolution_m);
+    resp->mutable_origin()->set_x_m(grid.origin.x());
+    resp->mutable_origin()->set_y_m(grid.origin.y());
+    resp->set_laser_scans(products->laser_scans);
+    return grpc::Status::OK;
+  });
+}
+
+grpc::Status SeekmapApi::ExportMap(const v1::ExportMapRequest& req,
+                                   v1::ExportMapResponse* resp) noexcept {
+  return Guard("ExportMap", [&]() -> grpc::Status {
+    std::string name = req.name();
+    if (name.empty()) {
+      auto active = deps_.store->ActiveMap();
+      if (!active.ok()) return ToGrpc(active.status());
+      name = active->name;
+    }
+    if (absl::Status valid = ValidateMapName("name", name); !valid.ok()) return ToGrpc(valid);
+    const auto products = deps_.mapping->Products();
+    if (products->grid.width == 0 || products->grid.height == 0) {
+      return grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                          "no map yet (no laser scans integrated, or SLAM is disabled)");
+    }
+    const mapping::MapServerFiles files =
+        mapping::EncodeMapServer(products->grid, absl::StrCat(name, ".pgm"));
+    resp->set_yaml_file_name(absl::StrCat(name, ".yaml"));
+    resp->set_yaml(files.yaml);
+    resp->set_pgm_file_name(absl::StrCat(name, ".pgm"));
+    resp->set_pgm(files.pgm);
     return grpc::Status::OK;
   });
 }

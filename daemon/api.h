@@ -51,6 +51,11 @@ class SeekmapApi {
   grpc::Status ListRooms(const v1::ListRoomsRequest& req, v1::ListRoomsResponse* resp) noexcept;
   grpc::Status LabelRoom(const v1::LabelRoomRequest& req, v1::Room* resp) noexcept;
   grpc::Status ClearLabel(const v1::ClearLabelRequest& req, v1::Room* resp) noexcept;
+  grpc::Status GetNavGraph(const v1::GetNavGraphRequest& req, v1::NavGraph* resp) noexcept;
+  grpc::Status RoomAt(const v1::RoomAtRequest& req, v1::Room* resp) noexcept;
+  grpc::Status AddPlace(const v1::AddPlaceRequest& req, v1::Place* resp) noexcept;
+  grpc::Status GetMap(const v1::GetMapRequest& req, v1::GetMapResponse* resp) noexcept;
+  grpc::Status ExportMap(const v1::ExportMapRequest& req, v1::ExportMapResponse* resp) noexcept;
 
   grpc::Status TeachObject(const v1::TeachObjectRequest& req,
                            v1::TeachObjectResponse* resp) noexcept;

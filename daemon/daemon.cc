@@ -80,7 +80,11 @@ absl::StatusOr<std::unique_ptr<Daemon>> Daemon::Create(const v1::DaemonConfig& c
     if (!created.ok()) return created.status();
     builder = std::move(*created);
   }
-  d->mapping_ = std::make_unique<Mapping>(&d->queue_, std::move(initial), std::move(builder));
+  d->products_worker_ = std::make_unique<SerialWorker>("map_products");
+  SerialWorker* products = d->products_worker_.get();
+  d->mapping_ = std::make_unique<Mapping>(
+      &d->queue_, std::move(initial), std::move(builder),
+      [products](std::function<void()> task) { products->Schedule(std::move(task)); });
 
   SensorIntake* intake = d->intake_.get();
   Mapping* mapping = d->mapping_.get();

@@ -65,6 +65,8 @@ class Daemon {
   // Global SLAM's worker. Declared after mapping_: destroyed first, so no
   // task outlives the MapBuilder it works on.
   std::unique_ptr<SerialWorker> slam_worker_;
+  // Renders the occupancy grid and room areas off the loops (map products).
+  std::unique_ptr<SerialWorker> products_worker_;
   std::vector<std::unique_ptr<PeriodicLoop>> loops_;
   std::unique_ptr<SeekmapApi> api_;
   std::unique_ptr<RobotServiceImpl> robot_service_;

@@ -44,6 +44,17 @@ class RoomServiceImpl final : public v1::RoomService::Service {
                           v1::Room* resp) override {
     return api_->ClearLabel(*req, resp);
   }
+  grpc::Status GetNavGraph(grpc::ServerContext*, const v1::GetNavGraphRequest* req,
+                           v1::NavGraph* resp) override {
+    return api_->GetNavGraph(*req, resp);
+  }
+  grpc::Status RoomAt(grpc::ServerContext*, const v1::RoomAtRequest* req, v1::Room* resp) override {
+    return api_->RoomAt(*req, resp);
+  }
+  grpc::Status AddPlace(grpc::ServerContext*, const v1::AddPlaceRequest* req,
+                        v1::Place* resp) override {
+    return api_->AddPlace(*req, resp);
+  }
 
  private:
   SeekmapApi* api_;
@@ -103,6 +114,14 @@ class MapServiceImpl final : public v1::MapService::Service {
   grpc::Status GetTrajectory(grpc::ServerContext*, const v1::GetTrajectoryRequest* req,
                              v1::GetTrajectoryResponse* resp) override {
     return api_->GetTrajectory(*req, resp);
+  }
+  grpc::Status GetMap(grpc::ServerContext*, const v1::GetMapRequest* req,
+                      v1::GetMapResponse* resp) override {
+    return api_->GetMap(*req, resp);
+  }
+  grpc::Status ExportMap(grpc::ServerContext*, const v1::ExportMapRequest* req,
+                         v1::ExportMapResponse* resp) override {
+    return api_->ExportMap(*req, resp);
   }
 
  private:

@@ -1,29 +1,38 @@
 #ifndef SEEKMAP_DAEMON_MAPPING_H_
 #define SEEKMAP_DAEMON_MAPPING_H_
 
+#include <atomic>
+#include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
 #include "core/mapping/map_builder.h"
+#include "core/navgraph/nav_graph_builder.h"
 #include "core/sensors/sensor_types.h"
 #include "daemon/command_queue.h"
+#include "daemon/map_products.h"
 #include "daemon/message_queue.h"
 #include "daemon/snapshot.h"
 
 namespace seekmap::daemon {
 
 // What the mapping loop owns and a stored map keeps: counters, the latest
-// pose and the trajectory (one pose per laser scan, bounded). With a
-// MapBuilder the poses are graph SLAM's; without one, odometry. The SLAM
-// state itself (submaps, pose graph) is not in stored maps yet.
+// pose, the trajectory (one pose per laser scan, bounded) and the
+// navigation graph with its rooms. With a MapBuilder the poses are graph
+// SLAM's; without one, odometry. The SLAM state itself (submaps, pose
+// graph) is not in stored maps yet.
 struct MappingState {
   uint64_t laser_scans = 0;
   uint64_t odometry_readings = 0;
   sensors::Pose2 pose;
   std::vector<sensors::Pose2> trajectory;
+  // Always set once the Mapping owns the state (empty graph at first).
+  std::optional<navgraph::NavGraphBuilder> nav;
 };
 
 // Read-only view published every cycle for status calls.
@@ -33,10 +42,14 @@ struct MappingSnapshot {
   sensors::Pose2 pose;
   // Sensor time of the newest integrated scan, seconds (0 before the first).
   double last_scan_time_s = 0.0;
+  // Room of the robot's current graph node (invalid when none).
+  navgraph::RoomId current_room;
 };
 
 // Storage format of MappingState (the blob of a stored map).
-inline constexpr uint32_t kMappingFormatVersion = 1;
+// Version 2 adds the navigation graph; version 1 blobs still load (with an
+// empty graph).
+inline constexpr uint32_t kMappingFormatVersion = 2;
 std::string SerializeMappingState(const MappingState& state);
 // FailedPrecondition for an unknown version or a corrupt blob. An empty
 // blob of version 0 (a map that was never saved) gives an empty state.
@@ -49,9 +62,14 @@ class Mapping {
   // Longest trajectory kept in the state (poses).
   static constexpr size_t kMaxTrajectory = 200000;
 
-  // `builder` may be null: the pose is then plain odometry.
+  // `builder` may be null: the pose is then plain odometry. `products`
+  // (may be null: no map products) runs BuildMapProducts tasks one after
+  // another off the loop; at most one is pending at a time.
+  using Schedule = std::function<void(std::function<void()>)>;
   explicit Mapping(MessageQueue* in, MappingState initial = {},
-                   std::unique_ptr<mapping::MapBuilder> builder = nullptr);
+                   std::unique_ptr<mapping::MapBuilder> builder = nullptr,
+                   Schedule products = nullptr);
+  ~Mapping();
 
   // One loop cycle; runs on the mapping loop's thread only.
   void Cycle();
@@ -63,15 +81,31 @@ class Mapping {
   // Scans the SLAM pipeline refused (bad timestamps or angles).
   uint64_t rejected_scans() const { return rejected_scans_; }
   std::shared_ptr<const MappingSnapshot> Get() const { return snapshot_.Get(); }
+  // The latest map products (grid, graph, rooms, areas); never null.
+  std::shared_ptr<const MapProducts> Products() const { return products_snapshot_.Get(); }
+
+  // How often map products are rebuilt while the map changes. Default 2 s.
+  static constexpr std::chrono::milliseconds kProductsPeriod{2000};
+  // Occupancy grid resolution of the products, metres.
+  static constexpr double kGridResolutionM = 0.05;
 
  private:
   void Integrate(const sensors::SensorMessage& message);
+  void MaybeScheduleProducts(std::chrono::steady_clock::time_point now);
 
   MessageQueue* in_;
   MappingState state_;
   std::unique_ptr<mapping::MapBuilder> builder_;
   uint64_t rejected_scans_ = 0;
   double last_scan_time_s_ = 0.0;
+  Schedule products_;
+  // Set while a products task is queued or running (cleared by the task).
+  std::shared_ptr<std::atomic<bool>> products_busy_ = std::make_shared<std::atomic<bool>>(false);
+  std::chrono::steady_clock::time_point last_products_{};
+  uint64_t products_scans_ = UINT64_MAX;
+  uint64_t products_version_ = 0;
+  navgraph::RoomPartition rooms_;
+  Snapshot<MapProducts> products_snapshot_;
   std::vector<sensors::SensorMessage> batch_;
   CommandQueue<MappingState> commands_{64};
   Snapshot<MappingSnapshot> snapshot_;

@@ -228,6 +228,52 @@ void RestGateway::RegisterRoutes() {
   s.Post(R"(/v1/rooms/([^/:]+):clearLabel)",
          Call<v1::ClearLabelRequest, v1::Room>(&SeekmapApi::ClearLabel, api, room_id));
 
+  s.Get("/v1/navgraph", Call(&SeekmapApi::GetNavGraph, api));
+  s.Get("/v1/rooms:at",
+        Call<v1::RoomAtRequest, v1::Room>(
+            &SeekmapApi::RoomAt, api,
+            [](const httplib::Request& r, v1::RoomAtRequest* req, httplib::Response& res) {
+              for (const char* key : {"x", "y"}) {
+                const std::string text = r.get_param_value(key);
+                double v = 0;
+                const char* end = text.data() + text.size();
+                auto [ptr, ec] = std::from_chars(text.data(), end, v);
+                if (text.empty() || ec != std::errc() || ptr != end) {
+                  SendStatus(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                                          absl::StrCat(key, ": '", text,
+                                                       "' is not a number (rooms:at?x=..&y=..)")),
+                             res);
+                  return false;
+                }
+                (key[0] == 'x') ? req->set_x_m(v) : req->set_y_m(v);
+              }
+              return true;
+            }));
+  s.Post("/v1/places", Call(&SeekmapApi::AddPlace, api));
+  s.Get("/v1/map", Call<v1::GetMapRequest, v1::GetMapResponse>(
+                       &SeekmapApi::GetMap, api,
+                       [](const httplib::Request& r, v1::GetMapRequest* req, httplib::Response&) {
+                         if (r.get_param_value("format") == "pgm") {
+                           req->set_format(v1::MAP_IMAGE_FORMAT_PGM);
+                         }
+                         return true;
+                       }));
+  for (const char* ext : {"png", "pgm"}) {
+    const bool pgm = ext[1] == 'g' && ext[2] == 'm';
+    s.Get(absl::StrCat("/v1/map.", ext),
+          Safe([api, pgm](const httplib::Request&, httplib::Response& res) {
+            v1::GetMapRequest req;
+            req.set_format(pgm ? v1::MAP_IMAGE_FORMAT_PGM : v1::MAP_IMAGE_FORMAT_PNG);
+            v1::GetMapResponse map;
+            const grpc::Status st = api->GetMap(req, &map);
+            if (!st.ok()) {
+              SendStatus(st, res);
+              return;
+            }
+            res.set_content(map.image(), pgm ? "image/x-portable-graymap" : "image/png");
+          }));
+  }
+  s.Get("/v1/map:export", Call(&SeekmapApi::ExportMap, api));
   s.Get("/v1/objects", Call(&SeekmapApi::ListObjects, api));
   s.Post("/v1/objects:teach", Call(&SeekmapApi::TeachObject, api));
   s.Post("/v1/objects:detect", Call(&SeekmapApi::DetectObjects, api));

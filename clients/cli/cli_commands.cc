@@ -235,10 +235,18 @@ int Commands::Rooms() {
     out_ << "(no rooms)\n";
     return kExitOk;
   }
-  Table table({{"ROOM ID", Align::kRight}, {"LABEL"}, {"MAPPED"}});
+  Table table({{"ROOM ID", Align::kRight},
+               {"LABEL"},
+               {"MAPPED"},
+               {"AREA M2", Align::kRight},
+               {"NODES", Align::kRight},
+               {"ROBOT"}});
   for (const v1::Room& room : response.rooms()) {
+    char area[32] = "-";
+    if (room.mapped()) std::snprintf(area, sizeof(area), "%.1f", room.area_m2());
     table.AddRow({std::to_string(room.room_id()), room.label().empty() ? "-" : room.label(),
-                  YesNo(room.mapped())});
+                  YesNo(room.mapped()), area, room.mapped() ? std::to_string(room.nodes()) : "-",
+                  room.robot_inside() ? "here" : ""});
   }
   table.Print(out_);
   return kExitOk;

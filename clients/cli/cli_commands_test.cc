@@ -562,9 +562,14 @@ TEST_F(CliTest, RoomsTable) {
     room->set_room_id(1);
     room->set_label("hall");
     room->set_mapped(true);
+    room->set_area_m2(12.34);
+    room->set_nodes(3);
+    room->set_robot_inside(true);
     room = rooms_.rooms.add_rooms();
     room->set_room_id(2);
     room->set_mapped(true);
+    room->set_area_m2(7.0);
+    room->set_nodes(1);
     room = rooms_.rooms.add_rooms();
     room->set_room_id(12);
     room->set_label("Küche");
@@ -573,10 +578,10 @@ TEST_F(CliTest, RoomsTable) {
   EXPECT_EQ(Run({"rooms"}), kExitOk);
   EXPECT_EQ(out_,
             "map: default\n"
-            "ROOM ID  LABEL  MAPPED\n"
-            "      1  hall   yes\n"
-            "      2  -      yes\n"
-            "     12  Küche  no\n");
+            "ROOM ID  LABEL  MAPPED  AREA M2  NODES  ROBOT\n"
+            "      1  hall   yes        12.3      3  here\n"
+            "      2  -      yes         7.0      1\n"
+            "     12  Küche  no            -      -\n");
 }
 
 TEST_F(CliTest, NoRooms) {

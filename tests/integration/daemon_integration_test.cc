@@ -550,5 +550,128 @@ TEST(DaemonSimulatorTest, BuiltInDefaultSimulatesTheFlatAndMapsIt) {
   EXPECT_EQ(bad_rate->status, 400);
 }
 
+TEST(DaemonSimulatorTest, RoomsAppearAsTheRobotExploresAndSurviveARestart) {
+  const std::string dir = testing::MakeTempDir("simrooms");
+  DaemonProcess::Options options;
+  options.state_dir = dir;
+  options.simulator = true;
+  options.extra_args = {"--sim-speed", "20"};
+  auto d = DaemonProcess::Start(options);
+  ASSERT_TRUE(d.ok()) << d.status();
+  auto robot = v1::RobotService::NewStub((*d)->Channel());
+  auto rooms = v1::RoomService::NewStub((*d)->Channel());
+  auto maps = v1::MapService::NewStub((*d)->Channel());
+  const auto ctx = [] {
+    auto c = std::make_unique<grpc::ClientContext>();
+    c->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    return c;
+  };
+  // Rooms appear while the robot explores: poll until the tour is done.
+  v1::ListRoomsResponse listed;
+  v1::GetStatusResponse status;
+  std::vector<int> mapped_over_time;
+  for (int i = 0; i < 240; ++i) {
+    ASSERT_TRUE(robot->GetStatus(ctx().get(), {}, &status).ok());
+    ASSERT_TRUE(rooms->ListRooms(ctx().get(), {}, &listed).ok());
+    int mapped = 0;
+    for (const auto& r : listed.rooms()) mapped += r.mapped() ? 1 : 0;
+    mapped_over_time.push_back(mapped);
+    if (status.source().state() == v1::SOURCE_STATE_FINISHED && mapped >= 3) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+  }
+  ASSERT_EQ(status.source().state(), v1::SOURCE_STATE_FINISHED) << (*d)->Stderr();
+  // Let the last products build finish (rebuilt every 2 s).
+  std::this_thread::sleep_for(std::chrono::milliseconds(3000));
+  ASSERT_TRUE(rooms->ListRooms(ctx().get(), {}, &listed).ok());
+  int mapped = 0, with_area = 0, inside = 0;
+  for (const auto& r : listed.rooms()) {
+    if (!r.mapped()) continue;
+    ++mapped;
+    if (r.area_m2() > 1.0 && r.polygon_size() >= 3) ++with_area;
+    if (r.robot_inside()) ++inside;
+    EXPECT_GT(r.nodes(), 0u);
+  }
+  // The built-in flat has five rooms; a room-level result of 3..7 is sane.
+  EXPECT_GE(mapped, 3);
+  EXPECT_LE(mapped, 7);
+  // ... and they appeared one after another while it explored.
+  EXPECT_LE(mapped_over_time.front(), 1);
+  EXPECT_GE(std::set<int>(mapped_over_time.begin(), mapped_over_time.end()).size(), 3u);
+  EXPECT_EQ(with_area, mapped);
+  EXPECT_EQ(inside, 1);
+
+  v1::NavGraph graph;
+  ASSERT_TRUE(rooms->GetNavGraph(ctx().get(), {}, &graph).ok());
+  EXPECT_GE(graph.nodes_size(), 5);
+  EXPECT_GE(graph.edges_size(), 4);
+  int doors = 0;
+  for (const auto& n : graph.nodes()) {
+    if (n.door()) {
+      ++doors;
+      EXPECT_EQ(n.room_id(), 0u);
+      EXPECT_GT(n.door_width_m(), 0.4);
+    } else {
+      EXPECT_GT(n.room_id(), 0u);
+    }
+  }
+  EXPECT_GE(doors, 2);
+
+  // Label the room the robot is in; RoomAt at the robot gives it back.
+  v1::LabelRoomRequest label;
+  label.set_current_room(true);
+  label.set_name("study");
+  v1::Room labelled;
+  ASSERT_TRUE(rooms->LabelRoom(ctx().get(), label, &labelled).ok());
+  EXPECT_TRUE(labelled.robot_inside());
+  v1::RoomAtRequest at;
+  at.set_x_m(status.pose().x_m());
+  at.set_y_m(status.pose().y_m());
+  v1::Room here;
+  ASSERT_TRUE(rooms->RoomAt(ctx().get(), at, &here).ok());
+  EXPECT_EQ(here.label(), "study");
+  at.set_x_m(1e6);
+  EXPECT_EQ(rooms->RoomAt(ctx().get(), at, &here).error_code(), grpc::StatusCode::NOT_FOUND);
+
+  v1::AddPlaceRequest place;
+  place.set_name("charger");
+  v1::Place added;
+  ASSERT_TRUE(rooms->AddPlace(ctx().get(), place, &added).ok());
+  EXPECT_EQ(added.room_id(), labelled.room_id());
+
+  // The map: PNG and map_server export.
+  v1::GetMapResponse map;
+  ASSERT_TRUE(maps->GetMap(ctx().get(), {}, &map).ok());
+  EXPECT_EQ(map.format(), v1::MAP_IMAGE_FORMAT_PNG);
+  EXPECT_GT(map.width(), 100u);  // the flat is 10 m wide: 200 cells at 5 cm
+  EXPECT_EQ(map.image().substr(1, 3), "PNG");
+  v1::ExportMapResponse exported;
+  ASSERT_TRUE(maps->ExportMap(ctx().get(), {}, &exported).ok());
+  EXPECT_EQ(exported.pgm().substr(0, 2), "P5");
+  EXPECT_THAT(exported.yaml(), HasSubstr("image: default.pgm"));
+  EXPECT_THAT(exported.yaml(), HasSubstr("resolution: 0.05"));
+
+  // Saved maps keep the graph: restart and compare.
+  v1::MapInfo saved;
+  ASSERT_TRUE(maps->SaveMap(ctx().get(), {}, &saved).ok());
+  d->reset();
+  options.extra_args = {"--no-sim"};
+  options.simulator = false;
+  auto again = DaemonProcess::Start(options);
+  ASSERT_TRUE(again.ok()) << again.status();
+  auto rooms2 = v1::RoomService::NewStub((*again)->Channel());
+  v1::NavGraph restored;
+  ASSERT_TRUE(rooms2->GetNavGraph(ctx().get(), {}, &restored).ok());
+  EXPECT_EQ(restored.nodes_size(), graph.nodes_size() + 1);  // + the charger
+  ASSERT_EQ(restored.places_size(), 1);
+  EXPECT_EQ(restored.places(0).name(), "charger");
+  v1::ListRoomsResponse relisted;
+  ASSERT_TRUE(rooms2->ListRooms(ctx().get(), {}, &relisted).ok());
+  bool study_mapped = false;
+  for (const auto& r : relisted.rooms()) {
+    if (r.label() == "study") study_mapped = r.mapped();
+  }
+  EXPECT_TRUE(study_mapped);
+}
+
 }  // namespace
 }  // namespace seekmap
