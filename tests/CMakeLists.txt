@@ -48,11 +48,13 @@ add_test(NAME scripts_coverage_test
 set_tests_properties(scripts_coverage_test PROPERTIES LABELS fast)
 
 # SLAM regression on a prefix of the Intel log (skips without the data).
-# Measured 0.097 m / 0.349 deg (deterministic); the bounds catch regressions.
+# Measured 0.0172 m / 0.249 deg (deterministic; was 0.097 m / 0.349 deg
+# before hits 0.6, local-pose weights 1e5 and prediction-regularised
+# refinement); the bounds catch regressions.
 seekmap_add_test(NAME slam_regression_test
   SOURCES integration/slam_regression_test.cc
   LIBS seekmap_testing
   LABELS "integration")
 target_compile_definitions(slam_regression_test PRIVATE
-  SLAM_PREFIX_MAX_TRANSLATIONAL_M=0.12 SLAM_PREFIX_MAX_ROTATIONAL_DEG=0.5)
+  SLAM_PREFIX_MAX_TRANSLATIONAL_M=0.022 SLAM_PREFIX_MAX_ROTATIONAL_DEG=0.32)
 add_dependencies(slam_regression_test seekmap-eval)
