@@ -14,6 +14,7 @@ target_link_libraries(seekmap_mapping
   PRIVATE absl::strings absl::str_format seekmap_flags)
 
 if(SEEKMAP_BUILD_TESTS)
+  seekmap_add_test(NAME map_builder_test SOURCES map_builder_test.cc LIBS seekmap_mapping)
   seekmap_add_test(NAME map_server_test SOURCES map_server_test.cc LIBS seekmap_mapping)
   seekmap_add_test(NAME occupancy_grid_test SOURCES occupancy_grid_test.cc LIBS seekmap_mapping)
 endif()
