@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace seekmap::mapping {
 
@@ -45,8 +46,25 @@ OccupancyGrid RenderOccupancyGrid(
     empty.resolution_m = resolution_m;
     return empty;
   }
-  const Eigen::Vector2f center = range_data.front().second.translation().cast<float>();
-  slam::ProbabilityGrid grid(resolution_m, center);
+  // Size the grid for everything up front: growing by doubling would copy
+  // it several times and could end up 4x too large (fr-clinic: 430 m).
+  Eigen::Vector2f lo = Eigen::Vector2f::Constant(std::numeric_limits<float>::max());
+  Eigen::Vector2f hi = -lo;
+  for (const auto& [data, pose] : range_data) {
+    for (const auto* cloud : {&data->returns, &data->misses}) {
+      for (const Eigen::Vector2f& p : *cloud) {
+        const Eigen::Vector2f q = pose * p;
+        lo = lo.cwiseMin(q);
+        hi = hi.cwiseMax(q);
+      }
+    }
+    const Eigen::Vector2f o = pose * data->origin;
+    lo = lo.cwiseMin(o);
+    hi = hi.cwiseMax(o);
+  }
+  const Eigen::Vector2f extent = (hi - lo) / static_cast<float>(resolution_m);
+  const int size = static_cast<int>(std::ceil(std::max(extent.x(), extent.y()))) + 8;
+  slam::ProbabilityGrid grid(resolution_m, 0.5f * (lo + hi), size);
   const slam::RangeDataInserter inserter(inserter_options);
   for (const auto& [data, pose] : range_data) {
     inserter.Insert(slam::TransformRangeData(*data, pose), &grid);
