@@ -103,7 +103,7 @@ void NavGraphBuilder::MoveTo(NodeId node) {
   current_ = node;
 }
 
-void NavGraphBuilder::HandleDoor(const DoorObservation& door, double /*theta*/) {
+void NavGraphBuilder::HandleDoor(const DoorObservation& door) {
   for (const Node& n : graph_.nodes()) {
     if (n.kind != NodeKind::kDoor && n.kind != NodeKind::kFalseDoor) continue;
     if ((Pos(n) - door.centre).norm() > options_.door_merge_distance_m) continue;
@@ -161,7 +161,7 @@ void NavGraphBuilder::AddPose(double /*time_s*/, const slam::Rigid2& pose,
   last_position_ = p;
   if (scan != nullptr && options_.detect_doors) {
     if (const std::optional<DoorObservation> door = detector_.AddScan(laser_pose, *scan)) {
-      HandleDoor(*door, pose.theta);
+      HandleDoor(*door);
     }
     // Inside a possible doorway: no node yet, the passage decides.
     if (detector_.in_passage()) return;

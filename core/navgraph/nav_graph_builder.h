@@ -97,7 +97,7 @@ class NavGraphBuilder {
                           const sensors::LaserScan* scan) const;
   bool CrossesDoor(const Eigen::Vector2d& from, const Node& to) const;
   void MoveTo(NodeId node);
-  void HandleDoor(const DoorObservation& door, double theta);
+  void HandleDoor(const DoorObservation& door);
 
   NavGraphOptions options_;
   NavGraph graph_;
