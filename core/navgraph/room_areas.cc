@@ -63,6 +63,67 @@ int64_t RoomAreas::AreaCells(RoomId room) const {
   return std::count(labels.begin(), labels.end(), room.value);
 }
 
+std::vector<uint8_t> DoorCutMask(const OccupancyGrid& grid, const NavGraph& graph,
+                                 const RoomAreaOptions& options) {
+  std::vector<uint8_t> cut(static_cast<size_t>(grid.width) * grid.height, 0);
+  for (const Node& d : graph.nodes()) {
+    if (!d.IsDoor()) continue;
+    Eigen::Vector2d dir(d.door.bx_m - d.door.ax_m, d.door.by_m - d.door.ay_m);
+    if (dir.norm() < 1e-9) continue;
+    MarkCut(grid, {d.x_m, d.y_m}, dir.normalized(), options.max_cut_half_length_m, &cut);
+  }
+  for (const DoorCut& c : options.map_door_cuts) MarkSegment(grid, c.a, c.b, &cut);
+  return cut;
+}
+
+int RefuteDoorsNotSeparating(const OccupancyGrid& grid, const RoomAreaOptions& options,
+                             NavGraph* graph) {
+  const int w = grid.width, h = grid.height;
+  const size_t n = static_cast<size_t>(w) * h;
+  if (n == 0) return 0;
+  const std::vector<uint8_t> cut = DoorCutMask(grid, *graph, options);
+  std::vector<int32_t> comp(n, -1);
+  int32_t count = 0;
+  std::vector<int> stack;
+  for (size_t s = 0; s < n; ++s) {
+    if (comp[s] >= 0 || !grid.free[s] || cut[s]) continue;
+    comp[s] = count;
+    stack.assign(1, static_cast<int>(s));
+    while (!stack.empty()) {
+      const int i = stack.back();
+      stack.pop_back();
+      const int cx = i % w, cy = i / w;
+      for (int k = 0; k < 4; ++k) {
+        const int nx = cx + kDx4[k], ny = cy + kDy4[k];
+        if (!grid.IsFree(nx, ny)) continue;
+        const int j = ny * w + nx;
+        if (comp[j] >= 0 || cut[j]) continue;
+        comp[j] = count;
+        stack.push_back(j);
+      }
+    }
+    ++count;
+  }
+  auto comp_at = [&](const Eigen::Vector2d& q) {
+    const int cx = grid.CellX(q.x()), cy = grid.CellY(q.y());
+    return grid.IsFree(cx, cy) ? comp[cy * w + cx] : -1;
+  };
+  int refuted = 0;
+  for (const Node& d : graph->nodes()) {
+    if (!d.IsDoor()) continue;
+    const Eigen::Vector2d along(d.door.bx_m - d.door.ax_m, d.door.by_m - d.door.ay_m);
+    if (along.norm() < 1e-9) continue;
+    const Eigen::Vector2d normal = Eigen::Vector2d(-along.y(), along.x()).normalized();
+    const Eigen::Vector2d c(d.x_m, d.y_m);
+    const int32_t a = comp_at(c + 0.3 * normal), b = comp_at(c - 0.3 * normal);
+    if (a >= 0 && a == b) {
+      graph->mutable_node(d.id).kind = NodeKind::kFalseDoor;
+      ++refuted;
+    }
+  }
+  return refuted;
+}
+
 RoomAreas AssignRoomAreas(const OccupancyGrid& grid, const NavGraph& graph,
                           const RoomPartition& partition, const RoomAreaOptions& options) {
   const int w = grid.width, h = grid.height;
@@ -76,14 +137,7 @@ RoomAreas AssignRoomAreas(const OccupancyGrid& grid, const NavGraph& graph,
   out.labels.assign(n, 0);
   if (n == 0) return out;
 
-  std::vector<uint8_t> cut(n, 0);
-  for (const Node& d : graph.nodes()) {
-    if (!d.IsDoor()) continue;
-    Eigen::Vector2d dir(d.door.bx_m - d.door.ax_m, d.door.by_m - d.door.ay_m);
-    if (dir.norm() < 1e-9) continue;
-    MarkCut(grid, {d.x_m, d.y_m}, dir.normalized(), options.max_cut_half_length_m, &cut);
-  }
-  for (const DoorCut& c : options.map_door_cuts) MarkSegment(grid, c.a, c.b, &cut);
+  const std::vector<uint8_t> cut = DoorCutMask(grid, graph, options);
 
   // Seeded BFS over free, uncut cells.
   std::deque<int> queue;

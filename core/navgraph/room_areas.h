@@ -90,6 +90,19 @@ struct RoomAreas {
   int64_t AreaCells(RoomId room) const;
 };
 
+// The cut mask used by AssignRoomAreas (1 = cut cell, grid layout): the
+// graph's door lines and options.map_door_cuts.
+std::vector<uint8_t> DoorCutMask(const OccupancyGrid& grid, const NavGraph& graph,
+                                 const RoomAreaOptions& options);
+
+// Map analogue of the seed's loop rule: a door of the graph whose two sides
+// (0.3 m either side of its centre, across the jamb line) are connected in
+// the free grid with all cuts in place does not separate anything (one can
+// walk around it: a gap between furniture); it becomes a kFalseDoor.
+// Returns how many.
+int RefuteDoorsNotSeparating(const OccupancyGrid& grid, const RoomAreaOptions& options,
+                             NavGraph* graph);
+
 RoomAreas AssignRoomAreas(const OccupancyGrid& grid, const NavGraph& graph,
                           const RoomPartition& partition,
                           const RoomAreaOptions& options = RoomAreaOptions());

@@ -113,6 +113,25 @@ TEST(GridDoorwaysTest, DoorsInWallsStayGapsBetweenFurnitureGo) {
   EXPECT_EQ(g2.node(d).kind, NodeKind::kFalseDoor);
 }
 
+TEST(RoomAreasTest, DoorsOneCanWalkAroundAreRefuted) {
+  const OccupancyGrid walls = TwoRoomGrid();
+  // The same door line, but between the bottom wall and a block standing
+  // free (0.3 m from the top wall): one can walk around the block.
+  OccupancyGrid block = walls;
+  for (int y = 1; y < 19; ++y) block.free[y * 40 + 20] = 1;
+  for (int y = 12; y < 16; ++y) {
+    for (int x = 19; x < 22; ++x) block.free[y * 40 + x] = 0;
+  }
+  NavGraph g;
+  const NodeId d = g.AddNode(NodeKind::kDoor, 2.05, 1.0, 0);
+  g.mutable_node(d).door = {2.05, 0.6, 2.05, 1.4};
+  NavGraph g2 = g;
+  EXPECT_EQ(RefuteDoorsNotSeparating(walls, RoomAreaOptions(), &g), 0);
+  EXPECT_EQ(g.node(d).kind, NodeKind::kDoor);
+  EXPECT_EQ(RefuteDoorsNotSeparating(block, RoomAreaOptions(), &g2), 1);
+  EXPECT_EQ(g2.node(d).kind, NodeKind::kFalseDoor);
+}
+
 TEST(GridDoorwaysTest, CorridorsAndWideOpeningsAreNotDoorways) {
   OccupancyGrid g;
   g.width = 60;

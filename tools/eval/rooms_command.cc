@@ -108,14 +108,17 @@ absl::StatusOr<SimulatedRoomsResult> RunSimulatedRooms(const SimulatedRoomsOptio
     result.map_refuted_doors =
         navgraph::RefuteDoorsByMap(grid, options.doorways.min_wall_m, &graph);
   }
-  const navgraph::RoomPartition partition =
-      navgraph::PartitionRooms(graph, navgraph::RoomPartition());
   navgraph::RoomAreaOptions area_options;
   area_options.min_cue_room_m2 = options.min_cue_room_m2;
   if (options.map_cues) {
     area_options.map_door_cuts = navgraph::FindGridDoorways(grid, options.doorways);
     result.map_doorways = static_cast<int>(area_options.map_door_cuts.size());
+    if (options.refute_unseparating_doors) {
+      result.map_refuted_doors += navgraph::RefuteDoorsNotSeparating(grid, area_options, &graph);
+    }
   }
+  const navgraph::RoomPartition partition =
+      navgraph::PartitionRooms(graph, navgraph::RoomPartition());
   const navgraph::RoomAreas areas = navgraph::AssignRoomAreas(grid, graph, partition, area_options);
 
   result.labels = cv::Mat(grid.height, grid.width, CV_16U, cv::Scalar(0));
@@ -207,6 +210,7 @@ std::string RoomsUsage() {
          "  --door-max-width M         widest opening the laser door detector accepts\n"
          "  --node-spacing M, --min-node-spacing M   graph node spacing (NavGraphOptions)\n"
          "  --doorway-min-width M, --doorway-max-width M, --doorway-depth M,\n"
+         "  --no-separation-test       keep laser doors one can walk around in the grid\n"
          "  --doorway-widen M, --min-wall M, --min-cue-room M2\n"
          "                             map-cue parameters (core/navgraph/grid_doorways.h)\n"
          "\n"
@@ -262,6 +266,8 @@ int RunRooms(int argc, char** argv) {
       if (arg == "--min-wall") options.doorways.min_wall_m = v;
       if (arg == "--min-cue-room") options.min_cue_room_m2 = v;
       if (arg == "--min-node-spacing") options.graph.min_node_spacing_m = v;
+    } else if (arg == "--no-separation-test") {
+      options.refute_unseparating_doors = false;
     } else if (arg == "--no-map-cues") {
       options.map_cues = false;
     } else if (arg == "--time-step") {

@@ -22,6 +22,9 @@ struct SimulatedRoomsOptions {
   uint64_t seed = 1;
   // Combine the seed's graph method with door-width openings of the grid.
   bool map_cues = true;
+  // With map cues: refute doors whose sides connect in the grid
+  // (navgraph::RefuteDoorsNotSeparating).
+  bool refute_unseparating_doors = true;
   // Simulation step, seconds; scans at 5 Hz. Default 0.02.
   double time_step_s = 0.02;
   double max_duration_s = 14400.0;
