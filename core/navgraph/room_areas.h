@@ -11,8 +11,9 @@
 // Optional map cues (RoomAreaOptions::map_door_cuts, e.g. from
 // FindGridDoorways): extra cuts. A free component (after all cuts) that no
 // graph node reaches, or that holds a room's nodes but is not that room's
-// largest component, becomes an extra room (if >= min_cue_room_m2) with an id from
-// partition.next_room_id on (extra_rooms; not stable across calls).
+// largest component, becomes an extra room (if >= min_cue_room_m2; smaller
+// pieces stay with their room) with an id from partition.next_room_id on
+// (extra_rooms; not stable across calls).
 //
 // Polygons: the outer contours (cv::findContours) of each room's cells,
 // simplified with cv::approxPolyDP, in map metres.
@@ -58,8 +59,9 @@ struct RoomAreaOptions {
   double max_cut_half_length_m = 1.0;
   // approxPolyDP tolerance, metres. Default 0.1.
   double polygon_tolerance_m = 0.1;
-  // Extra rooms from map cues smaller than this stay with their
-  // neighbours, cells. Default 100 (0.25 m^2 at 5 cm).
+  // Free components no node reaches become rooms from this size on, cells
+  // (smaller ones stay 0). Default 100 (0.25 m^2 at 5 cm; the IPA metric
+  // ignores rooms of <= 100 px).
   int64_t min_extra_room_cells = 100;
   // A component cut off by map cues becomes a room only from this area on,
   // square metres (smaller pieces, e.g. between furniture and a wall, stay
