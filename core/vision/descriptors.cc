@@ -35,6 +35,17 @@ std::vector<std::pair<std::string, std::vector<Channel>>> NamedSets() {
         {K::kGradG, 4},
         {K::kLapR, 4},
         {K::kLapG, 4}}},
+      {"5d-i", {{K::kR, 0}, {K::kG, 0}, {K::kI, 0}, {K::kGrad, 2}, {K::kLap, 2}}},
+      {"9d",
+       {{K::kR, 0},
+        {K::kG, 0},
+        {K::kI, 0},
+        {K::kGrad, 2},
+        {K::kLap, 2},
+        {K::kGradR, 2},
+        {K::kGradG, 2},
+        {K::kLapR, 2},
+        {K::kLapG, 2}}},
   };
 }
 
@@ -122,6 +133,9 @@ absl::StatusOr<DescriptorImage> ComputeDescriptors(const cv::Mat& bgr, const Des
         break;
       case K::kG:
         plane = &g;
+        break;
+      case K::kI:
+        plane = &intensity;
         break;
       case K::kGrad:
         plane = &derivatives(Base::kIntensity, ch.sigma_px).first;

@@ -22,6 +22,8 @@ namespace seekmap::vision {
 enum class ChannelKind {
   kR,      // r = R / (R + G + B), x 255 (1/3 where R + G + B = 0)
   kG,      // g = G / (R + G + B), x 255
+  kI,      // intensity I = (R + G + B) / 765, x 255 (beyond the seed: grey, white and
+           // black objects are all r = g = 1/3)
   kGrad,   // sigma * |grad(G_sigma * I)|, I = (R+G+B)/765 in [0, 1]; x kGradScale
   kLap,    // sigma^2 * lap(G_sigma * I); 128 + kLapScale * value
   kGradR,  // as kGrad on r in [0, 1], x kChromaGradScale
@@ -54,6 +56,8 @@ struct DescriptorSet {
 // "4d" [R,G,lap_rg s2]; "5d-grad" [grad s1,2,4, grad_rg s2]; "5d-lap"
 // [lap s1,2,4, lap_rg s2]; "6d" [R,G,grad_rg s2,lap_rg s2]; "10d"
 // [R,G,grad_rg,lap_rg s2,4]. "_rg" = one channel on r and one on g.
+// Beyond the seed, with intensity I: "5d-i" [R,G,I,grad s2,lap s2]; "9d"
+// [R,G,I,grad s2,lap s2,grad_rg s2,lap_rg s2].
 // InvalidArgument for an unknown name (the message lists the known ones).
 absl::StatusOr<DescriptorSet> ParseDescriptorSet(const std::string& name);
 std::vector<std::string> DescriptorSetNames();

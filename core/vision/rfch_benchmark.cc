@@ -4,10 +4,14 @@
 // The ratio naive/fast is printed at the end.
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <map>
 #include <random>
+#include <string>
 
 #include "benchmark/benchmark.h"
 #include "core/vision/rfch_detector.h"
+#include "opencv2/imgcodecs.hpp"
 #include "opencv2/imgproc.hpp"
 
 namespace seekmap::vision {
@@ -30,36 +34,69 @@ cv::Mat Scene(int w, int h, uint64_t seed) {
   return scene;
 }
 
-const ObjectModel& Model(int index) {
-  static std::vector<ObjectModel>* models = [] {
-    auto* out = new std::vector<ObjectModel>;
+// KO8 (datasets.md section 1) when present: the 8 training images (objects
+// 8 and 9 = the first two again with another k-means seed) and a cup scene,
+// halved to 320x240 as the plain protocol; synthetic images otherwise.
+std::string Ko8Dir() {
+  const char* env = std::getenv("SEEKMAP_DATA");
+  const std::string root = env != nullptr && env[0] != '\0' ? env : SEEKMAP_DATA_DEFAULT;
+  return root + "/objects/ko8_single/single";
+}
+constexpr const char* kKo8Objects[] = {"cup",      "bakingpan", "colander", "pitcher",
+                                       "saucepan", "scissors",  "shaker",   "thermos"};
+
+bool UseKo8() {
+  static const bool use = !cv::imread(Ko8Dir() + "/test/cup/cup_001.jpg").empty();
+  return use;
+}
+
+cv::Mat Half(const cv::Mat& m, int interpolation) {
+  cv::Mat out;
+  cv::resize(m, out, cv::Size(m.cols / 2, m.rows / 2), 0, 0, interpolation);
+  return out;
+}
+
+// Models at the scale of a scene of width `width` (training photos are 640 wide).
+const ObjectModel& Model(int index, int width = 320) {
+  static std::map<int, std::vector<ObjectModel>>* models =
+      new std::map<int, std::vector<ObjectModel>>;
+  std::vector<ObjectModel>& list = (*models)[width];
+  if (list.empty()) {
     for (int i = 0; i < 10; ++i) {
-      const cv::Mat train = Scene(320, 240, 100 + i);
-      cv::Mat mask = cv::Mat::zeros(train.size(), CV_8UC1);
-      mask(cv::Rect(100 + 5 * i, 70, 90, 80)).setTo(255);
+      cv::Mat train, mask;
       RfchOptions options;  // N = 80, d_max = 10
+      options.kmeans.seed = i / 8;
+      if (UseKo8()) {
+        const std::string name = kKo8Objects[i % 8];
+        train = cv::imread(Ko8Dir() + "/train/" + name + "/" + name + ".jpg");
+        mask = cv::imread(Ko8Dir() + "/train/" + name + "/" + name + "_mask.png",
+                          cv::IMREAD_GRAYSCALE);
+        if (width == 320) {
+          train = Half(train, cv::INTER_AREA);
+          mask = Half(mask, cv::INTER_NEAREST);
+        }
+      } else {
+        train = Scene(width, width * 3 / 4, 100 + i);
+        mask = cv::Mat::zeros(train.size(), CV_8UC1);
+        mask(cv::Rect(width / 3 + 5 * i, width / 4, width / 3, width / 4)).setTo(255);
+      }
       absl::StatusOr<ObjectModel> m = TrainObjectModel("object" + std::to_string(i), train, mask,
                                                        *ParseDescriptorSet("6d"), options);
       if (!m.ok()) std::abort();
-      out->push_back(*std::move(m));
+      list.push_back(*std::move(m));
     }
-    return out;
-  }();
-  return (*models)[index];
+  }
+  return list[index];
 }
 
 const cv::Mat& TestScene(int width) {
-  static cv::Mat s320 = [] {
-    // The object region of model 0 pasted into another scene.
-    cv::Mat s = Scene(320, 240, 7);
-    Scene(320, 240, 100)(cv::Rect(100, 70, 90, 80)).copyTo(s(cv::Rect(180, 120, 90, 80)));
-    return s;
-  }();
   static cv::Mat s640 = [] {
-    cv::Mat s;
-    cv::resize(s320, s, cv::Size(640, 480));
+    if (UseKo8()) return cv::imread(Ko8Dir() + "/test/cup/cup_001.jpg");
+    cv::Mat s = Scene(640, 480, 7);
+    Scene(640, 480, 100)(cv::Rect(213, 160, 213, 160)).copyTo(s(cv::Rect(360, 240, 213, 160)));
     return s;
   }();
+  static cv::Mat s320 = Half(s640, cv::INTER_AREA);
   return width == 320 ? s320 : s640;
 }
 
@@ -167,8 +204,8 @@ void BM_TenObjects640(benchmark::State& state) {
   RfchDetector detector{DetectorOptions()};
   std::vector<std::string> names;
   for (int i = 0; i < 10; ++i) {
-    if (!detector.AddObject(Model(i)).ok()) std::abort();
-    names.push_back(Model(i).name);
+    if (!detector.AddObject(Model(i, 640)).ok()) std::abort();
+    names.push_back(Model(i, 640).name);
   }
   for (auto _ : state) {
     auto d = detector.Detect(TestScene(640), names, static_cast<int>(state.range(0)));
@@ -187,6 +224,8 @@ int main(int argc, char** argv) {
   benchmark::Shutdown();
   using seekmap::vision::g_fast_seconds;
   using seekmap::vision::g_naive_seconds;
+  std::printf("input: %s\n", seekmap::vision::UseKo8() ? "KO8 cup_001 scene, KO8 training images"
+                                                       : "synthetic (KO8 not found)");
   if (g_fast_seconds > 0 && g_naive_seconds > 0) {
     std::printf(
         "vote matrix 320x240 (6D, N=80, d_max=10, window 40/20): fast %.3f ms (%.0f Hz), "

@@ -23,16 +23,20 @@ int64_t WindowPairCount(int window, const std::vector<PairOffset>& offsets) {
   return n;
 }
 
-// Scene-wide bin weights min(1, h_model / h_scene) for DetectorOptions::scene_ratio.
+// Scene-wide bin weights for DetectorOptions::scene_ratio.
 std::vector<float> SceneRatioWeights(const std::vector<float>& model,
-                                     const std::vector<int64_t>& scene_counts,
-                                     int64_t scene_pairs) {
+                                     const std::vector<int64_t>& scene_counts, int64_t scene_pairs,
+                                     SceneWeighting mode) {
   std::vector<float> w(model.size(), 1.0f);
   if (scene_pairs <= 0) return w;
   const double inv = 1.0 / static_cast<double>(scene_pairs);
   for (size_t b = 0; b < model.size(); ++b) {
     const double hs = static_cast<double>(scene_counts[b]) * inv;
-    if (hs > model[b]) w[b] = static_cast<float>(model[b] / hs);
+    if (mode == SceneWeighting::kRatio) {
+      if (hs > model[b]) w[b] = static_cast<float>(model[b] / hs);
+    } else {
+      w[b] = model[b] > 0 ? static_cast<float>(std::max(0.0, 1.0 - hs / model[b])) : 0.0f;
+    }
   }
   return w;
 }
@@ -135,11 +139,11 @@ VoteMatrix ComputeVotesNaive(const LabelImage& labels, const ObjectModel& model,
   const std::vector<int32_t> bins = PairBinTable(n);
   const float inv_pairs = 1.0f / static_cast<float>(WindowPairCount(win, offsets));
   std::vector<float> weights;
-  if (options.scene_ratio) {
+  if (options.scene_ratio != SceneWeighting::kNone) {
     int64_t pairs = 0;
     const int x_end = (labels.width / step) * step, y_end = (labels.height / step) * step;
     const std::vector<int64_t> scene = SceneCounts(labels, x_end, y_end, offsets, bins, n, &pairs);
-    weights = SceneRatioWeights(model.histogram, scene, pairs);
+    weights = SceneRatioWeights(model.histogram, scene, pairs, options.scene_ratio);
   }
   std::vector<int32_t> counts(NumPairBins(n), 0);
   for (int r = 0; r < m.rows; ++r) {
@@ -276,7 +280,7 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   }
 
   std::vector<float> weights;
-  if (options.scene_ratio) {
+  if (options.scene_ratio != SceneWeighting::kNone) {
     // The scene's histogram is the sum of all blocks (every pair of the grid
     // area when d_max <= (k - 1) * step, as the naive path counts them).
     std::vector<int64_t> scene(nbins, 0);
@@ -288,7 +292,7 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
       const int64_t nx = x_end - std::abs(o.dx), ny = y_end - std::abs(o.dy);
       if (nx > 0 && ny > 0) pairs += nx * ny;
     }
-    weights = SceneRatioWeights(model.histogram, scene, pairs);
+    weights = SceneRatioWeights(model.histogram, scene, pairs, options.scene_ratio);
   }
 
   std::vector<int32_t> acc(nbins, 0);

@@ -35,6 +35,8 @@ enum class Similarity {
   kChiSquare,     // 1 - 0.5 * sum_b (h_m - h_w)^2 / (h_m + h_w), in [0, 1]
 };
 
+enum class SceneWeighting { kNone = 0, kRatio = 1, kContrast = 2 };
+
 struct DetectorOptions {
   // Sliding window side, pixels at detection scale (seed: 40 at 320x240).
   int window_px = 40;
@@ -45,12 +47,12 @@ struct DetectorOptions {
   // side is this fraction of the object's smaller trained side (rounded to
   // a multiple of 2 * 4 px, at least 8), step = window / 2.
   double window_object_fraction = 0.0;
-  // Extension beyond the seed (false = seed): each bin's overlap is weighted
-  // by min(1, h_model / h_scene), h_scene = the histogram of the whole scene
-  // (a background likelihood ratio from the scene's own statistics, no
-  // negatives needed): pairs as common everywhere in the scene as in the
-  // object count less.
-  bool scene_ratio = false;
+  // Extension beyond the seed (kNone = seed): each bin's overlap is weighted
+  // by the scene's own statistics, h_scene = the histogram of the whole
+  // scene (a background likelihood without negatives): kRatio
+  // min(1, h_model / h_scene); kContrast max(0, 1 - h_scene / h_model), so
+  // pairs at least as common in the scene as in the object count nothing.
+  SceneWeighting scene_ratio = SceneWeighting::kNone;
   bool IsValid(std::string* error) const;
 };
 

@@ -52,18 +52,21 @@ LabelImage RandomLabels(int w, int h, int n, double background, uint64_t seed) {
 struct Case {
   int n, d_max, window, step, width, height;
   Similarity similarity;
-  bool scene_ratio;
+  SceneWeighting scene_ratio;
 };
 
 TEST(RfchDetectorTest, FastVotesEqualNaiveVotesExactly) {
   const Case cases[] = {
-      {80, 10, 40, 20, 320, 240, Similarity::kIntersection, false},
-      {40, 10, 40, 20, 173, 131, Similarity::kChiSquare, false},     // ragged border
-      {20, 0, 40, 20, 160, 120, Similarity::kIntersection, false},   // label histogram
-      {30, 25, 60, 20, 140, 100, Similarity::kIntersection, false},  // 3x3 cells, reach 2
-      {30, 7, 40, 10, 150, 110, Similarity::kIntersection, false},   // 4x4 cells, reach 1
-      {30, 7, 40, 10, 150, 110, Similarity::kIntersection, true},
-      {80, 10, 40, 20, 160, 120, Similarity::kIntersection, true},
+      {80, 10, 40, 20, 320, 240, Similarity::kIntersection, SceneWeighting::kNone},
+      {40, 10, 40, 20, 173, 131, Similarity::kChiSquare, SceneWeighting::kNone},  // ragged border
+      {20, 0, 40, 20, 160, 120, Similarity::kIntersection,
+       SceneWeighting::kNone},  // label histogram
+      {30, 25, 60, 20, 140, 100, Similarity::kIntersection,
+       SceneWeighting::kNone},  // 3x3 cells, reach 2
+      {30, 7, 40, 10, 150, 110, Similarity::kIntersection,
+       SceneWeighting::kNone},  // 4x4 cells, reach 1
+      {30, 7, 40, 10, 150, 110, Similarity::kIntersection, SceneWeighting::kRatio},
+      {80, 10, 40, 20, 160, 120, Similarity::kIntersection, SceneWeighting::kContrast},
   };
   uint64_t seed = 11;
   for (const Case& c : cases) {
@@ -80,7 +83,7 @@ TEST(RfchDetectorTest, FastVotesEqualNaiveVotesExactly) {
     ASSERT_EQ(fast.cols, naive.cols);
     ASSERT_EQ(fast.rows, (c.height - c.window) / c.step + 1);
     ASSERT_EQ(fast.votes, naive.votes)
-        << "n " << c.n << " d_max " << c.d_max << " ratio " << c.scene_ratio;
+        << "n " << c.n << " d_max " << c.d_max << " ratio " << static_cast<int>(c.scene_ratio);
     double max_vote = 0;
     for (const float v : fast.votes) max_vote = std::max<double>(max_vote, v);
     EXPECT_GT(max_vote, 0.0);

@@ -123,7 +123,7 @@ absl::StatusOr<std::unique_ptr<SceneDetector>> MakeDetector(const DetectConfig& 
   options.similarity = config.similarity == "chi2" ? vision::Similarity::kChiSquare
                                                    : vision::Similarity::kIntersection;
   options.window_object_fraction = config.window_object_fraction;
-  options.scene_ratio = config.scene_ratio;
+  options.scene_ratio = static_cast<vision::SceneWeighting>(config.scene_ratio);
   std::string error;
   if (!options.IsValid(&error)) return absl::InvalidArgumentError(error);
   return std::make_unique<RfchSceneDetector>(config, *std::move(set), options);
@@ -216,7 +216,7 @@ absl::Status ApplyMethodDefaults(const std::vector<std::string>& given, DetectCo
     // Our extensions beyond the seed (docs/vision-eval.md measures them).
     if (!set("--descriptors")) c->descriptors = "6d";
     if (!set("--window-fraction")) c->window_object_fraction = 0.8;
-    if (!set("--scene-ratio")) c->scene_ratio = true;
+    if (!set("--scene-ratio")) c->scene_ratio = 2;
     if (!set("--photo-descriptors")) c->black_background = false;
   } else if (c->descriptors.empty()) {
     c->descriptors = "6d";
@@ -241,7 +241,8 @@ std::string DetectOptionsUsage() {
          "  --dmax D           pixel-pair distance, px at detection scale (default 10)\n"
          "  --window W --step S  sliding window and step, px (default 40, 20)\n"
          "  --window-fraction F  window = F x the object's smaller side (0 = fixed)\n"
-         "  --scene-ratio 0|1  weight bins by min(1, h_model / h_scene)\n"
+         "  --scene-ratio 0|1|2  bin weights from the scene's histogram: 0 none, 1\n"
+         "                     min(1, h_model / h_scene), 2 max(0, 1 - h_scene / h_model)\n"
          "  --photo-descriptors 0|1  model descriptors on the photo, not the masked image\n"
          "  --train-scales a,b,..  one model per training-image scale (default 1)\n"
          "  --threads T        threads over models (default 1)\n"
@@ -294,10 +295,12 @@ bool ParseDetectOption(int argc, char** argv, int* i, DetectConfig* c,
   } else if (arg == "--window-fraction") {
     if (!ParseDouble(v, &d) || d < 0) *error = "--window-fraction needs a number >= 0";
     c->window_object_fraction = d;
-  } else if (arg == "--scene-ratio" || arg == "--photo-descriptors") {
+  } else if (arg == "--scene-ratio") {
+    if (v != "0" && v != "1" && v != "2") *error = "--scene-ratio needs 0, 1 or 2";
+    c->scene_ratio = v[0] - '0';
+  } else if (arg == "--photo-descriptors") {
     if (v != "0" && v != "1") *error = arg + " needs 0 or 1";
-    if (arg == "--scene-ratio") c->scene_ratio = v == "1";
-    if (arg == "--photo-descriptors") c->black_background = v != "1";
+    c->black_background = v != "1";
   } else if (arg == "--train-scales") {
     c->train_scales.clear();
     for (const absl::string_view s : absl::StrSplit(v, ',')) {

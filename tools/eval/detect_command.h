@@ -53,7 +53,7 @@ struct DetectConfig {
   int window_px = 40;
   int step_px = 20;
   double window_object_fraction = 0;  // 0 = fixed window_px
-  bool scene_ratio = false;
+  int scene_ratio = 0;                // vision::SceneWeighting: 0 none, 1 ratio, 2 contrast
   bool black_background = true;
   // Training image scale factors relative to the scene factor (several =
   // one model per scale, the strongest over all).
