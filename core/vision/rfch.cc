@@ -221,7 +221,8 @@ absl::StatusOr<ObjectModel> TrainObjectModel(const std::string& name, const cv::
   Quantiser(model.clusters).Quantise(black_desc->data.data(), w, h, &labels);
   const DetectorOptions detector = EffectiveOptions(model, DetectorOptions());
   const Hypothesis best = Strongest(ComputeVotes(labels, model, detector));
-  model.threshold = options.threshold_fraction * std::max(0.0, best.score);
+  model.self_vote = std::max(0.0, best.score);
+  model.threshold = options.threshold_fraction * model.self_vote;
   return model;
 }
 

@@ -89,6 +89,9 @@ struct ObjectModel {
   int object_height = 0;
   // Windows voting >= threshold are hypotheses (see RfchOptions).
   double threshold = 0;
+  // Best window vote on the training image itself (default detector
+  // options): the scale on which votes of different models compare.
+  double self_vote = 0;
 };
 
 // Trains a model from one BGR 8UC3 image and an 8UC1 mask (non-zero =

@@ -14,10 +14,10 @@ namespace {
 
 // Number of pixel pairs (offsets of `offsets`) with both pixels inside a
 // window x window square: the normaliser of every full window.
-int64_t WindowPairCount(int window, const std::vector<PairOffset>& offsets) {
+int64_t WindowPairCount(int window_w, int window_h, const std::vector<PairOffset>& offsets) {
   int64_t n = 0;
   for (const PairOffset& o : offsets) {
-    const int64_t nx = window - std::abs(o.dx), ny = window - std::abs(o.dy);
+    const int64_t nx = window_w - std::abs(o.dx), ny = window_h - std::abs(o.dy);
     if (nx > 0 && ny > 0) n += nx * ny;
   }
   return n;
@@ -72,10 +72,11 @@ float Match(const std::vector<float>& model, const float* weights, int32_t* coun
 VoteMatrix EmptyMatrix(const LabelImage& labels, const DetectorOptions& options) {
   VoteMatrix m;
   m.window_px = options.window_px;
+  m.window_height_px = options.WindowHeight();
   m.step_px = options.step_px;
-  if (labels.width >= options.window_px && labels.height >= options.window_px) {
-    m.cols = (labels.width - options.window_px) / options.step_px + 1;
-    m.rows = (labels.height - options.window_px) / options.step_px + 1;
+  if (labels.width >= m.window_px && labels.height >= m.window_height_px) {
+    m.cols = (labels.width - m.window_px) / options.step_px + 1;
+    m.rows = (labels.height - m.window_height_px) / options.step_px + 1;
   }
   m.votes.assign(static_cast<size_t>(m.rows) * m.cols, 0.0f);
   return m;
@@ -109,6 +110,10 @@ bool DetectorOptions::IsValid(std::string* error) const {
     *error = "window_px must be >= 2 and a multiple of step_px >= 1";
     return false;
   }
+  if (window_height_px != 0 && (window_height_px < 2 || window_height_px % step_px != 0)) {
+    *error = "window_height_px must be 0 or >= 2 and a multiple of step_px";
+    return false;
+  }
   if (!(window_object_fraction >= 0 && window_object_fraction <= 4)) {
     *error = "window_object_fraction must be in [0, 4]";
     return false;
@@ -119,11 +124,21 @@ bool DetectorOptions::IsValid(std::string* error) const {
 DetectorOptions EffectiveOptions(const ObjectModel& model, const DetectorOptions& options) {
   DetectorOptions out = options;
   if (options.window_object_fraction > 0) {
-    const double side =
-        options.window_object_fraction * std::min(model.object_width, model.object_height);
-    const int w = std::max(8, static_cast<int>(std::lround(side / 8.0)) * 8);
-    out.window_px = w;
-    out.step_px = w / 2;
+    const double f = options.window_object_fraction;
+    const double short_side = f * std::min(model.object_width, model.object_height);
+    // Step: half the short side, a multiple of 4 px, at least 4.
+    const int step = std::max(4, static_cast<int>(std::lround(short_side / 8.0)) * 4);
+    auto fit = [&](double side) {
+      return std::max(2 * step, static_cast<int>(std::lround(side / step)) * step);
+    };
+    if (options.window_object_shape) {
+      out.window_px = fit(f * model.object_width);
+      out.window_height_px = fit(f * model.object_height);
+    } else {
+      out.window_px = fit(short_side);
+      out.window_height_px = 0;
+    }
+    out.step_px = step;
     out.window_object_fraction = 0;
   }
   return out;
@@ -134,10 +149,10 @@ VoteMatrix ComputeVotesNaive(const LabelImage& labels, const ObjectModel& model,
   VoteMatrix m = EmptyMatrix(labels, options);
   if (m.votes.empty()) return m;
   const int n = model.clusters.size();
-  const int win = options.window_px, step = options.step_px;
+  const int win = options.window_px, win_h = options.WindowHeight(), step = options.step_px;
   const std::vector<PairOffset> offsets = PairOffsets(model.d_max_px);
   const std::vector<int32_t> bins = PairBinTable(n);
-  const float inv_pairs = 1.0f / static_cast<float>(WindowPairCount(win, offsets));
+  const float inv_pairs = 1.0f / static_cast<float>(WindowPairCount(win, win_h, offsets));
   std::vector<float> weights;
   if (options.scene_ratio != SceneWeighting::kNone) {
     int64_t pairs = 0;
@@ -149,13 +164,13 @@ VoteMatrix ComputeVotesNaive(const LabelImage& labels, const ObjectModel& model,
   for (int r = 0; r < m.rows; ++r) {
     for (int c = 0; c < m.cols; ++c) {
       const int x0 = c * step, y0 = r * step;
-      for (int y = y0; y < y0 + win; ++y) {
+      for (int y = y0; y < y0 + win_h; ++y) {
         for (int x = x0; x < x0 + win; ++x) {
           const int a = labels.At(x, y);
           if (a < 0) continue;
           for (const PairOffset& o : offsets) {
             const int qx = x + o.dx, qy = y + o.dy;
-            if (qx < x0 || qx >= x0 + win || qy >= y0 + win) continue;
+            if (qx < x0 || qx >= x0 + win || qy >= y0 + win_h) continue;
             const int b = labels.At(qx, qy);
             if (b >= 0) ++counts[bins[a * n + b]];
           }
@@ -175,19 +190,20 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   if (m.votes.empty()) return m;
   const int n = model.clusters.size();
   const int nbins = NumPairBins(n);
-  const int win = options.window_px, step = options.step_px;
-  const int k = win / step;  // cells per window side
+  const int step = options.step_px;
+  const int kx = options.window_px / step, ky = options.WindowHeight() / step;  // cells per window
   const int ncx = labels.width / step, ncy = labels.height / step;
   const int x_end = ncx * step, y_end = ncy * step;
   const std::vector<PairOffset> offsets = PairOffsets(model.d_max_px);
   const std::vector<int32_t> bins = PairBinTable(n);
-  const float inv_pairs = 1.0f / static_cast<float>(WindowPairCount(win, offsets));
+  const float inv_pairs = 1.0f / static_cast<float>(WindowPairCount(
+                                     options.window_px, options.WindowHeight(), offsets));
 
   // Canonical cell offsets r = (rx, ry): ry in [0, R], rx in [-R, R], with
   // ry > 0 or rx >= 0, R = min(k - 1, ceil(d_max / step)). Index
   // ry * (2R + 1) + rx + R. Pairs between cells farther apart than k - 1 are
   // never inside one window and are skipped.
-  const int reach = std::min(k - 1, (model.d_max_px + step - 1) / step);
+  const int reach = std::min(std::max(kx, ky) - 1, (model.d_max_px + step - 1) / step);
   const int span = 2 * reach + 1;
   const int num_rel = (reach + 1) * span;
   auto rel_index = [&](int rx, int ry) { return ry * span + rx + reach; };
@@ -298,14 +314,14 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   std::vector<int32_t> acc(nbins, 0);
   for (int r = 0; r < m.rows; ++r) {
     for (int c = 0; c < m.cols; ++c) {
-      for (int j = 0; j < k; ++j) {
-        for (int i = 0; i < k; ++i) {
+      for (int j = 0; j < ky; ++j) {
+        for (int i = 0; i < kx; ++i) {
           const int ax = c + i, ay = r + j;
           for (int ry = 0; ry <= reach; ++ry) {
             for (int rx = -reach; rx <= reach; ++rx) {
               if (ry == 0 && rx < 0) continue;
               const int bx = i + rx, by = j + ry;
-              if (bx < 0 || bx >= k || by >= k) continue;
+              if (bx < 0 || bx >= kx || by >= ky) continue;
               const auto& list =
                   blocks[(static_cast<size_t>(ay) * ncx + ax) * num_rel + rel_index(rx, ry)];
               for (const auto& [bin, cnt] : list) acc[bin] += cnt;
@@ -329,7 +345,7 @@ Hypothesis Strongest(const VoteMatrix& votes) {
       if (votes.At(r, c) > best.score) {
         best.score = votes.At(r, c);
         best.x = c * votes.step_px + votes.window_px / 2.0;
-        best.y = r * votes.step_px + votes.window_px / 2.0;
+        best.y = r * votes.step_px + votes.window_height_px / 2.0;
       }
     }
   }
@@ -357,7 +373,7 @@ std::vector<Hypothesis> Hypotheses(const VoteMatrix& votes, double threshold) {
       }
       if (is_max) {
         out.push_back({c * votes.step_px + votes.window_px / 2.0,
-                       r * votes.step_px + votes.window_px / 2.0, v});
+                       r * votes.step_px + votes.window_height_px / 2.0, v});
       }
     }
   }

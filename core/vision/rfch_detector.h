@@ -38,30 +38,39 @@ enum class Similarity {
 enum class SceneWeighting { kNone = 0, kRatio = 1, kContrast = 2 };
 
 struct DetectorOptions {
-  // Sliding window side, pixels at detection scale (seed: 40 at 320x240).
+  // Sliding window width, pixels at detection scale (seed: 40 at 320x240).
   int window_px = 40;
+  // Window height, pixels; 0 = window_px (square, the seed). A multiple of
+  // step_px.
+  int window_height_px = 0;
   // Window step, pixels; window_px must be a multiple (seed: 50% = 20).
   int step_px = 20;
   Similarity similarity = Similarity::kIntersection;
   // Extension beyond the seed (0 = off, the seed's fixed window): the window
-  // side is this fraction of the object's smaller trained side (rounded to
-  // a multiple of 2 * 4 px, at least 8), step = window / 2.
+  // is sized from the object's trained box: step = half of this fraction of
+  // the box's shorter side (a multiple of 4 px, >= 4); the window is square
+  // with that side, or, with window_object_shape, the fraction of the box
+  // (each side a multiple of the step, >= 2 steps).
   double window_object_fraction = 0.0;
+  bool window_object_shape = false;
   // Extension beyond the seed (kNone = seed): each bin's overlap is weighted
   // by the scene's own statistics, h_scene = the histogram of the whole
   // scene (a background likelihood without negatives): kRatio
   // min(1, h_model / h_scene); kContrast max(0, 1 - h_scene / h_model), so
   // pairs at least as common in the scene as in the object count nothing.
   SceneWeighting scene_ratio = SceneWeighting::kNone;
+  int WindowHeight() const { return window_height_px > 0 ? window_height_px : window_px; }
   bool IsValid(std::string* error) const;
 };
 
 // One vote per window position: votes[row * cols + col]; the window of
-// (row, col) covers x in [col * step, col * step + window), likewise y.
+// (row, col) covers x in [col * step, col * step + window_px), y likewise
+// with window_height_px.
 struct VoteMatrix {
   int rows = 0;
   int cols = 0;
-  int window_px = 0;
+  int window_px = 0;  // width
+  int window_height_px = 0;
   int step_px = 0;
   std::vector<float> votes;
   float At(int row, int col) const { return votes[static_cast<size_t>(row) * cols + col]; }

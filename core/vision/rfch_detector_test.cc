@@ -53,6 +53,7 @@ struct Case {
   int n, d_max, window, step, width, height;
   Similarity similarity;
   SceneWeighting scene_ratio;
+  int window_h = 0;
 };
 
 TEST(RfchDetectorTest, FastVotesEqualNaiveVotesExactly) {
@@ -67,6 +68,8 @@ TEST(RfchDetectorTest, FastVotesEqualNaiveVotesExactly) {
        SceneWeighting::kNone},  // 4x4 cells, reach 1
       {30, 7, 40, 10, 150, 110, Similarity::kIntersection, SceneWeighting::kRatio},
       {80, 10, 40, 20, 160, 120, Similarity::kIntersection, SceneWeighting::kContrast},
+      {30, 10, 60, 20, 170, 130, Similarity::kIntersection, SceneWeighting::kNone, 40},   // 3x2
+      {30, 10, 20, 20, 170, 130, Similarity::kIntersection, SceneWeighting::kRatio, 60},  // 1x3
   };
   uint64_t seed = 11;
   for (const Case& c : cases) {
@@ -77,11 +80,12 @@ TEST(RfchDetectorTest, FastVotesEqualNaiveVotesExactly) {
     options.step_px = c.step;
     options.similarity = c.similarity;
     options.scene_ratio = c.scene_ratio;
+    options.window_height_px = c.window_h;
     const VoteMatrix fast = ComputeVotes(labels, model, options);
     const VoteMatrix naive = ComputeVotesNaive(labels, model, options);
     ASSERT_EQ(fast.rows, naive.rows);
     ASSERT_EQ(fast.cols, naive.cols);
-    ASSERT_EQ(fast.rows, (c.height - c.window) / c.step + 1);
+    ASSERT_EQ(fast.rows, (c.height - options.WindowHeight()) / c.step + 1);
     ASSERT_EQ(fast.votes, naive.votes)
         << "n " << c.n << " d_max " << c.d_max << " ratio " << static_cast<int>(c.scene_ratio);
     double max_vote = 0;
@@ -177,6 +181,12 @@ TEST(RfchDetectorTest, ObjectSizedWindowAndOptionChecks) {
   EXPECT_EQ(e.step_px, 16);
   std::string error;
   EXPECT_TRUE(e.IsValid(&error));
+  options.window_object_shape = true;  // 45 x 35 -> 48 x 32
+  const DetectorOptions r = EffectiveOptions(model, options);
+  EXPECT_EQ(r.window_px, 48);
+  EXPECT_EQ(r.window_height_px, 32);
+  EXPECT_EQ(r.step_px, 16);
+  options.window_object_shape = false;
   options = DetectorOptions();
   options.step_px = 15;
   EXPECT_FALSE(options.IsValid(&error));

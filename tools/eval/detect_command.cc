@@ -56,9 +56,13 @@ absl::StatusOr<std::unique_ptr<SceneDetector>> MakeBaseline(const std::string& m
 }
 // ---------------------------------------------------------------------------
 
+// RFCH with one model per (training scale, descriptor set): the vote
+// matrices of the descriptor sets of one scale are summed, each divided by
+// its model's self vote (so that sets of different ranges weigh alike); the
+// strongest window over all scales wins.
 class RfchSceneDetector : public SceneDetector {
  public:
-  RfchSceneDetector(const DetectConfig& config, vision::DescriptorSet descriptors,
+  RfchSceneDetector(const DetectConfig& config, std::vector<vision::DescriptorSet> descriptors,
                     vision::DetectorOptions options)
       : config_(config), descriptors_(std::move(descriptors)), detector_(options) {}
 
@@ -78,12 +82,16 @@ class RfchSceneDetector : public SceneDetector {
                    scale < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
         cv::resize(mask, m, image.size(), 0, 0, cv::INTER_NEAREST);
       }
-      const std::string key = absl::StrCat(name, "@", s);
-      absl::StatusOr<vision::ObjectModel> model =
-          vision::TrainObjectModel(key, image, m, descriptors_, options);
-      if (!model.ok()) return model.status();
-      if (absl::Status st = detector_.AddObject(*std::move(model)); !st.ok()) return st;
-      keys_[name].push_back(key);
+      std::vector<std::string> keys;
+      for (const vision::DescriptorSet& set : descriptors_) {
+        const std::string key = absl::StrCat(name, "@", s, "/", set.name);
+        absl::StatusOr<vision::ObjectModel> model =
+            vision::TrainObjectModel(key, image, m, set, options);
+        if (!model.ok()) return model.status();
+        if (absl::Status st = detector_.AddObject(*std::move(model)); !st.ok()) return st;
+        keys.push_back(key);
+      }
+      keys_[name].push_back(keys);
     }
     return absl::OkStatus();
   }
@@ -92,41 +100,61 @@ class RfchSceneDetector : public SceneDetector {
                                                   const std::string& name) override {
     auto it = keys_.find(name);
     if (it == keys_.end()) return absl::NotFoundError(absl::StrCat("no object '", name, "'"));
+    std::vector<std::string> all;
+    for (const auto& keys : it->second) all.insert(all.end(), keys.begin(), keys.end());
     absl::StatusOr<std::vector<vision::Detection>> d =
-        detector_.Detect(scene, it->second, config_.threads);
+        detector_.Detect(scene, all, config_.threads);
     if (!d.ok()) return d.status();
     std::array<double, 3> best = {0, 0, -1e300};
-    for (const vision::Detection& det : *d) {
-      if (det.strongest.score > best[2]) {
-        best = {det.strongest.x, det.strongest.y, det.strongest.score};
+    size_t next = 0;
+    for (const auto& keys : it->second) {
+      vision::VoteMatrix sum = (*d)[next].votes;
+      if (keys.size() > 1) {
+        std::fill(sum.votes.begin(), sum.votes.end(), 0.0f);
+        for (size_t k = 0; k < keys.size(); ++k) {
+          const vision::Detection& det = (*d)[next + k];
+          const double self = detector_.Find(keys[k])->self_vote;
+          const float scale = static_cast<float>(self > 0 ? 1.0 / self : 1.0);
+          for (size_t i = 0; i < sum.votes.size(); ++i) sum.votes[i] += scale * det.votes.votes[i];
+        }
       }
+      next += keys.size();
+      const vision::Hypothesis h = vision::Strongest(sum);
+      if (h.score > best[2]) best = {h.x, h.y, h.score};
     }
     return best;
   }
 
  private:
   DetectConfig config_;
-  vision::DescriptorSet descriptors_;
+  std::vector<vision::DescriptorSet> descriptors_;
   vision::RfchDetector detector_;
-  std::map<std::string, std::vector<std::string>> keys_;
+  // Per object: per training scale, the model keys of the descriptor sets.
+  std::map<std::string, std::vector<std::vector<std::string>>> keys_;
 };
 
 absl::StatusOr<std::unique_ptr<SceneDetector>> MakeDetector(const DetectConfig& config) {
   if (config.method != "rfch" && config.method != "rfch+" && config.method != "colorhist") {
     return MakeBaseline(config.method);
   }
-  absl::StatusOr<vision::DescriptorSet> set = vision::ParseDescriptorSet(config.descriptors);
-  if (!set.ok()) return set.status();
+  // "a+b": one model per set, votes combined (RfchSceneDetector).
+  std::vector<vision::DescriptorSet> sets;
+  for (const absl::string_view name : absl::StrSplit(config.descriptors, '+')) {
+    absl::StatusOr<vision::DescriptorSet> set = vision::ParseDescriptorSet(std::string(name));
+    if (!set.ok()) return set.status();
+    sets.push_back(*std::move(set));
+  }
   vision::DetectorOptions options;
   options.window_px = config.window_px;
   options.step_px = config.step_px;
   options.similarity = config.similarity == "chi2" ? vision::Similarity::kChiSquare
                                                    : vision::Similarity::kIntersection;
   options.window_object_fraction = config.window_object_fraction;
+  options.window_object_shape = config.window_object_shape;
   options.scene_ratio = static_cast<vision::SceneWeighting>(config.scene_ratio);
   std::string error;
   if (!options.IsValid(&error)) return absl::InvalidArgumentError(error);
-  return std::make_unique<RfchSceneDetector>(config, *std::move(set), options);
+  return std::make_unique<RfchSceneDetector>(config, std::move(sets), options);
 }
 
 absl::StatusOr<cv::Mat> ReadImage(const std::string& path, int flags, const char* what) {
@@ -234,13 +262,15 @@ std::string DetectOptionsUsage() {
          "                     object-sized window, scene-ratio weights, descriptors on\n"
          "                     the photo), colorhist (label histogram of [R,G] clusters,\n"
          "                     d_max 0), backproject | sift | template (baselines)\n"
-         "  --descriptors D    colorhist 2d 4d 5d-grad 5d-lap 6d 10d (default 6d)\n"
+         "  --descriptors D    colorhist 2d 4d 5d-grad 5d-lap 6d 10d 5d-i 9d (default 6d), or\n"
+         "                     a+b: one model per set, votes / self vote summed\n"
          "  --similarity S     intersection (default) | chi2\n"
          "  --clusters N       k-means clusters per object (default 80)\n"
          "  --alpha A          cluster radius = A x mean member distance (default 1.5)\n"
          "  --dmax D           pixel-pair distance, px at detection scale (default 10)\n"
          "  --window W --step S  sliding window and step, px (default 40, 20)\n"
          "  --window-fraction F  window = F x the object's smaller side (0 = fixed)\n"
+         "  --window-shape 0|1 with --window-fraction: F x the object's box (w x h)\n"
          "  --scene-ratio 0|1|2  bin weights from the scene's histogram: 0 none, 1\n"
          "                     min(1, h_model / h_scene), 2 max(0, 1 - h_scene / h_model)\n"
          "  --photo-descriptors 0|1  model descriptors on the photo, not the masked image\n"
@@ -252,11 +282,22 @@ std::string DetectOptionsUsage() {
 bool ParseDetectOption(int argc, char** argv, int* i, DetectConfig* c,
                        std::vector<std::string>* given, std::string* error) {
   const std::string arg = argv[*i];
-  static const char* kOptions[] = {
-      "--width",        "--method",          "--descriptors", "--similarity",
-      "--clusters",     "--alpha",           "--dmax",        "--window",
-      "--step",         "--window-fraction", "--scene-ratio", "--photo-descriptors",
-      "--train-scales", "--threads",         "--seed"};
+  static const char* kOptions[] = {"--width",
+                                   "--method",
+                                   "--descriptors",
+                                   "--similarity",
+                                   "--clusters",
+                                   "--alpha",
+                                   "--dmax",
+                                   "--window",
+                                   "--step",
+                                   "--window-fraction",
+                                   "--window-shape",
+                                   "--scene-ratio",
+                                   "--photo-descriptors",
+                                   "--train-scales",
+                                   "--threads",
+                                   "--seed"};
   if (std::find(std::begin(kOptions), std::end(kOptions), arg) == std::end(kOptions)) return false;
   if (*i + 1 >= argc) {
     *error = arg + " needs a value";
@@ -298,6 +339,9 @@ bool ParseDetectOption(int argc, char** argv, int* i, DetectConfig* c,
   } else if (arg == "--scene-ratio") {
     if (v != "0" && v != "1" && v != "2") *error = "--scene-ratio needs 0, 1 or 2";
     c->scene_ratio = v[0] - '0';
+  } else if (arg == "--window-shape") {
+    if (v != "0" && v != "1") *error = "--window-shape needs 0 or 1";
+    c->window_object_shape = v == "1";
   } else if (arg == "--photo-descriptors") {
     if (v != "0" && v != "1") *error = arg + " needs 0 or 1";
     c->black_background = v != "1";

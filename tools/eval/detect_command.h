@@ -53,6 +53,7 @@ struct DetectConfig {
   int window_px = 40;
   int step_px = 20;
   double window_object_fraction = 0;  // 0 = fixed window_px
+  bool window_object_shape = false;   // window of the object box's shape
   int scene_ratio = 0;                // vision::SceneWeighting: 0 none, 1 ratio, 2 contrast
   bool black_background = true;
   // Training image scale factors relative to the scene factor (several =
