@@ -25,4 +25,8 @@ install(TARGETS seekmap-eval RUNTIME DESTINATION bin)
 if(SEEKMAP_BUILD_TESTS)
   seekmap_add_test(NAME latency_stats_test SOURCES latency_stats_test.cc LIBS seekmap_eval_lib)
   seekmap_add_test(NAME relations_metric_test SOURCES relations_metric_test.cc LIBS seekmap_eval_lib)
+  # RFCH on the first 10 KO8 scenes per object (real data; skips loudly
+  # when absent). Label "eval": a few seconds in Release.
+  seekmap_add_test(NAME ko8_eval_test SOURCES ko8_eval_test.cc LIBS seekmap_eval_lib
+    LABELS eval)
 endif()

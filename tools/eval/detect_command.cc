@@ -242,8 +242,8 @@ absl::Status ApplyMethodDefaults(const std::vector<std::string>& given, DetectCo
     if (!set("--dmax")) c->d_max_px = 0;
   } else if (c->method == "rfch+") {
     // Our extensions beyond the seed (docs/vision-eval.md measures them).
-    if (!set("--descriptors")) c->descriptors = "6d";
-    if (!set("--window-fraction")) c->window_object_fraction = 0.8;
+    if (!set("--descriptors")) c->descriptors = "6d+9d";
+    if (!set("--window-fraction")) c->window_object_fraction = 0.5;
     if (!set("--scene-ratio")) c->scene_ratio = 2;
     if (!set("--photo-descriptors")) c->black_background = false;
   } else if (c->descriptors.empty()) {
@@ -259,8 +259,9 @@ std::string DetectOptionsUsage() {
   return "  --width W          scenes scaled to width W, training images by the same factor\n"
          "                     (default 320, the protocol for 640x480 scenes)\n"
          "  --method M         rfch (default; the seed's RFCH), rfch+ (our extensions:\n"
-         "                     object-sized window, scene-ratio weights, descriptors on\n"
-         "                     the photo), colorhist (label histogram of [R,G] clusters,\n"
+         "                     6d+9d sets combined, window = half the object's shorter\n"
+         "                     side, scene contrast weights (--scene-ratio 2), model\n"
+         "                     descriptors on the photo), colorhist (label histogram of [R,G] clusters,\n"
          "                     d_max 0), backproject | sift | template (baselines)\n"
          "  --descriptors D    colorhist 2d 4d 5d-grad 5d-lap 6d 10d 5d-i 9d (default 6d), or\n"
          "                     a+b: one model per set, votes / self vote summed\n"
