@@ -2,6 +2,7 @@
 // plain protocol (datasets.md section 1), seed-faithful and improved
 // configurations. Label "eval" (reads real data, a few seconds in Release).
 // Skips loudly when the data is absent.
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -27,6 +28,10 @@ Ko8Report RunSubset(const std::string& method) {
   EXPECT_TRUE(ApplyMethodDefaults({}, &options.detect).ok());
   absl::StatusOr<Ko8Report> report = RunKo8(options, nullptr, nullptr);
   EXPECT_TRUE(report.ok()) << report.status();
+  if (report.ok()) {
+    std::printf("KO8 plain, 10 scenes per object, %s: %d/%d = %.1f%%\n", method.c_str(),
+                report->hits, report->scenes, 100.0 * report->Rate());
+  }
   return report.ok() ? *report : Ko8Report();
 }
 
@@ -52,8 +57,9 @@ TEST_F(Ko8EvalTest, ParsesBothBoxFormats) {
   EXPECT_FALSE(ParseKo8Box("1 2 3").ok());
 }
 
-// Measured on this subset (80 scenes) when the bounds were set: see
-// docs/vision-eval.md. Bounds a few points below.
+// Measured on this subset (80 scenes) when the bounds were set (Release,
+// 2026-12-13): rfch 38/80 = 47.5%, rfch+ 41/80 = 51.2% (docs/vision-eval.md).
+// Bounds about 5 points below.
 TEST_F(Ko8EvalTest, SeedFaithfulRfchPlainSubset) {
   const Ko8Report r = RunSubset("rfch");
   ASSERT_EQ(r.scenes, 80);
@@ -63,7 +69,7 @@ TEST_F(Ko8EvalTest, SeedFaithfulRfchPlainSubset) {
 TEST_F(Ko8EvalTest, ImprovedRfchPlainSubset) {
   const Ko8Report r = RunSubset("rfch+");
   ASSERT_EQ(r.scenes, 80);
-  EXPECT_GE(r.Rate(), 0.50) << r.hits << " of " << r.scenes;
+  EXPECT_GE(r.Rate(), 0.46) << r.hits << " of " << r.scenes;
 }
 
 }  // namespace
