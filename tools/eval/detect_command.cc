@@ -1,6 +1,7 @@
 #include "tools/eval/detect_command.h"
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <chrono>
 #include <cmath>
@@ -244,6 +245,7 @@ absl::Status ApplyMethodDefaults(const std::vector<std::string>& given, DetectCo
     // Our extensions beyond the seed (docs/vision-eval.md measures them).
     if (!set("--descriptors")) c->descriptors = "6d+9d";
     if (!set("--window-fraction")) c->window_object_fraction = 0.5;
+    if (!set("--alpha")) c->alpha = 2.0;
     if (!set("--scene-ratio")) c->scene_ratio = 2;
     if (!set("--photo-descriptors")) c->black_background = false;
   } else if (c->descriptors.empty()) {
@@ -260,8 +262,10 @@ std::string DetectOptionsUsage() {
          "                     (default 320, the protocol for 640x480 scenes)\n"
          "  --method M         rfch (default; the seed's RFCH), rfch+ (our extensions:\n"
          "                     6d+9d sets combined, window = half the object's shorter\n"
-         "                     side, scene contrast weights (--scene-ratio 2), model\n"
-         "                     descriptors on the photo), colorhist (label histogram of [R,G] clusters,\n"
+         "                     side, cluster radius alpha 2, scene contrast weights\n"
+         "                     (--scene-ratio 2), model\n"
+         "                     descriptors on the photo), colorhist (label histogram of [R,G] "
+         "clusters,\n"
          "                     d_max 0), backproject | sift | template (baselines)\n"
          "  --descriptors D    colorhist 2d 4d 5d-grad 5d-lap 6d 10d 5d-i 9d (default 6d), or\n"
          "                     a+b: one model per set, votes / self vote summed\n"

@@ -26,7 +26,7 @@ struct Subcommand {
   int (*run)(int argc, char** argv);
 };
 
-// Later issues add detect, ko8, slam, relations, rooms, rooms-score here.
+// One entry per subcommand, alphabetical.
 constexpr auto kSubcommands = std::to_array<Subcommand>({
     {"detect", "strongest hypothesis per scene (RFCH object detector or a baseline)",
      seekmap::eval::RunDetect},
