@@ -30,6 +30,10 @@ if(SEEKMAP_BUILD_TESTS)
   # Real data (IPA floor plans), a few seconds: label eval.
   seekmap_add_test(NAME rooms_eval_test SOURCES rooms_eval_test.cc
     LIBS seekmap_eval_lib seekmap_rooms seekmap::opencv_imgcodecs LABELS eval)
+  # RFCH on the first 10 KO8 scenes per object (real data; skips loudly
+  # when absent). Label "eval": a few seconds in Release.
+  seekmap_add_test(NAME ko8_eval_test SOURCES ko8_eval_test.cc LIBS seekmap_eval_lib
+    LABELS eval)
 endif()
 
 # seekmap_eval_baselines: stock OpenCV detectors (hue-saturation
