@@ -58,7 +58,7 @@ TEST_F(Ko8EvalTest, ParsesBothBoxFormats) {
 }
 
 // Measured on this subset (80 scenes) when the bounds were set (Release,
-// 2026-12-13): rfch 38/80 = 47.5%, rfch+ 41/80 = 51.2% (docs/vision-eval.md).
+// 2026-12-13): rfch 38/80 = 47.5%, rfch+ 46/80 = 57.5% (docs/vision-eval.md).
 // Bounds about 5 points below.
 TEST_F(Ko8EvalTest, SeedFaithfulRfchPlainSubset) {
   const Ko8Report r = RunSubset("rfch");
@@ -69,7 +69,7 @@ TEST_F(Ko8EvalTest, SeedFaithfulRfchPlainSubset) {
 TEST_F(Ko8EvalTest, ImprovedRfchPlainSubset) {
   const Ko8Report r = RunSubset("rfch+");
   ASSERT_EQ(r.scenes, 80);
-  EXPECT_GE(r.Rate(), 0.46) << r.hits << " of " << r.scenes;
+  EXPECT_GE(r.Rate(), 0.52) << r.hits << " of " << r.scenes;
 }
 
 }  // namespace
