@@ -17,7 +17,8 @@ target_link_libraries(seekmap_eval_lib
   PUBLIC seekmap_proto gRPC::grpc++ Eigen3::Eigen absl::status absl::statusor
   PRIVATE seekmap_daemon seekmap_mapping seekmap_replay absl::strings absl::str_format Threads::Threads
           seekmap_flags)
-target_link_libraries(seekmap_eval_lib PRIVATE seekmap_rooms seekmap_vision seekmap::opencv_imgcodecs)
+target_link_libraries(seekmap_eval_lib PRIVATE seekmap_rooms seekmap_vision seekmap_eval_baselines
+                                               seekmap::opencv_imgcodecs)
 target_link_libraries(seekmap_eval_lib PUBLIC seekmap_navgraph seekmap::opencv_core PRIVATE seekmap_sim)
 
 add_executable(seekmap-eval main.cc)

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -23,6 +24,7 @@
 #include "opencv2/core.hpp"
 #include "opencv2/imgcodecs.hpp"
 #include "opencv2/imgproc.hpp"
+#include "tools/eval/baselines.h"
 
 namespace seekmap::eval {
 namespace {
@@ -43,19 +45,36 @@ class SceneDetector {
                                                           const std::string& name) = 0;
 };
 
-// ---------------------------------------------------------------------------
-// MERGE POINT: the baselines (backproject, sift, template) come from
-// tools/eval/baselines.h on another branch. At merge, replace this body by
-//   absl::StatusOr<std::unique_ptr<BaselineDetector>> b = CreateBaselineDetector(method);
-//   if (!b.ok()) return b.status();
-//   return std::make_unique<BaselineAdapter>(*std::move(b));
-// with an adapter calling b->AddObject({name, bgr, mask}) and
-// b->Strongest(scene, name) -> {h.x, h.y, h.score}.
+// The stock OpenCV baselines (tools/eval/baselines.h) behind the same
+// interface. A baseline that finds nothing (SIFT with no ratio-test match)
+// answers (-1, -1) with score -inf: a miss, never a lucky guess.
+class BaselineSceneDetector : public SceneDetector {
+ public:
+  explicit BaselineSceneDetector(std::unique_ptr<BaselineDetector> baseline)
+      : baseline_(std::move(baseline)) {}
+  absl::Status AddObject(const std::string& name, const cv::Mat& bgr,
+                         const cv::Mat& mask) override {
+    return baseline_->AddObject({name, bgr, mask});
+  }
+  absl::StatusOr<std::array<double, 3>> Strongest(const cv::Mat& scene,
+                                                  const std::string& name) override {
+    absl::StatusOr<BaselineHypothesis> h = baseline_->Strongest(scene, name);
+    if (absl::IsNotFound(h.status())) {
+      return std::array<double, 3>{-1.0, -1.0, -std::numeric_limits<double>::infinity()};
+    }
+    if (!h.ok()) return h.status();
+    return std::array<double, 3>{h->x, h->y, h->score};
+  }
+
+ private:
+  std::unique_ptr<BaselineDetector> baseline_;
+};
+
 absl::StatusOr<std::unique_ptr<SceneDetector>> MakeBaseline(const std::string& method) {
-  return absl::UnimplementedError(
-      absl::StrCat("method '", method, "': baseline not built in this branch"));
+  absl::StatusOr<std::unique_ptr<BaselineDetector>> b = CreateBaselineDetector(method);
+  if (!b.ok()) return b.status();
+  return std::make_unique<BaselineSceneDetector>(*std::move(b));
 }
-// ---------------------------------------------------------------------------
 
 // RFCH with one model per (training scale, descriptor set): the vote
 // matrices of the descriptor sets of one scale are summed, each divided by
