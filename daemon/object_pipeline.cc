@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
 #include "core/vision/descriptors.h"
 #include "opencv2/imgcodecs.hpp"
 #include "opencv2/imgproc.hpp"
@@ -82,6 +83,7 @@ void ToProto(const vision::ObjectModel& m, double train_scale, v1::StoredRfchMod
   out->set_object_width(m.object_width);
   out->set_object_height(m.object_height);
   out->set_threshold(m.threshold);
+  out->set_self_vote(m.self_vote);
   out->set_train_scale(train_scale);
 }
 
@@ -116,6 +118,7 @@ absl::StatusOr<vision::ObjectModel> FromProto(const std::string& name,
   m.object_width = p.object_width();
   m.object_height = p.object_height();
   m.threshold = p.threshold();
+  m.self_vote = p.self_vote();
   return m;
 }
 
@@ -138,6 +141,21 @@ cv::Mat VotesImage(const vision::VoteMatrix& v) {
 }
 
 }  // namespace
+
+ObjectPipelineOptions::ObjectPipelineOptions() {
+  rfch.kmeans.alpha = 2.0;
+  rfch.black_background = false;
+  detector.window_object_fraction = 0.5;
+  detector.scene_ratio = vision::SceneWeighting::kContrast;
+}
+
+ObjectPipelineOptions ObjectPipelineOptions::Seed() {
+  ObjectPipelineOptions o;
+  o.descriptors = "6d";
+  o.rfch = vision::RfchOptions();
+  o.detector = vision::DetectorOptions();
+  return o;
+}
 
 absl::StatusOr<cv::Mat> DecodeImage(const std::string& bytes, const std::string& field) {
   return DecodeChecked(bytes, field, cv::IMREAD_COLOR);
@@ -193,8 +211,13 @@ absl::StatusOr<TaughtObject> TeachObject(const std::string& name, const std::str
   taught.thumbnail_png = EncodePng(Thumbnail(taught.segmentation, options.thumbnail_px));
   if (dry_run) return taught;
 
-  absl::StatusOr<vision::DescriptorSet> set = vision::ParseDescriptorSet(options.descriptors);
-  if (!set.ok()) return set.status();
+  std::vector<vision::DescriptorSet> sets;
+  const std::vector<std::string> set_names = absl::StrSplit(options.descriptors, '+');
+  for (const std::string& set_name : set_names) {
+    absl::StatusOr<vision::DescriptorSet> set = vision::ParseDescriptorSet(set_name);
+    if (!set.ok()) return set.status();
+    sets.push_back(*std::move(set));
+  }
   v1::StoredObjectModel stored;
   stored.set_format_version(kObjectModelFormatVersion);
   stored.set_detection_width_px(options.detection_width_px);
@@ -205,14 +228,16 @@ absl::StatusOr<TaughtObject> TeachObject(const std::string& name, const std::str
     const double scale = base * train_scale;
     const cv::Mat bgr = Resized(*image, scale, scale < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
     const cv::Mat mask = Resized(taught.segmentation.mask, scale, cv::INTER_NEAREST);
-    absl::StatusOr<vision::ObjectModel> model =
-        vision::TrainObjectModel(name, bgr, mask, *set, options.rfch);
-    if (!model.ok()) {
-      return Invalid("object_image", absl::StrCat("cannot train a model at scale ", scale, ": ",
-                                                  std::string(model.status().message())));
+    for (const vision::DescriptorSet& set : sets) {
+      absl::StatusOr<vision::ObjectModel> model =
+          vision::TrainObjectModel(name, bgr, mask, set, options.rfch);
+      if (!model.ok()) {
+        return Invalid("object_image", absl::StrCat("cannot train a model at scale ", scale, ": ",
+                                                    std::string(model.status().message())));
+      }
+      taught.clusters = model->clusters.size();
+      ToProto(*model, train_scale, stored.add_rfch());
     }
-    taught.clusters = model->clusters.size();
-    ToProto(*model, train_scale, stored.add_rfch());
   }
   // SIFT at the taught resolution: verification runs on full-resolution views.
   absl::StatusOr<vision::SiftModel> sift = vision::BuildSiftModel(*image, taught.segmentation.mask);
@@ -241,13 +266,16 @@ absl::StatusOr<LoadedObject> ParseObjectModel(uint64_t object_id, const std::str
   out.object_id = object_id;
   out.name = name;
   out.detection_width_px = stored.detection_width_px();
+  std::map<double, size_t> group_of_scale;
   for (const auto& m : stored.rfch()) {
     absl::StatusOr<vision::ObjectModel> model = FromProto(name, m);
     if (!model.ok()) {
       return absl::FailedPreconditionError(
           absl::StrCat("object '", name, "': ", std::string(model.status().message())));
     }
-    out.rfch.push_back(*std::move(model));
+    auto [it, added] = group_of_scale.emplace(m.train_scale(), out.rfch.size());
+    if (added) out.rfch.emplace_back();
+    out.rfch[it->second].push_back(*std::move(model));
   }
   if (!stored.sift_model().empty()) {
     absl::StatusOr<vision::SiftModel> sift = vision::ParseSiftModel(stored.sift_model());
@@ -273,47 +301,66 @@ absl::StatusOr<std::vector<ObjectDetectionResult>> DetectObjects(
     const cv::Mat scene = Resized(image, scale, cv::INTER_AREA);
     vision::RfchDetector detector(options.detector);
     std::vector<std::string> keys;
-    std::map<std::string, std::pair<const LoadedObject*, const vision::ObjectModel*>> owner;
     for (const LoadedObject* o : group) {
-      for (size_t s = 0; s < o->rfch.size(); ++s) {
-        vision::ObjectModel m = o->rfch[s];
-        m.name = absl::StrCat(o->object_id, "@", s);
-        keys.push_back(m.name);
-        if (absl::Status st = detector.AddObject(m); !st.ok()) return st;
-        owner[keys.back()] = {o, &o->rfch[s]};
+      for (size_t g = 0; g < o->rfch.size(); ++g) {
+        for (size_t k = 0; k < o->rfch[g].size(); ++k) {
+          vision::ObjectModel m = o->rfch[g][k];
+          m.name = absl::StrCat(o->object_id, "@", g, "/", k);
+          keys.push_back(m.name);
+          if (absl::Status st = detector.AddObject(std::move(m)); !st.ok()) return st;
+        }
       }
     }
     absl::StatusOr<std::vector<vision::Detection>> found =
         detector.Detect(scene, keys, options.detect_threads);
     if (!found.ok()) return found.status();
-    // Best scale per object.
-    std::map<uint64_t, std::pair<const vision::Detection*, const vision::ObjectModel*>> best;
-    for (const vision::Detection& d : *found) {
-      const auto [object, model] = owner.at(d.name);
-      auto it = best.find(object->object_id);
-      if (it == best.end() || d.strongest.score > it->second.first->strongest.score) {
-        best[object->object_id] = {&d, model};
-      }
-    }
+    // Detections come in the order of `keys`: per object, per scale group,
+    // per descriptor set.
+    size_t next = 0;
     for (const LoadedObject* o : group) {
-      const auto [d, model] = best.at(o->object_id);
       ObjectDetectionResult r;
       r.object_id = o->object_id;
       r.name = o->name;
+      vision::VoteMatrix best_votes;
+      vision::Hypothesis best{0, 0, -1e300};
+      double best_threshold = 0;
+      for (const auto& models : o->rfch) {
+        // The mean of the set models' votes, each divided by its self vote.
+        vision::VoteMatrix mean = (*found)[next].votes;
+        std::fill(mean.votes.begin(), mean.votes.end(), 0.0f);
+        double threshold = 0;
+        for (size_t k = 0; k < models.size(); ++k) {
+          const vision::VoteMatrix& v = (*found)[next + k].votes;
+          const double self =
+              models.size() > 1 && models[k].self_vote > 0 ? models[k].self_vote : 1;
+          const float w = static_cast<float>(1.0 / (self * models.size()));
+          for (size_t i = 0; i < mean.votes.size() && i < v.votes.size(); ++i) {
+            mean.votes[i] += w * v.votes[i];
+          }
+          threshold += models[k].threshold / (self * models.size());
+        }
+        next += models.size();
+        const vision::Hypothesis h = vision::Strongest(mean);
+        if (h.score > best.score) {
+          best = h;
+          best_votes = std::move(mean);
+          best_threshold = threshold;
+        }
+      }
       const auto back = [scale](vision::Hypothesis h) {
         h.x /= scale;
         h.y /= scale;
         return h;
       };
-      r.strongest = back(d->strongest);
-      for (const vision::Hypothesis& h : d->hypotheses) {
+      r.strongest = back(best);
+      for (const vision::Hypothesis& h : vision::Hypotheses(best_votes, best_threshold)) {
         if (r.hypotheses.size() >= max_hypotheses) break;
         r.hypotheses.push_back(back(h));
       }
-      r.threshold = model->threshold;
-      if (vote_matrix) r.vote_matrix_png = EncodePng(VotesImage(d->votes));
+      r.threshold = best_threshold;
+      if (vote_matrix) r.vote_matrix_png = EncodePng(VotesImage(best_votes));
       if (verify && o->sift) {
-        const int side = static_cast<int>(std::lround(2.0 * d->votes.window_px / scale));
+        const int side = static_cast<int>(std::lround(2.0 * best_votes.window_px / scale));
         const cv::Rect region(static_cast<int>(std::lround(r.strongest.x)) - side / 2,
                               static_cast<int>(std::lround(r.strongest.y)) - side / 2, side, side);
         absl::StatusOr<vision::SiftVerification> v = vision::VerifySift(

@@ -21,13 +21,22 @@ namespace seekmap::daemon {
 // format (seekmap.v1.StoredObjectModel), and detection with optional SIFT
 // verification. No store access and no threads of its own beyond
 // `detect_threads`; the API handlers call it on their own thread.
+//
+// Defaults: the evaluation's `rfch+` (docs/vision-eval.md: KO8 plain 62.5 %,
+// mosaic 55.5 %, against the seed's 46.4 / 38.5 %): models on the 6d and 9d
+// descriptor sets whose votes, each divided by the model's vote on its own
+// training image, are averaged; windows of half the object's shorter side;
+// alpha 2; bins weighted by the scene's own contrast; model descriptors on
+// the photo. ObjectPipelineOptions::Seed() gives the seed's method.
 struct ObjectPipelineOptions {
+  ObjectPipelineOptions();
+  static ObjectPipelineOptions Seed();
   // Images are scaled to this width before training and detection (the
   // evaluation protocol's 320 for 640 x 480 cameras); a training image is
   // scaled by the same factor as the scenes of the same camera.
   int detection_width_px = 320;
-  // Descriptor set (vision::ParseDescriptorSet name).
-  std::string descriptors = "6d";
+  // Descriptor sets (vision::ParseDescriptorSet names) joined by '+'.
+  std::string descriptors = "6d+9d";
   vision::RfchOptions rfch;
   vision::DetectorOptions detector;
   // Scales of the training image (after the detection scaling) a model is
@@ -72,7 +81,8 @@ absl::StatusOr<TaughtObject> TeachObject(const std::string& name, const std::str
 struct LoadedObject {
   uint64_t object_id = 0;
   std::string name;
-  std::vector<vision::ObjectModel> rfch;  // one per training scale
+  // Models grouped by training scale; within a group one per descriptor set.
+  std::vector<std::vector<vision::ObjectModel>> rfch;
   std::optional<vision::SiftModel> sift;
   int detection_width_px = 320;
 };

@@ -238,5 +238,58 @@ TEST_F(ObjectsTest, BadImagesAreRefusedAndTheStoreIsUnchanged) {
             grpc::StatusCode::INVALID_ARGUMENT);
 }
 
+std::string ReadFile(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// The daemon's own pipeline on real cluttered scenes: the eight KO8 objects
+// taught over gRPC from their training photo and mask, then found in the
+// first five test scenes of each (plain protocol: the strongest hypothesis
+// inside the labelled box).
+TEST_F(ObjectsTest, Ko8ObjectsTaughtOverGrpcAreFoundInRealScenes) {
+  const std::filesystem::path ko8 = testing::DataDir() + "/objects/ko8_single/single";
+  if (!std::filesystem::exists(ko8)) {
+    GTEST_SKIP() << "\n\n*** SKIPPED: KO8 data not found at " << ko8
+                 << " (set SEEKMAP_DATA) ***\n\n";
+  }
+  const std::vector<std::string> names = {"bakingpan", "colander", "cup",    "pitcher",
+                                          "saucepan",  "scissors", "shaker", "thermos"};
+  for (const std::string& name : names) {
+    v1::TeachObjectRequest req;
+    req.set_name(name);
+    req.set_object_image(ReadFile(ko8 / "train" / name / (name + ".jpg")));
+    req.set_mask_png(ReadFile(ko8 / "train" / name / (name + "_mask.png")));
+    v1::TeachObjectResponse resp;
+    const grpc::Status st = Teach(req, &resp);
+    ASSERT_TRUE(st.ok()) << name << ": " << st.error_message();
+  }
+  int hits = 0, scenes = 0;
+  for (const std::string& name : names) {
+    for (int i = 1; i <= 5; ++i) {
+      char stem[64];
+      std::snprintf(stem, sizeof(stem), "%s_%03d", name.c_str(), i);
+      std::string box_text = ReadFile(ko8 / "test" / name / (std::string(stem) + ".bbox"));
+      for (char& c : box_text) c = c == ',' ? ' ' : c;
+      double cx = 0, cy = 0, w = 0, h = 0;
+      ASSERT_EQ(std::sscanf(box_text.c_str(), "%lf %lf %lf %lf", &cx, &cy, &w, &h), 4) << stem;
+      v1::DetectObjectsRequest detect;
+      detect.set_image(ReadFile(ko8 / "test" / name / (std::string(stem) + ".jpg")));
+      detect.add_names(name);
+      v1::DetectObjectsResponse found;
+      const grpc::Status st = objects_->DetectObjects(Ctx().get(), detect, &found);
+      ASSERT_TRUE(st.ok()) << stem << ": " << st.error_message();
+      ASSERT_EQ(found.detections_size(), 1);
+      const auto& best = found.detections(0).strongest();
+      ++scenes;
+      if (std::abs(best.x() - cx) <= w / 2 && std::abs(best.y() - cy) <= h / 2) ++hits;
+    }
+  }
+  std::printf("daemon KO8 plain subset: %d of %d scenes (%.1f %%)\n", hits, scenes,
+              100.0 * hits / scenes);
+  // Measured 2026-12-13: see the issue note. The bound sits below it.
+  EXPECT_GE(hits, 20);
+}
+
 }  // namespace
 }  // namespace seekmap
