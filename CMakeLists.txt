@@ -18,6 +18,9 @@ option(SEEKMAP_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(SEEKMAP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(SEEKMAP_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SEEKMAP_BUILD_BENCHMARKS "Build the Google Benchmark targets" OFF)
+# Only the test binaries labelled "fast" (the sanitizer pass runs no others,
+# so it need not build the integration and real-data suites).
+option(SEEKMAP_FAST_TESTS_ONLY "Build only the tests labelled fast" OFF)
 
 include(cmake/SeekmapOptions.cmake)
 

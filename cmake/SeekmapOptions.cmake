@@ -20,12 +20,15 @@ endif()
 function(seekmap_add_test)
   cmake_parse_arguments(ARG "" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
   set(name ${ARG_NAME})
-  add_executable(${name} ${ARG_SOURCES})
-  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main GTest::gmock seekmap_flags)
   if(NOT ARG_LABELS)
     set(ARG_LABELS fast)
   endif()
+  if(SEEKMAP_FAST_TESTS_ONLY AND NOT ARG_LABELS STREQUAL "fast")
+    return()
+  endif()
+  add_executable(${name} ${ARG_SOURCES})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main GTest::gmock seekmap_flags)
   gtest_discover_tests(${name}
     PROPERTIES LABELS "${ARG_LABELS}"
     ENVIRONMENT "SEEKMAP_BIN_DIR=${CMAKE_BINARY_DIR}/bin;SEEKMAP_SOURCE_DIR=${CMAKE_SOURCE_DIR}"

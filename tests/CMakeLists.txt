@@ -1,6 +1,16 @@
 # Integration tests: the real binaries over real sockets.
 add_subdirectory(systemd)
 
+# Every RPC has a grpcurl example script, and the scripts' README lists them.
+add_test(NAME scripts_coverage_test
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/scripts_coverage_test.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(scripts_coverage_test PROPERTIES LABELS fast)
+
+# The rest are integration tests (not labelled fast).
+if(SEEKMAP_FAST_TESTS_ONLY)
+  return()
+endif()
+
 # Generated code for the tests' own reflection client.
 set(refl_gen ${CMAKE_CURRENT_BINARY_DIR}/gen)
 file(MAKE_DIRECTORY ${refl_gen})
@@ -48,10 +58,6 @@ seekmap_add_test(NAME durability_test
   LABELS "integration")
 add_dependencies(durability_test seekmapd)
 
-# Every RPC has a grpcurl example script, and the scripts' README lists them.
-add_test(NAME scripts_coverage_test
-  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/scripts_coverage_test.sh ${PROJECT_SOURCE_DIR})
-set_tests_properties(scripts_coverage_test PROPERTIES LABELS fast)
 
 # SLAM regression on a prefix of the Intel log (skips without the data).
 # Measured 0.0172 m / 0.249 deg (deterministic; was 0.097 m / 0.349 deg
