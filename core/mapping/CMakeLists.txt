@@ -4,6 +4,7 @@
 # (thin file wrappers); the caller provides the serial worker that runs the
 # global work.
 add_library(seekmap_mapping STATIC
+  localizer.cc
   map_builder.cc
   map_server.cc
   occupancy_grid.cc)
@@ -14,6 +15,7 @@ target_link_libraries(seekmap_mapping
   PRIVATE absl::strings absl::str_format seekmap_flags)
 
 if(SEEKMAP_BUILD_TESTS)
+  seekmap_add_test(NAME localizer_test SOURCES localizer_test.cc LIBS seekmap_mapping)
   seekmap_add_test(NAME map_builder_test SOURCES map_builder_test.cc LIBS seekmap_mapping)
   seekmap_add_test(NAME map_server_test SOURCES map_server_test.cc LIBS seekmap_mapping)
   seekmap_add_test(NAME occupancy_grid_test SOURCES occupancy_grid_test.cc LIBS seekmap_mapping)

@@ -119,6 +119,7 @@ absl::Status MapBuilder::AddScan(const sensors::LaserScan& scan) {
       data.submap_local_poses.push_back(local_->submaps().submap(id).local_pose());
     }
     MapNode map_node;
+    map_node.timestamp_s = node.timestamp_s;
     map_node.local_pose = node.local_pose;
     map_node.range_data = std::move(result->range_data);
     if (options_.extract_lines) {
@@ -380,6 +381,23 @@ OccupancyGrid MapBuilder::RenderOccupancyGrid(double resolution_m) const {
   // map_nodes_ only grows (deque: stable references) and appended nodes
   // never change, so reading them without the lock is safe.
   return mapping::RenderOccupancyGrid(input, resolution_m, options_.local.submaps.inserter);
+}
+
+FrozenMap MapBuilder::Freeze() const {
+  FrozenMap map;
+  map.lines = Lines();
+  absl::MutexLock lock(&mu_);
+  map.nodes.reserve(map_nodes_.size());
+  for (size_t n = 0; n < map_nodes_.size(); ++n) {
+    const slam::Rigid2 correction =
+        node_corrections_.empty() ? slam::Rigid2()
+                                  : node_corrections_[std::min(n, node_corrections_.size() - 1)];
+    FrozenMapNode& node = map.nodes.emplace_back();
+    node.timestamp_s = map_nodes_[n].timestamp_s;
+    node.pose = correction * map_nodes_[n].local_pose;
+    node.range_data = map_nodes_[n].range_data;
+  }
+  return map;
 }
 
 std::vector<slam::LineSegment> MapBuilder::Lines() const {

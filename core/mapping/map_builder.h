@@ -13,6 +13,7 @@
 #include "absl/base/thread_annotations.h"
 #include "absl/status/statusor.h"
 #include "absl/synchronization/mutex.h"
+#include "core/mapping/frozen_map.h"
 #include "core/mapping/occupancy_grid.h"
 #include "core/pose_graph/pose_graph_optimizer.h"
 #include "core/sensors/sensor_types.h"
@@ -174,6 +175,12 @@ class MapBuilder {
   // 6800 nodes at 0.05 m). Call after the schedule ran dry for the final map.
   OccupancyGrid RenderOccupancyGrid(double resolution_m) const;
 
+  // Every node at its current (optimised) pose with its range data, and
+  // the lines: what a stored map keeps and localisation matches against.
+  // Callable from any thread; copies the range data (tens of MB for a
+  // large building).
+  FrozenMap Freeze() const;
+
   // The line features of every inserted scan in the map frame at the
   // current poses (extract_lines), in insertion order.
   std::vector<slam::LineSegment> Lines() const;
@@ -205,6 +212,7 @@ class MapBuilder {
   // What the map keeps of an inserted scan (caller-thread written, under
   // mu_; elements never change once appended).
   struct MapNode {
+    double timestamp_s = 0.0;
     slam::Rigid2 local_pose;
     slam::RangeData range_data;            // tracking frame, voxel filtered
     std::vector<slam::LineSegment> lines;  // tracking frame

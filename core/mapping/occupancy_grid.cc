@@ -38,14 +38,10 @@ OccupancyGrid ToOccupancyGrid(const slam::ProbabilityGrid& grid) {
   return out;
 }
 
-OccupancyGrid RenderOccupancyGrid(
+slam::ProbabilityGrid RenderProbabilityGrid(
     const std::vector<std::pair<const slam::RangeData*, slam::Rigid2>>& range_data,
     double resolution_m, const slam::RangeDataInserterOptions& inserter_options) {
-  if (range_data.empty()) {
-    OccupancyGrid empty;
-    empty.resolution_m = resolution_m;
-    return empty;
-  }
+  if (range_data.empty()) return slam::ProbabilityGrid(resolution_m, Eigen::Vector2f::Zero(), 1);
   // Size the grid for everything up front: growing by doubling would copy
   // it several times and could end up 4x too large (fr-clinic: 430 m).
   Eigen::Vector2f lo = Eigen::Vector2f::Constant(std::numeric_limits<float>::max());
@@ -69,7 +65,19 @@ OccupancyGrid RenderOccupancyGrid(
   for (const auto& [data, pose] : range_data) {
     inserter.Insert(slam::TransformRangeData(*data, pose), &grid);
   }
-  return ToOccupancyGrid(grid);
+  grid.CropToKnownCells();
+  return grid;
+}
+
+OccupancyGrid RenderOccupancyGrid(
+    const std::vector<std::pair<const slam::RangeData*, slam::Rigid2>>& range_data,
+    double resolution_m, const slam::RangeDataInserterOptions& inserter_options) {
+  if (range_data.empty()) {
+    OccupancyGrid empty;
+    empty.resolution_m = resolution_m;
+    return empty;
+  }
+  return ToOccupancyGrid(RenderProbabilityGrid(range_data, resolution_m, inserter_options));
 }
 
 }  // namespace seekmap::mapping

@@ -40,6 +40,13 @@ OccupancyGrid RenderOccupancyGrid(
     const std::vector<std::pair<const slam::RangeData*, slam::Rigid2>>& range_data,
     double resolution_m, const slam::RangeDataInserterOptions& inserter);
 
+// The probability grid the above renders from (cropped to its known
+// cells); a 1x1 unknown grid for an empty input. For scan matching against
+// a whole map (localisation).
+slam::ProbabilityGrid RenderProbabilityGrid(
+    const std::vector<std::pair<const slam::RangeData*, slam::Rigid2>>& range_data,
+    double resolution_m, const slam::RangeDataInserterOptions& inserter);
+
 // Converts a probability grid (unknown cells -> -1), cropped to the known
 // cells' bounding box.
 OccupancyGrid ToOccupancyGrid(const slam::ProbabilityGrid& grid);

@@ -7,6 +7,7 @@ add_library(seekmap_slam STATIC
   line_extractor.cc
   local_slam.cc
   motion_filter.cc
+  odometry_buffer.cc
   probability_grid.cc
   range_data.cc
   real_time_correlative_scan_matcher.cc

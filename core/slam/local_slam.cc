@@ -9,16 +9,6 @@
 #include "absl/strings/str_cat.h"
 
 namespace seekmap::slam {
-namespace {
-
-Rigid2 ToRigid2(const sensors::Pose2& pose) { return Rigid2{pose.x, pose.y, pose.theta}; }
-
-Rigid2 Interpolate(const Rigid2& a, const Rigid2& b, double t) {
-  return Rigid2{a.x + t * (b.x - a.x), a.y + t * (b.y - a.y),
-                NormalizeAngle(a.theta + t * NormalizeAngle(b.theta - a.theta))};
-}
-
-}  // namespace
 
 bool LocalSlamOptions::IsValid(std::string* error) const {
   std::string sub;
@@ -53,27 +43,7 @@ absl::StatusOr<std::unique_ptr<LocalSlam>> LocalSlam::Create(const LocalSlamOpti
 }
 
 void LocalSlam::AddOdometry(const sensors::OdometryReading& odometry) {
-  if (!odometry_.empty() && odometry.timestamp_s < odometry_.back().timestamp_s) return;
-  odometry_.push_back(odometry);
-  // Keep what interpolation at the next scan can need.
-  while (odometry_.size() > 2 && odometry_[1].timestamp_s <= last_time_s_) odometry_.pop_front();
-}
-
-std::optional<Rigid2> LocalSlam::OdometryPoseAt(const sensors::LaserScan& scan) const {
-  if (scan.has_poses) return ToRigid2(scan.robot_pose);
-  if (odometry_.empty()) return std::nullopt;
-  const double t = scan.timestamp_s;
-  if (t <= odometry_.front().timestamp_s) return ToRigid2(odometry_.front().pose);
-  for (size_t i = 1; i < odometry_.size(); ++i) {
-    if (odometry_[i].timestamp_s >= t) {
-      const auto& a = odometry_[i - 1];
-      const auto& b = odometry_[i];
-      const double span = b.timestamp_s - a.timestamp_s;
-      return Interpolate(ToRigid2(a.pose), ToRigid2(b.pose),
-                         span > 0.0 ? (t - a.timestamp_s) / span : 1.0);
-    }
-  }
-  return ToRigid2(odometry_.back().pose);
+  odometry_.Add(odometry, last_time_s_);
 }
 
 const Node& LocalSlam::node(NodeId id) const {
@@ -95,7 +65,7 @@ absl::StatusOr<LocalSlamResult> LocalSlam::AddScan(const sensors::LaserScan& sca
       AdaptiveVoxelFilter(result.range_data.returns, options_.range_data.adaptive_voxel_filter);
 
   // Pose prediction: last pose composed with the odometry increment.
-  const std::optional<Rigid2> odometry_pose = OdometryPoseAt(scan);
+  const std::optional<Rigid2> odometry_pose = odometry_.PoseAt(scan);
   Rigid2 predicted = last_pose_;
   if (num_scans_ > 0) {
     if (odometry_pose.has_value() && last_odometry_pose_.has_value()) {

@@ -11,6 +11,7 @@
 #include "core/sensors/sensor_types.h"
 #include "core/slam/id.h"
 #include "core/slam/motion_filter.h"
+#include "core/slam/odometry_buffer.h"
 #include "core/slam/range_data.h"
 #include "core/slam/real_time_correlative_scan_matcher.h"
 #include "core/slam/rigid2.h"
@@ -103,15 +104,13 @@ class LocalSlam {
   const Node& node(NodeId id) const;
 
  private:
-  std::optional<Rigid2> OdometryPoseAt(const sensors::LaserScan& scan) const;
-
   LocalSlamOptions options_;
   RealTimeCorrelativeScanMatcher correlative_matcher_;
   ScanRefiner refiner_;
   MotionFilter motion_filter_;
   Submaps submaps_;
   std::deque<Node> nodes_;  // Index = NodeId::value.
-  std::deque<sensors::OdometryReading> odometry_;
+  OdometryBuffer odometry_;
 
   int num_scans_ = 0;
   double last_time_s_ = 0.0;

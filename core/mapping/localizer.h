@@ -1,0 +1,145 @@
+#ifndef SEEKMAP_CORE_MAPPING_LOCALIZER_H_
+#define SEEKMAP_CORE_MAPPING_LOCALIZER_H_
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "core/mapping/frozen_map.h"
+#include "core/mapping/occupancy_grid.h"
+#include "core/sensors/sensor_types.h"
+#include "core/slam/fast_correlative_scan_matcher.h"
+#include "core/slam/odometry_buffer.h"
+#include "core/slam/probability_grid.h"
+#include "core/slam/range_data.h"
+#include "core/slam/real_time_correlative_scan_matcher.h"
+#include "core/slam/rigid2.h"
+#include "core/slam/scan_refiner.h"
+
+namespace seekmap::mapping {
+
+// Defaults: local SLAM's (MapBuilderOptions) for everything that also
+// exists while mapping, so a map is matched the way it was built.
+struct LocalizerOptions {
+  LocalizerOptions();
+  slam::RangeDataOptions range_data;
+  // The whole map as one probability grid, rendered from the frozen nodes
+  // with mapping's inserter.
+  double resolution_m = 0.05;
+  slam::RangeDataInserterOptions inserter;
+  // Tracking: odometry prediction, correlative search in this window, then
+  // refinement regularised towards the prediction (as local SLAM).
+  slam::RealTimeCorrelativeScanMatcherOptions tracking_matcher;
+  slam::ScanRefinerOptions refiner;
+  // A scan whose correlative match scores below this (mean grid
+  // probability at its points) is a bad match; after lost_after_bad_scans
+  // bad matches in a row the pose is lost.
+  double min_tracking_score = 0.55;
+  int lost_after_bad_scans = 10;
+  // Global relocalisation while lost: branch and bound over the whole map
+  // and every heading (Hess et al. 2016, Sec. V-C, with the window set to
+  // the map), on a scan thinned to this cloud, then refinement.
+  slam::FastCorrelativeScanMatcherOptions relocalization_matcher;
+  slam::AdaptiveVoxelFilterOptions relocalization_voxel_filter;
+  // While lost, one search per this many scans (one at a time: a search
+  // still running skips the scan).
+  int relocalize_every_n_scans = 5;
+  // After a relocalisation the pose counts as localised once this many
+  // consecutive scans tracked well (a wrong match does not survive it).
+  int confirm_after_good_scans = 3;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct LocalizationResult {
+  // Robot pose in the map frame (the odometry-propagated guess while lost).
+  slam::Rigid2 pose;
+  // Correlative match score of this scan (0 when not matched).
+  double score = 0.0;
+  bool localized = false;
+};
+
+struct LocalizerStats {
+  int scans = 0;
+  int tracked_scans = 0;  // matched while localised
+  int times_lost = 0;
+  int relocalization_searches = 0;
+  int relocalizations = 0;  // searches that found a match
+  double relocalization_seconds = 0.0;
+};
+
+// Localisation in a saved map (no map updates): every scan is matched
+// against the map's grid from the odometry prediction, as local SLAM does
+// against its submap. With no known start (or after losing track) the pose
+// is found by global branch-and-bound relocalisation, run as tasks handed
+// to `schedule` (a serial worker; null = inline) so that the caller's loop
+// keeps its rate; the result is carried forward to the newest scan by the
+// odometry since the searched scan.
+//
+// Thread-safety: AddScan/AddOdometry/SetPose from one thread; Stats from
+// any thread. Scheduled tasks keep what they use alive (the Localizer may
+// be destroyed before they run).
+class Localizer {
+ public:
+  using Schedule = std::function<void(std::function<void()>)>;
+
+  // InvalidArgument for bad options or a map without nodes. Renders the
+  // grid and builds the search structures (about a second for intel.clf).
+  static absl::StatusOr<std::unique_ptr<Localizer>> Create(const LocalizerOptions& options,
+                                                           std::shared_ptr<const FrozenMap> map,
+                                                           Schedule schedule);
+  Localizer(const Localizer&) = delete;
+  Localizer& operator=(const Localizer&) = delete;
+  ~Localizer();
+
+  void AddOdometry(const sensors::OdometryReading& odometry);
+  // InvalidArgument for a scan that cannot be used (non-finite values).
+  absl::StatusOr<LocalizationResult> AddScan(const sensors::LaserScan& scan);
+  // A known start: the next scan is tracked from `pose` (map frame) and
+  // counts as localised once it matches.
+  void SetPose(const slam::Rigid2& pose);
+
+  // One global search for `scan` right now, on the caller's thread; the
+  // refined pose and its score, or nullopt. For evaluation and tests.
+  std::optional<slam::FastMatchResult> Relocalize(const sensors::LaserScan& scan) const;
+
+  bool localized() const { return localized_; }
+  const std::shared_ptr<const FrozenMap>& map() const { return map_; }
+  // The map's occupancy grid (rendered once at Create).
+  const OccupancyGrid& occupancy_grid() const { return occupancy_; }
+  LocalizerStats Stats() const;
+
+ private:
+  struct Shared;
+  Localizer(const LocalizerOptions& options, std::shared_ptr<const FrozenMap> map,
+            Schedule schedule, std::shared_ptr<Shared> shared);
+  void MaybeScheduleRelocalization(const sensors::LaserScan& scan,
+                                   const std::optional<slam::Rigid2>& odometry_pose);
+
+  const LocalizerOptions options_;
+  std::shared_ptr<const FrozenMap> map_;
+  Schedule schedule_;
+  std::shared_ptr<Shared> shared_;  // grid, matcher, pending results
+  OccupancyGrid occupancy_;
+  slam::RealTimeCorrelativeScanMatcher tracking_matcher_;
+  slam::ScanRefiner refiner_;
+  slam::OdometryBuffer odometry_;
+
+  // Caller-thread state.
+  int num_scans_ = 0;
+  double last_time_s_ = 0.0;
+  slam::Rigid2 pose_;
+  std::optional<slam::Rigid2> last_odometry_pose_;
+  slam::Rigid2 last_delta_;
+  bool have_pose_ = false;  // pose_ is a hypothesis worth tracking from
+  bool localized_ = false;
+  int bad_scans_ = 0;
+  int good_scans_ = 0;
+  int scans_since_search_ = 0;
+};
+
+}  // namespace seekmap::mapping
+
+#endif  // SEEKMAP_CORE_MAPPING_LOCALIZER_H_
