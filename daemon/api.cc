@@ -135,6 +135,11 @@ grpc::Status SeekmapApi::GetStatus(const v1::GetStatusRequest&,
     resp->mutable_pose()->set_x_m(mapping->pose.x);
     resp->mutable_pose()->set_y_m(mapping->pose.y);
     resp->mutable_pose()->set_theta_rad(mapping->pose.theta);
+    resp->set_mapping_mode(mapping->localizing                       ? v1::MAPPING_MODE_LOCALIZING
+                           : deps_.mapping->map_builder() != nullptr ? v1::MAPPING_MODE_MAPPING
+                                                                     : v1::MAPPING_MODE_ODOMETRY);
+    resp->set_localized(mapping->localized);
+    resp->set_localization_score(mapping->localization_score);
     auto active = deps_.store->ActiveMap();
     if (!active.ok()) return ToGrpc(active.status());
     resp->set_active_map(active->name);
@@ -564,6 +569,13 @@ grpc::Status SeekmapApi::SaveMap(const v1::SaveMapRequest& req, v1::MapInfo* res
         [](MappingState& s) -> absl::StatusOr<MappingState> { return s; });
     auto state = AwaitCommand(future, deps_.command_timeout, "mapping");
     if (!state.ok()) return ToGrpc(state.status());
+    if (!state->slam_map && !state->localizer) {
+      // Mapping: the SLAM map as it stands (thread-safe copy of the nodes).
+      if (const mapping::MapBuilder* builder = deps_.mapping->map_builder()) {
+        auto frozen = std::make_shared<mapping::FrozenMap>(builder->Freeze());
+        if (!frozen->nodes.empty()) state->slam_map = std::move(frozen);
+      }
+    }
     const std::string blob = SerializeMappingState(*state);
     if (deps_.max_map_bytes > 0 && blob.size() > deps_.max_map_bytes) {
       return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
@@ -578,6 +590,11 @@ grpc::Status SeekmapApi::SaveMap(const v1::SaveMapRequest& req, v1::MapInfo* res
   });
 }
 
+// GCC 12 reports -Wmaybe-uninitialized inside absl's raw_hash_set (the
+// navgraph's hash maps) when a MappingState is moved out of the loop's
+// state below: a false positive (as in mapping.cc).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 grpc::Status SeekmapApi::LoadMap(const v1::LoadMapRequest& req, v1::MapInfo* resp) noexcept {
   return Guard("LoadMap", [&] {
     absl::Status valid = ValidateMapName("name", req.name());
@@ -589,6 +606,27 @@ grpc::Status SeekmapApi::LoadMap(const v1::LoadMapRequest& req, v1::MapInfo* res
     if (!state.ok()) {
       return ToGrpc(absl::FailedPreconditionError(
           absl::StrCat("name: map '", req.name(), "': ", std::string(state.status().message()))));
+    }
+    if (state->slam_map) {
+      // Localisation in the loaded map; built here, off the mapping loop
+      // (rendering the map takes about a second for a building).
+      auto localizer = deps_.mapping->CreateLocalizer(state->slam_map);
+      if (!localizer.ok()) {
+        return ToGrpc(absl::FailedPreconditionError(absl::StrCat(
+            "name: map '", req.name(), "': ", std::string(localizer.status().message()))));
+      }
+      state->localizer = *std::move(localizer);
+      if (req.has_initial_pose()) {
+        const v1::Pose2D& p = req.initial_pose();
+        if (!std::isfinite(p.x_m()) || !std::isfinite(p.y_m()) || !std::isfinite(p.theta_rad())) {
+          return InvalidArgument("initial_pose: must be finite");
+        }
+        state->localizer->SetPose({p.x_m(), p.y_m(), p.theta_rad()});
+      }
+    } else if (req.has_initial_pose()) {
+      return ToGrpc(absl::FailedPreconditionError(
+          absl::StrCat("initial_pose: map '", req.name(),
+                       "' has no SLAM map to localise in (saved by an older version)")));
     }
     // Swap the state in on the mapping thread, keeping the old one so the
     // swap can be undone if the store cannot record the new active map.
@@ -616,6 +654,7 @@ grpc::Status SeekmapApi::LoadMap(const v1::LoadMapRequest& req, v1::MapInfo* res
     return grpc::Status::OK;
   });
 }
+#pragma GCC diagnostic pop
 
 grpc::Status SeekmapApi::DeleteMap(const v1::DeleteMapRequest& req,
                                    v1::DeleteMapResponse*) noexcept {
@@ -640,7 +679,8 @@ grpc::Status SeekmapApi::GetTrajectory(const v1::GetTrajectoryRequest& req,
     const size_t stride = std::max<uint32_t>(req.stride(), 1);
     const size_t max_poses = req.max_poses() == 0 ? 100000 : req.max_poses();
     std::vector<std::pair<double, sensors::Pose2>> poses;
-    if (const mapping::MapBuilder* builder = deps_.mapping->map_builder()) {
+    const mapping::MapBuilder* builder = deps_.mapping->map_builder();
+    if (builder != nullptr && !deps_.mapping->Get()->localizing) {
       // MapBuilder::Trajectory is thread-safe; it holds the builder's lock
       // only for the copy (about 1 ms for the whole Intel log).
       for (const auto& p : builder->Trajectory()) {
@@ -699,6 +739,7 @@ grpc::Status SeekmapApi::StreamPose(const v1::StreamPoseRequest& req,
         update.mutable_pose()->set_y_m(snap->pose.y);
         update.mutable_pose()->set_theta_rad(snap->pose.theta);
         update.set_laser_scans(snap->laser_scans);
+        update.set_localized(!snap->localizing || snap->localized);
         if (!write(update)) break;
         last = std::move(snap);
         last_sent = now;

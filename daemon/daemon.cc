@@ -71,9 +71,11 @@ absl::StatusOr<std::unique_ptr<Daemon>> Daemon::Create(const v1::DaemonConfig& c
   }
   d->intake_ = std::make_unique<SensorIntake>(std::move(source), &d->queue_);
   std::unique_ptr<mapping::MapBuilder> builder;
+  // Global SLAM's loop closures and optimisations, or localisation's
+  // relocalisation searches.
+  d->slam_worker_ = std::make_unique<SerialWorker>("global_slam");
+  SerialWorker* worker = d->slam_worker_.get();
   if (config.slam_enabled()) {
-    d->slam_worker_ = std::make_unique<SerialWorker>("global_slam");
-    SerialWorker* worker = d->slam_worker_.get();
     auto created = mapping::MapBuilder::Create(
         mapping::MapBuilderOptions{},
         [worker](std::function<void()> task) { worker->Schedule(std::move(task)); });
@@ -84,7 +86,8 @@ absl::StatusOr<std::unique_ptr<Daemon>> Daemon::Create(const v1::DaemonConfig& c
   SerialWorker* products = d->products_worker_.get();
   d->mapping_ = std::make_unique<Mapping>(
       &d->queue_, std::move(initial), std::move(builder),
-      [products](std::function<void()> task) { products->Schedule(std::move(task)); });
+      [products](std::function<void()> task) { products->Schedule(std::move(task)); },
+      [worker](std::function<void()> task) { worker->Schedule(std::move(task)); });
 
   SensorIntake* intake = d->intake_.get();
   Mapping* mapping = d->mapping_.get();

@@ -21,16 +21,13 @@ navgraph::OccupancyGrid ToNavGrid(const mapping::OccupancyGrid& grid) {
   return out;
 }
 
-MapProducts BuildMapProducts(MapProductsInputs inputs, const mapping::MapBuilder* builder,
-                             double resolution_m, uint64_t version) {
+MapProducts BuildMapProducts(MapProductsInputs inputs, const GridSource& grid, uint64_t version) {
   MapProducts out;
   out.version = version;
   out.laser_scans = inputs.laser_scans;
   out.robot_pose = inputs.robot_pose;
   out.dropped_doors = inputs.dropped_doors;
-  if (builder != nullptr && inputs.laser_scans > 0) {
-    out.grid = builder->RenderOccupancyGrid(resolution_m);
-  }
+  if (grid) out.grid = grid();
   if (out.grid.width > 0 && out.grid.height > 0) {
     // Seed-only rooms (the graph's partition, stable ids); the evaluation's
     // map cues are not applied here because the extra rooms they create do

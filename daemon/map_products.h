@@ -2,6 +2,7 @@
 #define SEEKMAP_DAEMON_MAP_PRODUCTS_H_
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -10,10 +11,6 @@
 #include "core/navgraph/room_areas.h"
 #include "core/navgraph/room_partition.h"
 #include "core/sensors/sensor_types.h"
-
-namespace seekmap::mapping {
-class MapBuilder;
-}
 
 namespace seekmap::daemon {
 
@@ -51,11 +48,14 @@ struct MapProductsInputs {
 // room areas (map_server's free_thresh 0.196 ~ 20 %).
 inline constexpr int kFreeBelowPercent = 20;
 
-// Renders the grid (builder may be null: no grid, no areas) and assigns the
-// rooms' areas. Slow (about 1 s for the whole Intel log); run off the
-// real-time loops.
-MapProducts BuildMapProducts(MapProductsInputs inputs, const mapping::MapBuilder* builder,
-                             double resolution_m, uint64_t version);
+// Where the grid comes from: MapBuilder::RenderOccupancyGrid while mapping
+// (slow: about 1 s for the whole Intel log), the localizer's fixed grid
+// while localising. Empty = no grid.
+using GridSource = std::function<mapping::OccupancyGrid()>;
+
+// Takes the grid (no grid, no areas) and assigns the rooms' areas. Run off
+// the real-time loops.
+MapProducts BuildMapProducts(MapProductsInputs inputs, const GridSource& grid, uint64_t version);
 
 // The navgraph grid view (free = known and below kFreeBelowPercent).
 navgraph::OccupancyGrid ToNavGrid(const mapping::OccupancyGrid& grid);

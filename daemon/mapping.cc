@@ -1,8 +1,10 @@
 #include "daemon/mapping.h"
 
+#include <cmath>
 #include <variant>
 
 #include "absl/strings/str_cat.h"
+#include "daemon/log.h"
 #include "seekmap/v1/mapping_state.pb.h"
 
 namespace seekmap::daemon {
@@ -11,6 +13,75 @@ namespace {
 // Messages integrated per cycle at most: bounds the cycle's work when a
 // replay runs far ahead of real time.
 constexpr size_t kMaxMessagesPerCycle = 2000;
+
+int32_t ToMm(double metres) { return static_cast<int32_t>(std::lround(metres * 1000.0)); }
+
+void PutCloud(const slam::PointCloud& cloud, google::protobuf::RepeatedField<int32_t>* out) {
+  out->Reserve(2 * static_cast<int>(cloud.size()));
+  for (const Eigen::Vector2f& p : cloud) {
+    out->Add(ToMm(p.x()));
+    out->Add(ToMm(p.y()));
+  }
+}
+
+absl::Status GetCloud(const google::protobuf::RepeatedField<int32_t>& in, slam::PointCloud* out) {
+  if (in.size() % 2 != 0) return absl::FailedPreconditionError("odd number of coordinates");
+  out->reserve(static_cast<size_t>(in.size() / 2));
+  for (int i = 0; i < in.size(); i += 2) out->emplace_back(in[i] * 1e-3f, in[i + 1] * 1e-3f);
+  return absl::OkStatus();
+}
+
+void PutSlamMap(const mapping::FrozenMap& map, v1::StoredSlamMap* out) {
+  out->mutable_nodes()->Reserve(static_cast<int>(map.nodes.size()));
+  for (const mapping::FrozenMapNode& node : map.nodes) {
+    v1::StoredSlamNode* n = out->add_nodes();
+    n->set_timestamp_s(node.timestamp_s);
+    n->mutable_pose()->set_x_m(node.pose.x);
+    n->mutable_pose()->set_y_m(node.pose.y);
+    n->mutable_pose()->set_theta_rad(node.pose.theta);
+    n->set_origin_x_mm(ToMm(node.range_data.origin.x()));
+    n->set_origin_y_mm(ToMm(node.range_data.origin.y()));
+    PutCloud(node.range_data.returns, n->mutable_returns_mm());
+    PutCloud(node.range_data.misses, n->mutable_misses_mm());
+  }
+  for (const slam::LineSegment& line : map.lines) {
+    for (const double v : {line.start.x(), line.start.y(), line.end.x(), line.end.y()}) {
+      out->add_lines_mm(ToMm(v));
+    }
+  }
+}
+
+absl::StatusOr<std::shared_ptr<const mapping::FrozenMap>> GetSlamMap(const v1::StoredSlamMap& in) {
+  auto map = std::make_shared<mapping::FrozenMap>();
+  map->nodes.reserve(static_cast<size_t>(in.nodes_size()));
+  for (int i = 0; i < in.nodes_size(); ++i) {
+    const v1::StoredSlamNode& n = in.nodes(i);
+    mapping::FrozenMapNode& node = map->nodes.emplace_back();
+    node.timestamp_s = n.timestamp_s();
+    node.pose = {n.pose().x_m(), n.pose().y_m(), n.pose().theta_rad()};
+    if (!std::isfinite(node.pose.x) || !std::isfinite(node.pose.y) ||
+        !std::isfinite(node.pose.theta)) {
+      return absl::FailedPreconditionError(absl::StrCat("SLAM map node ", i, ": non-finite pose"));
+    }
+    node.range_data.origin = Eigen::Vector2f(n.origin_x_mm() * 1e-3f, n.origin_y_mm() * 1e-3f);
+    for (auto [field, cloud] : {std::pair{&n.returns_mm(), &node.range_data.returns},
+                                std::pair{&n.misses_mm(), &node.range_data.misses}}) {
+      if (absl::Status s = GetCloud(*field, cloud); !s.ok()) {
+        return absl::FailedPreconditionError(
+            absl::StrCat("SLAM map node ", i, ": ", std::string(s.message())));
+      }
+    }
+  }
+  if (in.lines_mm_size() % 4 != 0) {
+    return absl::FailedPreconditionError("SLAM map lines: not 4 coordinates per line");
+  }
+  for (int i = 0; i < in.lines_mm_size(); i += 4) {
+    slam::LineSegment& line = map->lines.emplace_back();
+    line.start = Eigen::Vector2d(in.lines_mm(i), in.lines_mm(i + 1)) * 1e-3;
+    line.end = Eigen::Vector2d(in.lines_mm(i + 2), in.lines_mm(i + 3)) * 1e-3;
+  }
+  return std::shared_ptr<const mapping::FrozenMap>(std::move(map));
+}
 
 }  // namespace
 
@@ -30,6 +101,7 @@ std::string SerializeMappingState(const MappingState& state) {
     out->set_theta_rad(p.theta);
   }
   if (state.nav) proto.set_navgraph_state(state.nav->SerializeState());
+  if (state.slam_map) PutSlamMap(*state.slam_map, proto.mutable_slam_map());
   return proto.SerializeAsString();
 }
 
@@ -41,7 +113,7 @@ std::string SerializeMappingState(const MappingState& state) {
 absl::StatusOr<MappingState> ParseMappingState(uint32_t format_version, const std::string& blob) {
   MappingState state;
   if (format_version == 0 && blob.empty()) return state;
-  if (format_version != 1 && format_version != kMappingFormatVersion) {
+  if (format_version < 1 || format_version > kMappingFormatVersion) {
     return absl::FailedPreconditionError(absl::StrCat("stored map has format version ",
                                                       format_version, "; this build reads 1..",
                                                       kMappingFormatVersion));
@@ -66,17 +138,35 @@ absl::StatusOr<MappingState> ParseMappingState(uint32_t format_version, const st
     }
     state.nav = *std::move(nav);
   }
+  if (proto.has_slam_map() && proto.slam_map().nodes_size() > 0) {
+    auto map = GetSlamMap(proto.slam_map());
+    if (!map.ok()) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("stored map is corrupt: ", std::string(map.status().message())));
+    }
+    state.slam_map = *std::move(map);
+  }
   return state;
 }
 #pragma GCC diagnostic pop
 
 Mapping::Mapping(MessageQueue* in, MappingState initial,
-                 std::unique_ptr<mapping::MapBuilder> builder, Schedule products)
+                 std::unique_ptr<mapping::MapBuilder> builder, Schedule products, Schedule global)
     : in_(in),
       state_(std::move(initial)),
       builder_(std::move(builder)),
-      products_(std::move(products)) {
+      products_(std::move(products)),
+      global_(std::move(global)) {
   if (!state_.nav) state_.nav.emplace(navgraph::NavGraphOptions{});
+  if (state_.slam_map && !state_.localizer) {
+    auto localizer = CreateLocalizer(state_.slam_map);
+    if (localizer.ok()) {
+      state_.localizer = *std::move(localizer);
+    } else {
+      LogWarning(absl::StrCat("no localisation in the restored map: ",
+                              std::string(localizer.status().message())));
+    }
+  }
   rooms_ = state_.nav->rooms();
   {
     // Until the first build: the restored graph and rooms, no grid.
@@ -84,20 +174,44 @@ Mapping::Mapping(MessageQueue* in, MappingState initial,
     inputs.graph = state_.nav->graph();
     inputs.rooms = rooms_;
     products_snapshot_.Publish(
-        std::make_shared<const MapProducts>(BuildMapProducts(std::move(inputs), nullptr, 0, 0)));
+        std::make_shared<const MapProducts>(BuildMapProducts(std::move(inputs), nullptr, 0)));
   }
   auto first = std::make_shared<MappingSnapshot>();
   first->laser_scans = state_.laser_scans;
   first->odometry_readings = state_.odometry_readings;
   first->pose = state_.pose;
+  first->localizing = state_.localizer != nullptr;
   snapshot_.Publish(std::move(first));
   batch_.reserve(kMaxMessagesPerCycle);
+}
+
+absl::StatusOr<std::shared_ptr<mapping::Localizer>> Mapping::CreateLocalizer(
+    std::shared_ptr<const mapping::FrozenMap> map) const {
+  auto created = mapping::Localizer::Create(mapping::LocalizerOptions{}, std::move(map), global_);
+  if (!created.ok()) return created.status();
+  return std::shared_ptr<mapping::Localizer>(std::move(*created));
 }
 
 void Mapping::Integrate(const sensors::SensorMessage& message) {
   if (const auto* scan = std::get_if<sensors::LaserScan>(&message)) {
     ++state_.laser_scans;
     last_scan_time_s_ = scan->timestamp_s;
+    if (state_.localizer) {
+      auto result = state_.localizer->AddScan(*scan);
+      if (!result.ok()) {
+        ++rejected_scans_;
+        return;
+      }
+      localized_ = result->localized;
+      localization_score_ = result->score;
+      state_.pose = {result->pose.x, result->pose.y, result->pose.theta};
+      // Until the pose is found it is a guess: it goes into neither the
+      // trajectory nor the graph.
+      if (!localized_) return;
+      if (state_.trajectory.size() < kMaxTrajectory) state_.trajectory.push_back(state_.pose);
+      state_.nav->AddPose(scan->timestamp_s, result->pose, scan);
+      return;
+    }
     if (scan->has_poses) {
       ++state_.odometry_readings;
       state_.pose = scan->robot_pose;
@@ -115,7 +229,9 @@ void Mapping::Integrate(const sensors::SensorMessage& message) {
                         slam::Rigid2{state_.pose.x, state_.pose.y, state_.pose.theta}, scan);
   } else if (const auto* odom = std::get_if<sensors::OdometryReading>(&message)) {
     ++state_.odometry_readings;
-    if (builder_) {
+    if (state_.localizer) {
+      state_.localizer->AddOdometry(*odom);
+    } else if (builder_) {
       builder_->AddOdometry(*odom);
     } else {
       state_.pose = odom->pose;
@@ -137,6 +253,9 @@ void Mapping::Cycle() {
   snap->odometry_readings = state_.odometry_readings;
   snap->pose = state_.pose;
   snap->last_scan_time_s = last_scan_time_s_;
+  snap->localizing = state_.localizer != nullptr;
+  snap->localized = snap->localizing && localized_;
+  snap->localization_score = snap->localizing ? localization_score_ : 0.0;
   snap->current_room = state_.nav->current_node().valid()
                            ? rooms_.RoomOfNode(state_.nav->current_node())
                            : navgraph::RoomId();
@@ -166,14 +285,21 @@ void Mapping::MaybeScheduleProducts(std::chrono::steady_clock::time_point now) {
   const uint64_t version = ++products_version_;
   if (!products_) {
     // No worker: graph and rooms only (no grid rendering on the loop).
-    products_snapshot_.Publish(std::make_shared<const MapProducts>(
-        BuildMapProducts(std::move(inputs), nullptr, kGridResolutionM, version)));
+    products_snapshot_.Publish(
+        std::make_shared<const MapProducts>(BuildMapProducts(std::move(inputs), nullptr, version)));
     return;
   }
+  GridSource grid;
+  if (state_.localizer) {
+    grid = [localizer = state_.localizer] { return localizer->occupancy_grid(); };
+  } else if (builder_ && state_.laser_scans > 0) {
+    grid = [builder = builder_.get()] { return builder->RenderOccupancyGrid(kGridResolutionM); };
+  }
   products_busy_->store(true);
-  products_([this, inputs = std::move(inputs), version, busy = products_busy_]() mutable {
-    products_snapshot_.Publish(std::make_shared<const MapProducts>(
-        BuildMapProducts(std::move(inputs), builder_.get(), kGridResolutionM, version)));
+  products_([this, inputs = std::move(inputs), grid = std::move(grid), version,
+             busy = products_busy_]() mutable {
+    products_snapshot_.Publish(
+        std::make_shared<const MapProducts>(BuildMapProducts(std::move(inputs), grid, version)));
     busy->store(false);
   });
 }

@@ -11,6 +11,8 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "core/mapping/frozen_map.h"
+#include "core/mapping/localizer.h"
 #include "core/mapping/map_builder.h"
 #include "core/navgraph/nav_graph_builder.h"
 #include "core/sensors/sensor_types.h"
@@ -22,10 +24,10 @@
 namespace seekmap::daemon {
 
 // What the mapping loop owns and a stored map keeps: counters, the latest
-// pose, the trajectory (one pose per laser scan, bounded) and the
-// navigation graph with its rooms. With a MapBuilder the poses are graph
-// SLAM's; without one, odometry. The SLAM state itself (submaps, pose
-// graph) is not in stored maps yet.
+// pose, the trajectory (one pose per laser scan, bounded), the navigation
+// graph with its rooms and the SLAM map. With a MapBuilder the poses are
+// graph SLAM's; with a localizer, localisation's in the loaded map;
+// without either, odometry.
 struct MappingState {
   uint64_t laser_scans = 0;
   uint64_t odometry_readings = 0;
@@ -33,6 +35,14 @@ struct MappingState {
   std::vector<sensors::Pose2> trajectory;
   // Always set once the Mapping owns the state (empty graph at first).
   std::optional<navgraph::NavGraphBuilder> nav;
+  // The loaded map's nodes (stored maps of format 3 on; null while mapping:
+  // SaveMap then takes them from the MapBuilder). Immutable, shared with
+  // the localizer.
+  std::shared_ptr<const mapping::FrozenMap> slam_map;
+  // Runtime only, never stored: localisation in slam_map. While set the
+  // mapping loop localises instead of mapping. LoadMap and start-up build it
+  // off the loop (Mapping::CreateLocalizer) and swap it in with the state.
+  std::shared_ptr<mapping::Localizer> localizer;
 };
 
 // Read-only view published every cycle for status calls.
@@ -44,12 +54,17 @@ struct MappingSnapshot {
   double last_scan_time_s = 0.0;
   // Room of the robot's current graph node (invalid when none).
   navgraph::RoomId current_room;
+  // Localising in a loaded map (else mapping or odometry only).
+  bool localizing = false;
+  // While localising: whether the pose is known, and the last match score.
+  bool localized = false;
+  double localization_score = 0.0;
 };
 
 // Storage format of MappingState (the blob of a stored map).
-// Version 2 adds the navigation graph; version 1 blobs still load (with an
-// empty graph).
-inline constexpr uint32_t kMappingFormatVersion = 2;
+// Version 2 adds the navigation graph, version 3 the SLAM map; older blobs
+// still load (with an empty graph, without a SLAM map).
+inline constexpr uint32_t kMappingFormatVersion = 3;
 std::string SerializeMappingState(const MappingState& state);
 // FailedPrecondition for an unknown version or a corrupt blob. An empty
 // blob of version 0 (a map that was never saved) gives an empty state.
@@ -66,9 +81,11 @@ class Mapping {
   // (may be null: no map products) runs BuildMapProducts tasks one after
   // another off the loop; at most one is pending at a time.
   using Schedule = std::function<void(std::function<void()>)>;
+  // `global` (may be null: inline) runs localizers' relocalisation
+  // searches; an initial state with a slam_map and no localizer gets one.
   explicit Mapping(MessageQueue* in, MappingState initial = {},
                    std::unique_ptr<mapping::MapBuilder> builder = nullptr,
-                   Schedule products = nullptr);
+                   Schedule products = nullptr, Schedule global = nullptr);
   ~Mapping();
 
   // One loop cycle; runs on the mapping loop's thread only.
@@ -78,6 +95,10 @@ class Mapping {
   // The SLAM pipeline (null without one). Its AddScan/Finish belong to the
   // thread that runs Cycle().
   mapping::MapBuilder* map_builder() const { return builder_.get(); }
+  // A localizer for `map` whose searches run on the `global` schedule; slow
+  // (renders the map); callable from any thread.
+  absl::StatusOr<std::shared_ptr<mapping::Localizer>> CreateLocalizer(
+      std::shared_ptr<const mapping::FrozenMap> map) const;
   // Scans the SLAM pipeline refused (bad timestamps or angles).
   uint64_t rejected_scans() const { return rejected_scans_; }
   std::shared_ptr<const MappingSnapshot> Get() const { return snapshot_.Get(); }
@@ -99,6 +120,9 @@ class Mapping {
   uint64_t rejected_scans_ = 0;
   double last_scan_time_s_ = 0.0;
   Schedule products_;
+  const Schedule global_;
+  bool localized_ = false;
+  double localization_score_ = 0.0;
   // Set while a products task is queued or running (cleared by the task).
   std::shared_ptr<std::atomic<bool>> products_busy_ = std::make_shared<std::atomic<bool>>(false);
   std::chrono::steady_clock::time_point last_products_{};

@@ -1,6 +1,10 @@
 #include "daemon/mapping.h"
 
+#include <cmath>
+
+#include "core/slam/testing/synthetic_room.h"
 #include "gtest/gtest.h"
+#include "seekmap/v1/mapping_state.pb.h"
 
 namespace seekmap::daemon {
 namespace {
@@ -76,6 +80,105 @@ TEST(MappingStateTest, SerialisationRoundTripsAndRejectsUnknownVersions) {
   EXPECT_EQ(ParseMappingState(99, blob).status().code(), absl::StatusCode::kFailedPrecondition);
   EXPECT_EQ(ParseMappingState(kMappingFormatVersion, "\xff\xff garbage").status().code(),
             absl::StatusCode::kFailedPrecondition);
+}
+
+// The synthetic room mapped from exact poses on an ellipse.
+std::shared_ptr<const mapping::FrozenMap> RoomMap() {
+  auto map = std::make_shared<mapping::FrozenMap>();
+  const auto segments = slam::testing::RoomSegments();
+  for (int k = 0; k < 40; ++k) {
+    const double a = 2.0 * M_PI * k / 40.0;
+    mapping::FrozenMapNode& node = map->nodes.emplace_back();
+    node.timestamp_s = 0.5 * k;
+    node.pose = slam::Rigid2{2.2 * std::cos(a), 1.2 * std::sin(a), a + M_PI / 2};
+    node.range_data = slam::ToRangeData(slam::testing::SimulateScan(node.pose, segments),
+                                        slam::RangeDataOptions{});
+  }
+  slam::LineSegment line;
+  line.start = {-4.0, -2.5};
+  line.end = {4.0, -2.5};
+  map->lines.push_back(line);
+  return map;
+}
+
+TEST(MappingStateTest, SlamMapRoundTripsToTheMillimetre) {
+  MappingState s;
+  s.slam_map = RoomMap();
+  auto back = ParseMappingState(kMappingFormatVersion, SerializeMappingState(s));
+  ASSERT_TRUE(back.ok()) << back.status();
+  ASSERT_NE(back->slam_map, nullptr);
+  ASSERT_EQ(back->slam_map->nodes.size(), s.slam_map->nodes.size());
+  for (size_t n = 0; n < s.slam_map->nodes.size(); ++n) {
+    const auto& a = s.slam_map->nodes[n];
+    const auto& b = back->slam_map->nodes[n];
+    EXPECT_DOUBLE_EQ(a.timestamp_s, b.timestamp_s);
+    EXPECT_DOUBLE_EQ(a.pose.theta, b.pose.theta);
+    ASSERT_EQ(a.range_data.returns.size(), b.range_data.returns.size());
+    ASSERT_EQ(a.range_data.misses.size(), b.range_data.misses.size());
+    for (size_t i = 0; i < a.range_data.returns.size(); ++i) {
+      EXPECT_LE((a.range_data.returns[i] - b.range_data.returns[i]).cwiseAbs().maxCoeff(),
+                5.01e-4f);
+    }
+  }
+  ASSERT_EQ(back->slam_map->lines.size(), 1u);
+  EXPECT_NEAR(back->slam_map->lines[0].end.x(), 4.0, 1e-9);
+}
+
+TEST(MappingStateTest, OlderFormatsLoadWithoutASlamMapAndCorruptMapsAreRefused) {
+  v1::MappingState v2;
+  v2.set_format_version(2);
+  v2.set_laser_scans(3);
+  auto old = ParseMappingState(2, v2.SerializeAsString());
+  ASSERT_TRUE(old.ok()) << old.status();
+  EXPECT_EQ(old->laser_scans, 3u);
+  EXPECT_EQ(old->slam_map, nullptr);
+
+  v1::MappingState bad;
+  bad.set_format_version(kMappingFormatVersion);
+  v1::StoredSlamNode* node = bad.mutable_slam_map()->add_nodes();
+  node->add_returns_mm(1);  // half a point
+  auto refused = ParseMappingState(kMappingFormatVersion, bad.SerializeAsString());
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_NE(refused.status().message().find("SLAM map node 0"), std::string::npos)
+      << refused.status();
+}
+
+TEST(MappingTest, LocalisesInARestoredSlamMap) {
+  MessageQueue q(64);
+  MappingState initial;
+  initial.slam_map = RoomMap();
+  // Relocalisation inline (no worker): the state is restored, the robot's
+  // start unknown.
+  Mapping m(&q, std::move(initial));
+  EXPECT_TRUE(m.Get()->localizing);
+  const auto segments = slam::testing::RoomSegments();
+  const slam::Rigid2 odometry_frame{5.0, 5.0, 1.0};
+  int localized_at = -1;
+  for (int k = 0; k < 30; ++k) {
+    const slam::Rigid2 truth{-1.0 + 0.05 * k, -0.5, 0.2};
+    sensors::LaserScan scan = slam::testing::SimulateScan(truth, segments, 360, 0.1 * k);
+    const slam::Rigid2 odometry = odometry_frame * truth;
+    scan.robot_pose = {odometry.x, odometry.y, odometry.theta};
+    scan.laser_pose = scan.robot_pose;
+    std::vector<sensors::SensorMessage> batch = {scan};
+    q.PushAll(&batch);
+    m.Cycle();
+    const auto snap = m.Get();
+    EXPECT_TRUE(snap->localizing);
+    if (snap->localized && localized_at < 0) localized_at = k;
+    if (snap->localized) {
+      EXPECT_NEAR(snap->pose.x, truth.x, 0.05) << "scan " << k;
+      EXPECT_NEAR(snap->pose.y, truth.y, 0.05) << "scan " << k;
+    }
+  }
+  ASSERT_GE(localized_at, 0);
+  // Only localised poses went into the trajectory.
+  auto f = m.commands().Post<size_t>(
+      [](MappingState& s) -> absl::StatusOr<size_t> { return s.trajectory.size(); });
+  m.Cycle();
+  auto size = f.get();
+  ASSERT_TRUE(size.ok());
+  EXPECT_EQ(*size, static_cast<size_t>(30 - localized_at));
 }
 
 }  // namespace

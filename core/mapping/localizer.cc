@@ -13,6 +13,30 @@
 #include "core/mapping/map_builder.h"
 
 namespace seekmap::mapping {
+namespace {
+
+struct KnownScore {
+  double mean_probability = 0.0;  // over the points on known cells
+  double fraction = 0.0;          // of the points on known cells
+};
+
+KnownScore ScoreOnKnownCells(const slam::Rigid2& pose, const slam::PointCloud& points,
+                             const slam::ProbabilityGrid& grid) {
+  KnownScore score;
+  int known = 0;
+  double sum = 0.0;
+  for (const Eigen::Vector2f& p : points) {
+    const Eigen::Array2i cell = grid.CellIndex(pose * p);
+    if (!grid.IsKnown(cell)) continue;
+    ++known;
+    sum += grid.GetProbability(cell);
+  }
+  if (known > 0) score.mean_probability = sum / known;
+  if (!points.empty()) score.fraction = static_cast<double>(known) / points.size();
+  return score;
+}
+
+}  // namespace
 
 LocalizerOptions::LocalizerOptions() {
   const MapBuilderOptions mapping;
@@ -40,6 +64,9 @@ bool LocalizerOptions::IsValid(std::string* error) const {
   if (!inserter.IsValid(&sub)) return fail(absl::StrCat("inserter.", sub));
   if (!tracking_matcher.IsValid(&sub)) return fail(absl::StrCat("tracking_matcher.", sub));
   if (!refiner.IsValid(&sub)) return fail(absl::StrCat("refiner.", sub));
+  if (!(min_known_fraction >= 0.0 && min_known_fraction <= 1.0)) {
+    return fail("min_known_fraction: must be in [0, 1]");
+  }
   if (!(min_tracking_score >= 0.0 && min_tracking_score <= 1.0)) {
     return fail("min_tracking_score: must be in [0, 1]");
   }
@@ -50,6 +77,7 @@ bool LocalizerOptions::IsValid(std::string* error) const {
   if (!relocalization_voxel_filter.IsValid(&sub)) {
     return fail(absl::StrCat("relocalization_voxel_filter.", sub));
   }
+  if (!(relocalization_margin >= 0.0)) return fail("relocalization_margin: must be >= 0");
   if (relocalize_every_n_scans < 1) return fail("relocalize_every_n_scans: must be >= 1");
   if (confirm_after_good_scans < 1) return fail("confirm_after_good_scans: must be >= 1");
   return true;
@@ -150,7 +178,8 @@ std::optional<slam::FastMatchResult> Localizer::Relocalize(const sensors::LaserS
 }
 
 void Localizer::MaybeScheduleRelocalization(const sensors::LaserScan& scan,
-                                            const std::optional<slam::Rigid2>& odometry_pose) {
+                                            const std::optional<slam::Rigid2>& odometry_pose,
+                                            const std::optional<slam::Rigid2>& hypothesis) {
   if (++scans_since_search_ < options_.relocalize_every_n_scans && num_scans_ > 0) return;
   {
     absl::MutexLock lock(&shared_->mu);
@@ -160,12 +189,23 @@ void Localizer::MaybeScheduleRelocalization(const sensors::LaserScan& scan,
   scans_since_search_ = 0;
   const slam::RangeData range_data = slam::ToRangeData(scan, options_.range_data);
   auto task =
-      [shared = shared_, odometry_pose,
+      [shared = shared_, odometry_pose, hypothesis, margin = options_.relocalization_margin,
        search = slam::AdaptiveVoxelFilter(range_data.returns, options_.relocalization_voxel_filter),
        refine = slam::AdaptiveVoxelFilter(range_data.returns,
                                           options_.range_data.adaptive_voxel_filter)] {
         const auto start = std::chrono::steady_clock::now();
-        const std::optional<slam::FastMatchResult> match = shared->Search(search, refine);
+        std::optional<slam::FastMatchResult> match = shared->Search(search, refine);
+        if (match.has_value() && hypothesis.has_value()) {
+          const bool near =
+              std::hypot(match->pose.x - hypothesis->x, match->pose.y - hypothesis->y) < 0.5 &&
+              std::abs(slam::NormalizeAngle(match->pose.theta - hypothesis->theta)) <
+                  10.0 * M_PI / 180.0;
+          if (!near &&
+              ScoreOnKnownCells(match->pose, refine, shared->grid).mean_probability <
+                  ScoreOnKnownCells(*hypothesis, refine, shared->grid).mean_probability + margin) {
+            match.reset();  // not clearly better than staying
+          }
+        }
         const double seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         absl::MutexLock lock(&shared->mu);
@@ -221,15 +261,24 @@ absl::StatusOr<LocalizationResult> Localizer::AddScan(const sensors::LaserScan& 
   const slam::RangeData range_data = slam::ToRangeData(scan, options_.range_data);
   const slam::PointCloud points =
       slam::AdaptiveVoxelFilter(range_data.returns, options_.range_data.adaptive_voxel_filter);
+  bool unmapped = false;
   if (have_pose_ && !points.empty()) {
     const slam::ScanMatchResult match = tracking_matcher_.Match(predicted, points, shared_->grid);
-    result.score = match.mean_probability;
-    if (match.mean_probability >= options_.min_tracking_score) {
-      pose = refiner_.Refine(predicted, match.pose, points, shared_->grid);
+    const slam::Rigid2 refined = refiner_.Refine(predicted, match.pose, points, shared_->grid);
+    const KnownScore known = ScoreOnKnownCells(refined, points, shared_->grid);
+    result.score = known.mean_probability;
+    result.known_fraction = known.fraction;
+    if (known.fraction < options_.min_known_fraction) {
+      // Mostly unmapped view: odometry until the map is in sight again.
+      unmapped = true;
+    } else if (known.mean_probability >= options_.min_tracking_score) {
+      pose = refined;
       bad_scans_ = 0;
       if (++good_scans_ >= options_.confirm_after_good_scans) localized_ = true;
     } else {
-      // A bad match is not trusted: dead reckoning until matches return.
+      // A bad match (a changed scene, a wrong pose): the refined pose is
+      // still the best guess near the prediction.
+      pose = refined;
       good_scans_ = 0;
       if (++bad_scans_ >= options_.lost_after_bad_scans && localized_) {
         localized_ = false;
@@ -238,7 +287,10 @@ absl::StatusOr<LocalizationResult> Localizer::AddScan(const sensors::LaserScan& 
       }
     }
   }
-  if (!localized_) MaybeScheduleRelocalization(scan, odometry_pose);
+  if (!localized_) {
+    MaybeScheduleRelocalization(scan, odometry_pose,
+                                have_pose_ ? std::optional<slam::Rigid2>(pose) : std::nullopt);
+  }
 
   last_delta_ = num_scans_ > 0 && !jumped ? slam::Between(pose_, pose) : slam::Rigid2();
   pose_ = pose;
@@ -251,6 +303,7 @@ absl::StatusOr<LocalizationResult> Localizer::AddScan(const sensors::LaserScan& 
     absl::MutexLock lock(&shared_->mu);
     ++shared_->stats.scans;
     if (localized_) ++shared_->stats.tracked_scans;
+    if (unmapped) ++shared_->stats.unmapped_scans;
   }
   return result;
 }

@@ -33,16 +33,28 @@ struct LocalizerOptions {
   // refinement regularised towards the prediction (as local SLAM).
   slam::RealTimeCorrelativeScanMatcherOptions tracking_matcher;
   slam::ScanRefinerOptions refiner;
-  // A scan whose correlative match scores below this (mean grid
-  // probability at its points) is a bad match; after lost_after_bad_scans
-  // bad matches in a row the pose is lost.
-  double min_tracking_score = 0.55;
+  // The score of a tracked scan is the mean map probability at those of
+  // its points (at the refined pose) that fall on known map cells. A scan
+  // with fewer than min_known_fraction of its points on known cells looks
+  // at unmapped space (a door opened, a room never mapped): it is tracked
+  // by odometry and counts neither way. Otherwise a score below
+  // min_tracking_score is a bad match; after lost_after_bad_scans bad
+  // matches in a row the pose is lost.
+  double min_known_fraction = 0.5;
+  double min_tracking_score = 0.5;
   int lost_after_bad_scans = 10;
   // Global relocalisation while lost: branch and bound over the whole map
   // and every heading (Hess et al. 2016, Sec. V-C, with the window set to
   // the map), on a scan thinned to this cloud, then refinement.
   slam::FastCorrelativeScanMatcherOptions relocalization_matcher;
   slam::AdaptiveVoxelFilterOptions relocalization_voxel_filter;
+  // A search result replaces the current pose hypothesis (the tracked or
+  // dead-reckoned pose at the searched scan) only if it lies within
+  // 0.5 m / 10 deg of it or scores (as tracking scores) at least this much
+  // better on the searched scan: in look-alike corridors a global match
+  // scores about as well as the right pose, and hopping to it is worse
+  // than staying.
+  double relocalization_margin = 0.1;
   // While lost, one search per this many scans (one at a time: a search
   // still running skips the scan).
   int relocalize_every_n_scans = 5;
@@ -56,14 +68,17 @@ struct LocalizerOptions {
 struct LocalizationResult {
   // Robot pose in the map frame (the odometry-propagated guess while lost).
   slam::Rigid2 pose;
-  // Correlative match score of this scan (0 when not matched).
+  // Match score of this scan (see LocalizerOptions; 0 when not matched)
+  // and the fraction of its points on known map cells.
   double score = 0.0;
+  double known_fraction = 0.0;
   bool localized = false;
 };
 
 struct LocalizerStats {
   int scans = 0;
-  int tracked_scans = 0;  // matched while localised
+  int tracked_scans = 0;   // matched while localised
+  int unmapped_scans = 0;  // too few points on known cells
   int times_lost = 0;
   int relocalization_searches = 0;
   int relocalizations = 0;  // searches that found a match
@@ -116,7 +131,8 @@ class Localizer {
   Localizer(const LocalizerOptions& options, std::shared_ptr<const FrozenMap> map,
             Schedule schedule, std::shared_ptr<Shared> shared);
   void MaybeScheduleRelocalization(const sensors::LaserScan& scan,
-                                   const std::optional<slam::Rigid2>& odometry_pose);
+                                   const std::optional<slam::Rigid2>& odometry_pose,
+                                   const std::optional<slam::Rigid2>& hypothesis);
 
   const LocalizerOptions options_;
   std::shared_ptr<const FrozenMap> map_;

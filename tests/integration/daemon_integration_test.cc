@@ -672,6 +672,56 @@ TEST(DaemonSimulatorTest, RoomsAppearAsTheRobotExploresAndSurviveARestart) {
     if (r.label() == "study") study_mapped = r.mapped();
   }
   EXPECT_TRUE(study_mapped);
+  // The saved map carries the SLAM map: the restarted daemon localises in
+  // it (no scans yet with --no-sim, so not localised) and serves it.
+  auto robot2 = v1::RobotService::NewStub((*again)->Channel());
+  auto maps2 = v1::MapService::NewStub((*again)->Channel());
+  v1::GetStatusResponse restarted;
+  ASSERT_TRUE(robot2->GetStatus(ctx().get(), {}, &restarted).ok());
+  EXPECT_EQ(restarted.mapping_mode(), v1::MAPPING_MODE_LOCALIZING);
+  EXPECT_FALSE(restarted.localized());
+  v1::GetMapResponse restored_map;
+  for (int i = 0; i < 40 && restored_map.width() == 0; ++i) {
+    ASSERT_TRUE(maps2->GetMap(ctx().get(), {}, &restored_map).ok());
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+  }
+  EXPECT_NEAR(static_cast<double>(restored_map.width()), map.width(), 2.0);
+  EXPECT_NEAR(static_cast<double>(restored_map.height()), map.height(), 2.0);
+
+  // With the simulator again the robot starts where it started mapping but
+  // the daemon does not know that: it finds itself by the global search,
+  // then tracks, and the map stays as saved.
+  again->reset();
+  options.simulator = true;
+  options.extra_args = {"--sim-speed", "20"};
+  auto third = DaemonProcess::Start(options);
+  ASSERT_TRUE(third.ok()) << third.status();
+  auto robot3 = v1::RobotService::NewStub((*third)->Channel());
+  auto rooms3 = v1::RoomService::NewStub((*third)->Channel());
+  auto maps3 = v1::MapService::NewStub((*third)->Channel());
+  v1::GetStatusResponse localizing;
+  int localized_polls = 0, in_a_room = 0;
+  for (int i = 0; i < 120 && localized_polls < 8; ++i) {
+    ASSERT_TRUE(robot3->GetStatus(ctx().get(), {}, &localizing).ok());
+    EXPECT_EQ(localizing.mapping_mode(), v1::MAPPING_MODE_LOCALIZING);
+    if (localizing.localized()) {
+      ++localized_polls;
+      EXPECT_GT(localizing.localization_score(), 0.5);
+      // The localised pose is in a mapped room (or passing a door).
+      v1::RoomAtRequest where;
+      where.set_x_m(localizing.pose().x_m());
+      where.set_y_m(localizing.pose().y_m());
+      v1::Room room;
+      if (rooms3->RoomAt(ctx().get(), where, &room).ok()) ++in_a_room;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+  }
+  EXPECT_GE(localized_polls, 8) << (*third)->Stderr();
+  EXPECT_GE(in_a_room, localized_polls / 2);
+  v1::GetMapResponse localized_map;
+  ASSERT_TRUE(maps3->GetMap(ctx().get(), {}, &localized_map).ok());
+  EXPECT_EQ(localized_map.width(), restored_map.width());
+  EXPECT_EQ(localized_map.height(), restored_map.height());
 }
 
 }  // namespace

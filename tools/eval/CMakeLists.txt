@@ -7,6 +7,7 @@ add_library(seekmap_eval_lib STATIC
   ko8_command.cc
   latency_stats.cc
   load_command.cc
+  localize_command.cc
   relations_command.cc
   relations_metric.cc
   rooms_command.cc

@@ -8,6 +8,7 @@
 #include "tools/eval/detect_command.h"
 #include "tools/eval/ko8_command.h"
 #include "tools/eval/load_command.h"
+#include "tools/eval/localize_command.h"
 #include "tools/eval/relations_command.h"
 #include "tools/eval/rooms_command.h"
 #include "tools/eval/rooms_score_command.h"
@@ -35,6 +36,8 @@ constexpr auto kSubcommands = std::to_array<Subcommand>({
      seekmap::eval::RunKo8Command},
     {"load", "gRPC load test of seekmapd; reports RPC latency and real-time loop misses",
      seekmap::eval::RunLoad},
+    {"localize", "localisation in a saved map over a CARMEN log (tracking, global search)",
+     seekmap::eval::RunLocalize},
     {"relations", "Kuemmerle et al. 2009 relations metric of estimated poses",
      seekmap::eval::RunRelations},
     {"slam", "graph SLAM over a CARMEN log; writes the pose of every scan", seekmap::eval::RunSlam},

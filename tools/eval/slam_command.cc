@@ -26,6 +26,7 @@ namespace {
 constexpr const char* kUsage =
     R"(usage: seekmap-eval slam --log FILE --out POSES.txt [--skip-malformed]
                          [--map-out PREFIX [--map-resolution M]]
+                         [--state-out FILE] [--until FRACTION]
 
 Runs seekmap's graph SLAM (local scan-to-submap matching, loop closure by
 branch and bound, sparse pose-graph optimisation on a background worker)
@@ -41,6 +42,11 @@ A malformed log line is an error with its line number unless
 With --map-out, also writes the occupancy grid of the optimised map in ROS
 map_server format: PREFIX.pgm + PREFIX.yaml (default 0.05 m per pixel).
 
+With --state-out, also writes the mapping state as SaveMap stores it
+(format 3: the SLAM map's nodes at their optimised poses), for
+seekmap-eval localize. --until F stops reading the log after the fraction F
+(0..1] of its bytes (e.g. map the first half, localise in the second).
+
 Score with: seekmap-eval relations --poses POSES.txt --relations FILE.relations
 )";
 
@@ -53,7 +59,8 @@ double PeakRssMiB() {
 }  // namespace
 
 int RunSlam(int argc, char** argv) {
-  std::string log_path, out_path, map_prefix;
+  std::string log_path, out_path, map_prefix, state_path;
+  double until = 1.0;
   double map_resolution_m = 0.05;
   bool skip_malformed = false;
   mapping::MapBuilderOptions options;
@@ -72,6 +79,14 @@ int RunSlam(int argc, char** argv) {
       map_resolution_m = std::stod(argv[++i]);
       if (!(map_resolution_m > 0.0)) {
         std::cerr << "seekmap-eval slam: --map-resolution must be > 0\n";
+        return 2;
+      }
+    } else if (arg == "--state-out" && i + 1 < argc) {
+      state_path = argv[++i];
+    } else if (arg == "--until" && i + 1 < argc) {
+      until = std::stod(argv[++i]);
+      if (!(until > 0.0 && until <= 1.0)) {
+        std::cerr << "seekmap-eval slam: --until must be in (0, 1]\n";
         return 2;
       }
     } else if (arg == "--skip-malformed") {
@@ -193,6 +208,11 @@ int RunSlam(int argc, char** argv) {
   const auto start = std::chrono::steady_clock::now();
   auto last_progress = start;
   while (true) {
+    if (until < 1.0 && replay->Progress().fraction >= until) {
+      // Stop reading; integrate what is queued.
+      while (queue.FreeSpace() != 4096) mapping_loop.Cycle();
+      break;
+    }
     intake.Cycle();
     mapping_loop.Cycle();
     const auto progress = replay->Progress();
@@ -243,6 +263,22 @@ int RunSlam(int argc, char** argv) {
         map_prefix, map_prefix, grid.width, grid.height, grid.resolution_m, grid.origin.x(),
         grid.origin.y(), map_builder->Lines().size(),
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  if (!state_path.empty()) {
+    daemon::MappingState state;
+    state.slam_map = std::make_shared<mapping::FrozenMap>(map_builder->Freeze());
+    state.laser_scans = static_cast<uint64_t>(map_builder->Stats().scans);
+    const std::string blob = daemon::SerializeMappingState(state);
+    std::ofstream state_out(state_path, std::ios::binary);
+    state_out << blob;
+    state_out.close();
+    if (!state_out) {
+      std::cerr << "seekmap-eval slam: cannot write " << state_path << "\n";
+      return 1;
+    }
+    std::cout << absl::StrFormat("state: %s, %zu nodes, %.1f MiB (format %u)\n", state_path,
+                                 state.slam_map->nodes.size(), blob.size() / 1048576.0,
+                                 daemon::kMappingFormatVersion);
   }
   const auto stats = map_builder->Stats();
   const auto progress = replay->Progress();
