@@ -51,6 +51,10 @@ LocalizerOptions::LocalizerOptions() {
   relocalization_matcher.angular_search_window_rad = M_PI;
   relocalization_matcher.min_score = 0.6;
   relocalization_voxel_filter = mapping.loop_closure_voxel_filter;
+  // Loop closure's search, wider in angle.
+  local_relocalization_matcher = mapping.loop_closure_matcher;
+  local_relocalization_matcher.angular_search_window_rad = 30.0 * M_PI / 180.0;
+  local_relocalization_matcher.min_score = relocalization_matcher.min_score;
 }
 
 bool LocalizerOptions::IsValid(std::string* error) const {
@@ -74,6 +78,10 @@ bool LocalizerOptions::IsValid(std::string* error) const {
   if (!relocalization_matcher.IsValid(&sub)) {
     return fail(absl::StrCat("relocalization_matcher.", sub));
   }
+  if (!local_relocalization_matcher.IsValid(&sub)) {
+    return fail(absl::StrCat("local_relocalization_matcher.", sub));
+  }
+  if (local_searches_before_global < 0) return fail("local_searches_before_global: must be >= 0");
   if (!relocalization_voxel_filter.IsValid(&sub)) {
     return fail(absl::StrCat("relocalization_voxel_filter.", sub));
   }
@@ -89,11 +97,15 @@ struct Localizer::Shared {
   Shared(slam::ProbabilityGrid g, const LocalizerOptions& options)
       : grid(std::move(g)), refiner(options.refiner) {}
 
-  // Global search: B&B over the map, then refinement on the denser cloud.
+  // B&B search (global over the map, or local around `around`), then
+  // refinement on the denser cloud.
   std::optional<slam::FastMatchResult> Search(const slam::PointCloud& search_points,
-                                              const slam::PointCloud& refine_points) const {
+                                              const slam::PointCloud& refine_points,
+                                              const std::optional<slam::Rigid2>& around) const {
     if (search_points.empty()) return std::nullopt;
-    std::optional<slam::FastMatchResult> match = matcher->Match(search_centre, search_points);
+    std::optional<slam::FastMatchResult> match = around.has_value()
+                                                     ? local_matcher->Match(*around, search_points)
+                                                     : matcher->Match(search_centre, search_points);
     if (!match.has_value()) return std::nullopt;
     match->pose = refiner.Refine(match->pose, match->pose, refine_points, grid);
     return match;
@@ -101,7 +113,8 @@ struct Localizer::Shared {
 
   const slam::ProbabilityGrid grid;
   const slam::ScanRefiner refiner;
-  std::unique_ptr<const slam::FastCorrelativeScanMatcher> matcher;
+  std::unique_ptr<const slam::FastCorrelativeScanMatcher> matcher;        // whole map
+  std::unique_ptr<const slam::FastCorrelativeScanMatcher> local_matcher;  // near a guess
   slam::Rigid2 search_centre;
 
   struct Found {
@@ -137,6 +150,8 @@ absl::StatusOr<std::unique_ptr<Localizer>> Localizer::Create(const LocalizerOpti
   slam::FastCorrelativeScanMatcherOptions matcher_options = options.relocalization_matcher;
   matcher_options.linear_search_window_m = std::max(half_w, half_h) + grid.resolution_m();
   shared->matcher = std::make_unique<slam::FastCorrelativeScanMatcher>(grid, matcher_options);
+  shared->local_matcher = std::make_unique<slam::FastCorrelativeScanMatcher>(
+      grid, options.local_relocalization_matcher);
   return std::unique_ptr<Localizer>(
       new Localizer(options, std::move(map), std::move(schedule), std::move(shared)));
 }
@@ -174,7 +189,8 @@ std::optional<slam::FastMatchResult> Localizer::Relocalize(const sensors::LaserS
   const slam::RangeData range_data = slam::ToRangeData(scan, options_.range_data);
   return shared_->Search(
       slam::AdaptiveVoxelFilter(range_data.returns, options_.relocalization_voxel_filter),
-      slam::AdaptiveVoxelFilter(range_data.returns, options_.range_data.adaptive_voxel_filter));
+      slam::AdaptiveVoxelFilter(range_data.returns, options_.range_data.adaptive_voxel_filter),
+      std::nullopt);
 }
 
 void Localizer::MaybeScheduleRelocalization(const sensors::LaserScan& scan,
@@ -187,15 +203,22 @@ void Localizer::MaybeScheduleRelocalization(const sensors::LaserScan& scan,
     shared_->busy = true;
   }
   scans_since_search_ = 0;
+  // Lost while tracking: search near the last hypothesis first (a wrong
+  // far-away look-alike cannot win there), the whole map after that.
+  std::optional<slam::Rigid2> around;
+  if (hypothesis.has_value() && local_searches_ < options_.local_searches_before_global) {
+    around = hypothesis;
+    ++local_searches_;
+  }
   const slam::RangeData range_data = slam::ToRangeData(scan, options_.range_data);
   auto task =
-      [shared = shared_, odometry_pose, hypothesis, margin = options_.relocalization_margin,
+      [shared = shared_, odometry_pose, hypothesis, around, margin = options_.relocalization_margin,
        search = slam::AdaptiveVoxelFilter(range_data.returns, options_.relocalization_voxel_filter),
        refine = slam::AdaptiveVoxelFilter(range_data.returns,
                                           options_.range_data.adaptive_voxel_filter)] {
         const auto start = std::chrono::steady_clock::now();
-        std::optional<slam::FastMatchResult> match = shared->Search(search, refine);
-        if (match.has_value() && hypothesis.has_value()) {
+        std::optional<slam::FastMatchResult> match = shared->Search(search, refine, around);
+        if (match.has_value() && hypothesis.has_value() && !around.has_value()) {
           const bool near =
               std::hypot(match->pose.x - hypothesis->x, match->pose.y - hypothesis->y) < 0.5 &&
               std::abs(slam::NormalizeAngle(match->pose.theta - hypothesis->theta)) <
@@ -274,7 +297,10 @@ absl::StatusOr<LocalizationResult> Localizer::AddScan(const sensors::LaserScan& 
     } else if (known.mean_probability >= options_.min_tracking_score) {
       pose = refined;
       bad_scans_ = 0;
-      if (++good_scans_ >= options_.confirm_after_good_scans) localized_ = true;
+      if (++good_scans_ >= options_.confirm_after_good_scans) {
+        localized_ = true;
+        local_searches_ = 0;
+      }
     } else {
       // A bad match (a changed scene, a wrong pose): the refined pose is
       // still the best guess near the prediction.

@@ -47,6 +47,11 @@ struct LocalizerOptions {
   // and every heading (Hess et al. 2016, Sec. V-C, with the window set to
   // the map), on a scan thinned to this cloud, then refinement.
   slam::FastCorrelativeScanMatcherOptions relocalization_matcher;
+  // Lost after tracking: the first searches look only this near the last
+  // pose hypothesis (default loop closure's 3 m, +-30 deg), and only after
+  // local_searches_before_global of them fail the whole map.
+  slam::FastCorrelativeScanMatcherOptions local_relocalization_matcher;
+  int local_searches_before_global = 10;
   slam::AdaptiveVoxelFilterOptions relocalization_voxel_filter;
   // A search result replaces the current pose hypothesis (the tracked or
   // dead-reckoned pose at the searched scan) only if it lies within
@@ -154,6 +159,7 @@ class Localizer {
   int bad_scans_ = 0;
   int good_scans_ = 0;
   int scans_since_search_ = 0;
+  int local_searches_ = 0;  // since the pose was last confirmed
 };
 
 }  // namespace seekmap::mapping

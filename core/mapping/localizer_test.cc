@@ -134,14 +134,14 @@ TEST(LocalizerTest, NoticesAKidnapAndRelocalises) {
   const Rigid2 elsewhere{2.8, -1.6, 2.5};
   bool lost = false;
   int k = 10;
-  for (; k < 60; ++k) {
+  for (; k < 160; ++k) {
     auto result = (*localizer)->AddScan(ScanAt(elsewhere, PathPose(9), 0.1 * k));
     ASSERT_TRUE(result.ok());
     if (!result->localized) lost = true;
     if (lost && result->localized) break;
   }
   ASSERT_TRUE(lost);
-  ASSERT_LT(k, 60) << "never relocalised";
+  ASSERT_LT(k, 160) << "never relocalised";
   auto result = (*localizer)->AddScan(ScanAt(elsewhere, PathPose(9), 0.1 * k + 0.1));
   ASSERT_TRUE(result.ok());
   EXPECT_TRUE(result->localized);

@@ -99,6 +99,8 @@ int RunLocalize(int argc, char** argv) {
         options.confirm_after_good_scans = static_cast<int>(v);
       } else if (key == "reloc_min_score") {
         options.relocalization_matcher.min_score = v;
+      } else if (key == "local_searches") {
+        options.local_searches_before_global = static_cast<int>(v);
       } else if (key == "margin") {
         options.relocalization_margin = v;
       } else if (key == "every") {
