@@ -179,6 +179,22 @@ int Commands::Status() {
   Field(out_, "uptime", FormatDuration(response.uptime_s()));
   Field(out_, "active map", response.active_map());
   Field(out_, "pose", response.has_pose() ? FormatPose(response.pose()) : "-");
+  switch (response.mapping_mode()) {
+    case v1::MAPPING_MODE_MAPPING:
+      Field(out_, "mode", "mapping");
+      break;
+    case v1::MAPPING_MODE_LOCALIZING:
+      Field(out_, "mode",
+            response.localized()
+                ? FormatNumber("localised in the map (score %.2f)", response.localization_score())
+                : std::string("localising: searching the map"));
+      break;
+    case v1::MAPPING_MODE_ODOMETRY:
+      Field(out_, "mode", "odometry only");
+      break;
+    default:
+      break;
+  }
   Field(out_, "healthy", YesNo(response.healthy()));
 
   out_ << "\n";
