@@ -126,6 +126,20 @@ int RunSlam(int argc, char** argv) {
         options.loop_closure_refiner.rotation_weight = v;
       else if (key == "reg_pred")
         options.local.regularize_towards_prediction = v != 0.0;
+      else if (key == "rtcsm_window")
+        options.local.correlative_scan_matcher.linear_search_window_m = v;
+      else if (key == "use_rtcsm")
+        options.local.use_correlative_scan_matcher = v != 0.0;
+      else if (key == "refiner_iterations")
+        options.local.scan_refiner.max_num_iterations = static_cast<int>(v);
+      else if (key == "missing_ray")
+        options.local.range_data.missing_data_ray_length_m = v;
+      else if (key == "voxel")
+        options.local.range_data.voxel_filter_size_m = v;
+      else if (key == "match_voxel")
+        options.local.range_data.adaptive_voxel_filter.max_length_m = v;
+      else if (key == "match_min_points")
+        options.local.range_data.adaptive_voxel_filter.min_num_points = static_cast<int>(v);
       else if (key == "rtcsm_t")
         options.local.correlative_scan_matcher.translation_delta_cost_weight = v;
       else if (key == "max_range")
