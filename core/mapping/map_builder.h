@@ -73,15 +73,14 @@ struct MapBuilderOptions {
   // Only submaps whose origin is within this distance of the node's current
   // global estimate are searched (Cartographer: 15 m).
   double max_constraint_distance_m = 15.0;
-  // Fraction of (node, submap) pairs searched (Cartographer: 0.3). 0.3:
-  // more loop closures make the map more consistent, which shows in the
-  // relations more than 30 s apart only (local SLAM is unchanged): intel
-  // 0.0197 -> 0.0190 m, ACES 0.0544 -> 0.0526 m on those, means 0.0154 ->
-  // 0.0152 m and 0.0357 -> 0.0356 m. Affordable since the search window is
-  // 3 m / 15 deg (with 7 m / 30 deg the worker fell minutes behind on
-  // intel): intel runs at ~30x real time instead of ~70x, fr-clinic at
-  // ~150x instead of ~170x, peak memory unchanged (matcher cache bound).
-  double sampling_ratio = 0.3;
+  // Fraction of (node, submap) pairs searched (Cartographer: 0.3). 0.3
+  // gives more loop closures and a slightly more consistent map, seen only
+  // in relations more than 30 s apart (intel 0.0197 -> 0.0190 m, ACES
+  // 0.0544 -> 0.0526 m; means 0.0154 -> 0.0152 m and 0.0357 -> 0.0356 m),
+  // but Intel then runs at 19-29x real time instead of 56-89x under load.
+  // 0.1 keeps the CPU for the robot's other loops (vision) for a 0.1 mm
+  // difference; --set sampling_ratio=0.3 reproduces the other side.
+  double sampling_ratio = 0.1;
   // Square-root information weights (residual multipliers) of the graph's
   // constraints, as Cartographer's *_weight options.
   double intra_submap_translation_weight = 5e2;

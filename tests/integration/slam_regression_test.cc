@@ -55,8 +55,9 @@ TEST(SlamRegressionTest, IntelPrefixAccuracyAndPoseCount) {
     ASSERT_EQ(scans, 4000);
   }
   const std::string poses = dir + "/poses.txt";
-  auto [status, out] = testing::RunCommand(
-      {testing::BinaryPath("seekmap-eval"), "slam", "--log", prefix, "--out", poses});
+  const std::string state = dir + "/intel_prefix.state";
+  auto [status, out] = testing::RunCommand({testing::BinaryPath("seekmap-eval"), "slam", "--log",
+                                            prefix, "--out", poses, "--state-out", state});
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << out;
   EXPECT_THAT(out, ::testing::HasSubstr("real-time factor"));
 
@@ -81,6 +82,30 @@ TEST(SlamRegressionTest, IntelPrefixAccuracyAndPoseCount) {
             << out << rout;
   EXPECT_LT(translational, SLAM_PREFIX_MAX_TRANSLATIONAL_M);
   EXPECT_LT(rotational, SLAM_PREFIX_MAX_ROTATIONAL_DEG);
+
+  // Localisation in the saved map over the same scans, from an unknown
+  // start (global search first): nearly every scan localised, as accurate
+  // as mapping. Measured: all but the first 3 scans, 0.0143 m on the whole
+  // log; the bounds are the mapping ones.
+  const std::string localized = dir + "/localized.txt";
+  auto [lstatus, lout] =
+      testing::RunCommand({testing::BinaryPath("seekmap-eval"), "localize", "--state", state,
+                           "--log", prefix, "--out", localized});
+  ASSERT_TRUE(WIFEXITED(lstatus) && WEXITSTATUS(lstatus) == 0) << lout;
+  int localized_lines = 0;
+  {
+    std::ifstream in(localized);
+    std::string line;
+    while (std::getline(in, line)) ++localized_lines;
+  }
+  EXPECT_GE(localized_lines, 3950) << lout;
+  auto [rlstatus, rlout] =
+      testing::RunCommand({testing::BinaryPath("seekmap-eval"), "relations", "--poses", localized,
+                           "--relations", data + "/intel.relations", "--allow-missing"});
+  ASSERT_TRUE(WIFEXITED(rlstatus) && WEXITSTATUS(rlstatus) == 0) << rlout;
+  std::cout << lout << rlout;
+  EXPECT_LT(MeanAfter(rlout, "translational error [m]"), SLAM_PREFIX_MAX_TRANSLATIONAL_M);
+  EXPECT_LT(MeanAfter(rlout, "rotational error [deg]"), SLAM_PREFIX_MAX_ROTATIONAL_DEG);
 }
 
 }  // namespace
