@@ -1,10 +1,12 @@
 // RFCH detector speed (seed: 3-10 Hz at 320x240 on a 3 GHz PC). Baseline in
 // the same run: BM_VotesNaive builds each window's histogram from its
-// pixels; BM_Votes uses the cell-block decomposition (rfch_detector.h).
-// The ratio naive/fast is printed at the end.
-#include <chrono>
+// pixels; BM_Votes uses the cell-block decomposition with run-pair counts
+// (rfch_detector.h). Both are single-threaded; the ratio naive/fast printed
+// at the end is of thread CPU time (robust against other load on the
+// machine), as are the shares of the one-object pipeline.
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <map>
 #include <random>
 #include <string>
@@ -110,7 +112,15 @@ const LabelImage& Labels() {
   return labels;
 }
 
-double g_fast_seconds = 0, g_naive_seconds = 0;
+double ThreadCpuSeconds() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+// Thread CPU seconds per call, set by the benchmarks below.
+double g_fast_seconds = 0, g_naive_seconds = 0, g_descriptor_seconds = 0, g_quantise_seconds = 0;
+VoteStats g_stats;  // of the last BM_Votes320 call
 
 // The whole pipeline of one object at 320x240: descriptors, quantisation, votes.
 void BM_OneObject320(benchmark::State& state) {
@@ -128,20 +138,24 @@ BENCHMARK(BM_OneObject320)->Unit(benchmark::kMillisecond);
 
 // Shares of BM_OneObject320.
 void BM_Descriptors320(benchmark::State& state) {
+  const double start = ThreadCpuSeconds();
   for (auto _ : state) {
     DescriptorImage d = *ComputeDescriptors(TestScene(320), Model(0).descriptors);
     benchmark::DoNotOptimize(d.data.data());
   }
+  g_descriptor_seconds = (ThreadCpuSeconds() - start) / state.iterations();
 }
 BENCHMARK(BM_Descriptors320)->Unit(benchmark::kMillisecond);
 
 void BM_Quantise320(benchmark::State& state) {
   const DescriptorImage d = *ComputeDescriptors(TestScene(320), Model(0).descriptors);
+  const double start = ThreadCpuSeconds();
   for (auto _ : state) {
     LabelImage l;
     Quantiser(Model(0).clusters).Quantise(d.data.data(), d.width, d.height, &l);
     benchmark::DoNotOptimize(l.labels.data());
   }
+  g_quantise_seconds = (ThreadCpuSeconds() - start) / state.iterations();
   int fg = 0;
   for (const int16_t v : Labels().labels) fg += v >= 0;
   state.counters["object_px_share"] = static_cast<double>(fg) / Labels().labels.size();
@@ -162,33 +176,34 @@ BENCHMARK(BM_QuantiseExhaustive320)->Unit(benchmark::kMillisecond);
 
 // Histograms + matching (the vote matrix from a label image).
 void BM_Votes320(benchmark::State& state) {
-  const auto start = std::chrono::steady_clock::now();
-  int64_t n = 0;
+  const LabelImage& labels = Labels();
+  const double start = ThreadCpuSeconds();
   for (auto _ : state) {
-    VoteMatrix v = ComputeVotes(Labels(), Model(0), DetectorOptions());
+    VoteMatrix v = ComputeVotes(labels, Model(0), DetectorOptions());
     benchmark::DoNotOptimize(v.votes.data());
-    ++n;
   }
-  g_fast_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / n;
+  g_fast_seconds = (ThreadCpuSeconds() - start) / state.iterations();
+  VoteMatrix v = ComputeVotes(labels, Model(0), DetectorOptions(), &g_stats);
+  benchmark::DoNotOptimize(v.votes.data());
+  state.counters["runs"] = static_cast<double>(g_stats.runs);
+  state.counters["run_pairs"] = static_cast<double>(g_stats.run_pairs);
+  state.counters["block_entries"] = static_cast<double>(g_stats.block_entries);
 }
 BENCHMARK(BM_Votes320)->Unit(benchmark::kMillisecond);
 
 void BM_VotesNaive320(benchmark::State& state) {
-  const auto start = std::chrono::steady_clock::now();
-  int64_t n = 0;
+  const LabelImage& labels = Labels();
+  const double start = ThreadCpuSeconds();
   for (auto _ : state) {
-    VoteMatrix v = ComputeVotesNaive(Labels(), Model(0), DetectorOptions());
+    VoteMatrix v = ComputeVotesNaive(labels, Model(0), DetectorOptions());
     benchmark::DoNotOptimize(v.votes.data());
-    ++n;
   }
-  g_naive_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / n;
+  g_naive_seconds = (ThreadCpuSeconds() - start) / state.iterations();
 }
 BENCHMARK(BM_VotesNaive320)->Unit(benchmark::kMillisecond);
 
-// Matching alone: the vote matrix of a scene without object pixels has
-// empty blocks, so this is (nearly) the dense matching of every window.
+// A scene without object pixels: empty blocks, so (for intersection, which
+// matches only non-zero bins) the fixed per-call cost.
 void BM_VotesMatchOnly320(benchmark::State& state) {
   LabelImage empty = Labels();
   std::fill(empty.labels.begin(), empty.labels.end(), static_cast<int16_t>(kBackgroundLabel));
@@ -226,12 +241,33 @@ int main(int argc, char** argv) {
   using seekmap::vision::g_naive_seconds;
   std::printf("input: %s\n", seekmap::vision::UseKo8() ? "KO8 cup_001 scene, KO8 training images"
                                                        : "synthetic (KO8 not found)");
+  using seekmap::vision::g_descriptor_seconds;
+  using seekmap::vision::g_quantise_seconds;
+  using seekmap::vision::g_stats;
   if (g_fast_seconds > 0 && g_naive_seconds > 0) {
     std::printf(
-        "vote matrix 320x240 (6D, N=80, d_max=10, window 40/20): fast %.3f ms (%.0f Hz), "
-        "naive %.3f ms, naive/fast = %.1fx\n",
+        "vote matrix 320x240 (6D, N=80, d_max=10, window 40/20), thread CPU time: fast %.3f ms "
+        "(%.0f Hz), naive %.3f ms, naive/fast = %.1fx\n",
         1e3 * g_fast_seconds, 1.0 / g_fast_seconds, 1e3 * g_naive_seconds,
         g_naive_seconds / g_fast_seconds);
+    const double votes =
+        g_stats.runs_seconds + g_stats.histogram_seconds + g_stats.matching_seconds;
+    std::printf(
+        "vote matrix phases (one call): runs %.3f ms (%.0f%%), histogram %.3f ms (%.0f%%), "
+        "matching %.3f ms (%.0f%%)\n",
+        1e3 * g_stats.runs_seconds, 100 * g_stats.runs_seconds / votes,
+        1e3 * g_stats.histogram_seconds, 100 * g_stats.histogram_seconds / votes,
+        1e3 * g_stats.matching_seconds, 100 * g_stats.matching_seconds / votes);
+    if (g_descriptor_seconds > 0 && g_quantise_seconds > 0) {
+      const double total = g_descriptor_seconds + g_quantise_seconds + g_fast_seconds;
+      std::printf(
+          "one object 320x240: descriptors %.3f ms (%.0f%%), quantisation %.3f ms (%.0f%%), "
+          "histogram %.0f%%, matching %.0f%% (of %.3f ms)\n",
+          1e3 * g_descriptor_seconds, 100 * g_descriptor_seconds / total, 1e3 * g_quantise_seconds,
+          100 * g_quantise_seconds / total,
+          100 * g_fast_seconds * (g_stats.runs_seconds + g_stats.histogram_seconds) / votes / total,
+          100 * g_fast_seconds * g_stats.matching_seconds / votes / total, 1e3 * total);
+    }
   }
   return 0;
 }

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
 #include <limits>
 #include <thread>
 #include <utility>
@@ -67,6 +70,35 @@ float Match(const std::vector<float>& model, const float* weights, int32_t* coun
     }
   }
   return 1.0f - 0.5f * s;
+}
+
+// Match for kIntersection over the bins set in `present` (num_words
+// 64-bit words, bin b = bit b % 64 of word b / 64), ascending. Bit-identical
+// to Match when every other bin has count 0: each skipped term is
+// min(model, 0) (times a finite weight) = +0, and adding +0 to a sum of
+// non-negative terms leaves it unchanged. Resets those counts and bits.
+float MatchPresent(const std::vector<float>& model, const float* weights, int32_t* counts,
+                   float inv_pairs, uint64_t* present, int num_words) {
+  float s = 0;
+  for (int i = 0; i < num_words; ++i) {
+    uint64_t bits = present[i];
+    present[i] = 0;
+    while (bits != 0) {
+      const int b = i * 64 + __builtin_ctzll(bits);
+      bits &= bits - 1;
+      const float hw = static_cast<float>(counts[b]) * inv_pairs;
+      counts[b] = 0;
+      const float m = std::min(model[b], hw);
+      s += weights != nullptr ? m * weights[b] : m;
+    }
+  }
+  return s;
+}
+
+double ThreadCpuSeconds() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 VoteMatrix EmptyMatrix(const LabelImage& labels, const DetectorOptions& options) {
@@ -185,7 +217,7 @@ VoteMatrix ComputeVotesNaive(const LabelImage& labels, const ObjectModel& model,
 }
 
 VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
-                        const DetectorOptions& options) {
+                        const DetectorOptions& options, VoteStats* stats) {
   VoteMatrix m = EmptyMatrix(labels, options);
   if (m.votes.empty()) return m;
   const int n = model.clusters.size();
@@ -198,6 +230,7 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   const std::vector<int32_t> bins = PairBinTable(n);
   const float inv_pairs = 1.0f / static_cast<float>(WindowPairCount(
                                      options.window_px, options.WindowHeight(), offsets));
+  const double t0 = stats != nullptr ? ThreadCpuSeconds() : 0;
 
   // Canonical cell offsets r = (rx, ry): ry in [0, R], rx in [-R, R], with
   // ry > 0 or rx >= 0, R = min(k - 1, ceil(d_max / step)). Index
@@ -212,71 +245,170 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   std::vector<std::vector<std::pair<int32_t, int32_t>>> blocks(static_cast<size_t>(ncx) * ncy *
                                                                num_rel);
 
-  // Per-cell dense scratch, one per relative offset incl. the non-canonical
-  // same-row ones to the left (rx < 0, ry = 0), stored at index
-  // rel_index(rx, 0) < rel_index(0, 0), unused otherwise.
-  std::vector<int32_t> scratch(static_cast<size_t>(num_rel) * nbins, 0);
-  std::vector<std::vector<int32_t>> touched(num_rel);
-  // rel_of[(uy * step + ux) * num_offsets + o]: relative-offset index of the
-  // pair (p, p + o) for p at (ux, uy) inside its cell, -1 beyond the reach;
-  // linear[o]: o as an index offset. No division in the pair loop.
-  const int num_offsets = static_cast<int>(offsets.size());
-  std::vector<int16_t> rel_of(static_cast<size_t>(step) * step * num_offsets);
-  std::vector<int> linear(num_offsets);
-  for (int o = 0; o < num_offsets; ++o) {
-    linear[o] = offsets[o].dy * labels.width + offsets[o].dx;
+  // Per row distance dy the offsets' dx form one interval [dx_lo, dx_hi]
+  // (PairOffsets: a half disc; d_max 0: dy = 0, dx in [0, 0]).
+  int max_dy = 0;
+  for (const PairOffset& o : offsets) max_dy = std::max(max_dy, o.dy);
+  std::vector<int> dx_lo(max_dy + 1, std::numeric_limits<int>::max()),
+      dx_hi(max_dy + 1, std::numeric_limits<int>::min()), dx_count(max_dy + 1, 0);
+  for (const PairOffset& o : offsets) {
+    dx_lo[o.dy] = std::min(dx_lo[o.dy], o.dx);
+    dx_hi[o.dy] = std::max(dx_hi[o.dy], o.dx);
+    ++dx_count[o.dy];
   }
-  auto floor_div = [](int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); };
-  for (int uy = 0; uy < step; ++uy) {
-    for (int ux = 0; ux < step; ++ux) {
-      for (int o = 0; o < num_offsets; ++o) {
-        const int rx = floor_div(ux + offsets[o].dx, step),
-                  ry = floor_div(uy + offsets[o].dy, step);
-        rel_of[(static_cast<size_t>(uy) * step + ux) * num_offsets + o] =
-            static_cast<int16_t>(rx > reach || rx < -reach || ry > reach ? -1 : rel_index(rx, ry));
-      }
+  int max_dx = 0;
+  for (int dy = 0; dy <= max_dy; ++dy) {
+    if (dx_count[dy] != dx_hi[dy] - dx_lo[dy] + 1) {
+      std::fprintf(stderr, "ComputeVotes: pair offsets of row %d are not an interval\n", dy);
+      std::abort();
+    }
+    max_dx = std::max({max_dx, dx_hi[dy], -dx_lo[dy]});
+  }
+
+  // Pair counts between two runs in O(1) without branches: with
+  // ramp_nb(k) = sum_{u=1..k} clamp(u, 0, nb), the pairs (x1 in run a,
+  // x2 in run b) with x2 - x1 <= t number
+  // P(t) = ramp(a.end + t - b.begin + 1) - ramp(a.begin + t - b.begin),
+  // and those with x2 - x1 in [lo, hi] P(hi) - P(lo - 1). ramp is tabulated:
+  // ramp_table[nb * ramp_stride + k + ramp_origin] for every k that occurs
+  // (-(2 max_dx + step) <= k <= 2 step + 2 max_dx).
+  const int ramp_origin = 2 * step + 2 * max_dx + 4;
+  const int ramp_stride = 2 * ramp_origin + 1;
+  std::vector<int32_t> ramp_table(static_cast<size_t>(step + 1) * ramp_stride);
+  for (int nb = 1; nb <= step; ++nb) {
+    for (int i = 0; i < ramp_stride; ++i) {
+      const int k = i - ramp_origin;
+      const int c = std::clamp(k, 0, nb);
+      ramp_table[static_cast<size_t>(nb) * ramp_stride + i] =
+          c * (c + 1) / 2 + std::max(k - nb, 0) * nb;
     }
   }
-  const int16_t* lab = labels.labels.data();
-  std::vector<int> pixels;  // non-background pixel indices of one cell
+
+  // Per-cell dense scratch, one row of slot_stride per relative offset incl.
+  // the non-canonical same-row ones to the left (rx < 0, ry = 0), stored at
+  // index rel_index(rx, 0) < rel_index(0, 0). Slot nbins is a trash bin for
+  // pairs that are not counted (see count_bins). touched: the scratch
+  // indices made non-zero since the last flush, each once (every add >= 1).
+  int slot_shift = 0;
+  while ((1 << slot_shift) < nbins + 1) ++slot_shift;
+  const int slot_stride = 1 << slot_shift, trash = nbins;
+  std::vector<int32_t> scratch(static_cast<size_t>(num_rel) * slot_stride, 0);
+  std::vector<int32_t> touched(static_cast<size_t>(num_rel) * slot_stride);
+
+  // Runs: maximal horizontal stretches of one non-background label inside
+  // one cell row segment (cut at cell borders and at x_end), row by row.
+  // Background pixels are never visited again. For a row y and x in
+  // [0, x_end]: ends_from[y * (x_end + 1) + x] = the first run of the row
+  // ending at or after x, starts_from[...] = the first beginning at or
+  // after x (the row's end index when there is none).
+  struct Run {
+    int begin, end;
+  };
+  struct RunData {
+    int32_t label;
+    int32_t ramp_offset;  // nb * ramp_stride + ramp_origin - begin
+    int32_t cell_slot;    // cell column * slot_stride
+  };
+  std::vector<Run> runs;
+  std::vector<RunData> run_data;
+  runs.reserve(static_cast<size_t>(x_end) * y_end / 4);
+  run_data.reserve(runs.capacity());
+  const size_t row_len = static_cast<size_t>(x_end) + 1;
+  std::vector<int32_t> ends_from(row_len * y_end), starts_from(row_len * y_end);
+  for (int y = 0; y < y_end; ++y) {
+    const int16_t* row = labels.labels.data() + static_cast<size_t>(y) * labels.width;
+    int32_t* ef = ends_from.data() + y * row_len;
+    int32_t* sf = starts_from.data() + y * row_len;
+    for (int cx = 0; cx < ncx; ++cx) {
+      const int cell_end = (cx + 1) * step;
+      for (int x = cx * step; x < cell_end;) {
+        const int a = row[x];
+        int e = x + 1;
+        while (e < cell_end && row[e] == a) ++e;
+        const int32_t index = static_cast<int32_t>(runs.size());
+        if (a >= 0) {
+          runs.push_back({x, e - 1});
+          run_data.push_back({a, (e - x) * ramp_stride + ramp_origin - x, cx * slot_stride});
+        }
+        for (int i = x; i < e; ++i) {
+          ef[i] = index;
+          sf[i] = index + (a >= 0 && i > x ? 1 : 0);
+        }
+        x = e;
+      }
+    }
+    ef[x_end] = sf[x_end] = static_cast<int32_t>(runs.size());
+  }
+  const double t1 = stats != nullptr ? ThreadCpuSeconds() : 0;
+  int64_t run_pairs = 0;
+
+  // Intersection: a bin the model lacks adds min(0, h) = 0 whatever its
+  // count, so its pairs are not counted (they go to the trash slot) and
+  // matching visits only the bins counted. Chi-square needs every bin.
+  const bool sparse = options.similarity == Similarity::kIntersection;
+  std::vector<int32_t> count_bins = bins;
+  if (sparse) {
+    for (int32_t& bin : count_bins) {
+      if (!(model.histogram[bin] > 0)) bin = trash;
+    }
+  }
+  const int32_t* ramp = ramp_table.data();
+  // Some pairs join cells too far apart for any window (they are dropped).
+  const bool reach_limited = reach < (max_dx + step - 1) / step;
   for (int cy = 0; cy < ncy; ++cy) {
     for (int cx = 0; cx < ncx; ++cx) {
-      pixels.clear();
+      int32_t num_touched = 0;
       for (int y = cy * step; y < (cy + 1) * step; ++y) {
-        const int16_t* row = lab + static_cast<size_t>(y) * labels.width;
-        for (int x = cx * step; x < (cx + 1) * step; ++x) {
-          if (row[x] >= 0) pixels.push_back(y * labels.width + x);
-        }
-      }
-      if (pixels.empty()) continue;
-      // Cells whose d_max neighbourhood stays inside the grid area need no
-      // bounds checks.
-      const bool interior = cx * step - model.d_max_px >= 0 &&
-                            (cx + 1) * step + model.d_max_px <= x_end &&
-                            (cy + 1) * step + model.d_max_px <= y_end;
-      for (const int p : pixels) {
-        const int px = p % labels.width, py = p / labels.width;
-        const int16_t* rel =
-            rel_of.data() +
-            (static_cast<size_t>(py - cy * step) * step + (px - cx * step)) * num_offsets;
-        const int32_t* arow = bins.data() + static_cast<size_t>(lab[p]) * n;
-        for (int o = 0; o < num_offsets; ++o) {
-          if (!interior) {
-            const int qx = px + offsets[o].dx, qy = py + offsets[o].dy;
-            if (qx < 0 || qx >= x_end || qy >= y_end) continue;
+        const int32_t* ef = ends_from.data() + y * row_len;
+        const int32_t r1_end = ef[(cx + 1) * step];
+        for (int32_t r1 = ef[cx * step]; r1 < r1_end; ++r1) {
+          const Run run1 = runs[r1];
+          const int32_t* arow = count_bins.data() + static_cast<size_t>(run_data[r1].label) * n;
+          const int n1 = run1.end - run1.begin;  // length - 1
+          for (int dy = 0; dy <= max_dy; ++dy) {
+            const int y2 = y + dy;
+            if (y2 >= y_end) break;
+            const int ry = y2 / step - cy;
+            if (ry > reach) break;
+            const int lo = dx_lo[dy], hi = dx_hi[dy];
+            // Candidates: the runs of row y2 meeting [begin + lo, end + hi].
+            const int from = std::clamp(run1.begin + lo, 0, x_end);
+            const int to = std::clamp(run1.end + hi + 1, 0, x_end);
+            const int32_t r2_begin = ends_from[y2 * row_len + from];
+            const int32_t r2_end = starts_from[y2 * row_len + to];
+            run_pairs += r2_end - r2_begin;
+            // P(hi) - P(lo - 1) as four ramp lookups at k = q - b.begin.
+            const int q1 = run1.begin + hi + n1 + 1, q2 = run1.begin + hi;
+            const int q3 = run1.begin + lo + n1, q4 = run1.begin + lo - 1;
+            // Scratch index of (rx, ry, bin) = base + rx' * slot_stride + bin
+            // with rx' the run's cell column.
+            const int base = rel_index(-cx, ry) * slot_stride;
+            for (int32_t r2 = r2_begin; r2 < r2_end; ++r2) {
+              const RunData& d = run_data[r2];
+              if (reach_limited) {
+                const int rx = (d.cell_slot >> slot_shift) - cx;
+                if (rx > reach || rx < -reach) continue;
+              }
+              const int32_t* rt = ramp + d.ramp_offset;
+              const int32_t count = rt[q1] - rt[q2] - rt[q3] + rt[q4];
+              const int32_t slot = base + d.cell_slot + arow[d.label];
+              int32_t& cnt = scratch[slot];
+              // Branch-free append of a newly touched slot.
+              touched[num_touched] = slot;
+              num_touched += cnt == 0;
+              cnt += count;
+            }
           }
-          const int b = lab[p + linear[o]];
-          const int ri = rel[o];
-          if (b < 0 || ri < 0) continue;
-          const int bin = arow[b];
-          int32_t& cnt = scratch[static_cast<size_t>(ri) * nbins + bin];
-          if (cnt++ == 0) touched[ri].push_back(bin);
         }
       }
       // Flush: canonical offsets to this cell's blocks, same-row left ones
       // to the left neighbour's (rx' = -rx, 0) block.
-      for (int ri = 0; ri < num_rel; ++ri) {
-        if (touched[ri].empty()) continue;
+      for (int32_t i = 0; i < num_touched; ++i) {
+        const int32_t slot = touched[i];
+        const int ri = slot >> slot_shift, bin = slot & (slot_stride - 1);
+        const int32_t count = scratch[slot];
+        scratch[slot] = 0;
+        if (bin == trash) continue;
         const int ry = ri / span, rx = ri % span - reach;
         size_t block;
         if (ry == 0 && rx < 0) {
@@ -284,21 +416,18 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
         } else {
           block = (static_cast<size_t>(cy) * ncx + cx) * num_rel + ri;
         }
-        auto& list = blocks[block];
-        int32_t* s = scratch.data() + static_cast<size_t>(ri) * nbins;
-        for (const int32_t bin : touched[ri]) {
-          list.emplace_back(bin, s[bin]);
-          s[bin] = 0;
-        }
-        touched[ri].clear();
+        blocks[block].emplace_back(bin, count);
       }
     }
   }
+  const double t2 = stats != nullptr ? ThreadCpuSeconds() : 0;
 
   std::vector<float> weights;
   if (options.scene_ratio != SceneWeighting::kNone) {
     // The scene's histogram is the sum of all blocks (every pair of the grid
-    // area when d_max <= (k - 1) * step, as the naive path counts them).
+    // area when d_max <= (k - 1) * step, as the naive path counts them);
+    // under intersection the bins the model lacks are missing, and their
+    // weights are never used.
     std::vector<int64_t> scene(nbins, 0);
     for (const auto& list : blocks) {
       for (const auto& [bin, cnt] : list) scene[bin] += cnt;
@@ -311,7 +440,13 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
     weights = SceneRatioWeights(model.histogram, scene, pairs, options.scene_ratio);
   }
 
+  // Windows: the sum of the blocks of their cell pairs. For intersection
+  // only the bins with a non-zero count are matched, in ascending order
+  // (a bitmap of them), which adds the same non-zero terms in the same order
+  // as Match: bit-identical votes.
   std::vector<int32_t> acc(nbins, 0);
+  std::vector<uint64_t> present((nbins + 63) / 64, 0);
+  const float* w = weights.empty() ? nullptr : weights.data();
   for (int r = 0; r < m.rows; ++r) {
     for (int c = 0; c < m.cols; ++c) {
       for (int j = 0; j < ky; ++j) {
@@ -324,15 +459,32 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
               if (bx < 0 || bx >= kx || by >= ky) continue;
               const auto& list =
                   blocks[(static_cast<size_t>(ay) * ncx + ax) * num_rel + rel_index(rx, ry)];
-              for (const auto& [bin, cnt] : list) acc[bin] += cnt;
+              for (const auto& [bin, cnt] : list) {
+                acc[bin] += cnt;
+                present[bin >> 6] |= uint64_t{1} << (bin & 63);
+              }
             }
           }
         }
       }
-      m.votes[static_cast<size_t>(r) * m.cols + c] =
-          Match(model.histogram, weights.empty() ? nullptr : weights.data(), acc.data(), inv_pairs,
-                options.similarity);
+      float& vote = m.votes[static_cast<size_t>(r) * m.cols + c];
+      if (sparse) {
+        vote = MatchPresent(model.histogram, w, acc.data(), inv_pairs, present.data(),
+                            static_cast<int>(present.size()));
+      } else {
+        vote = Match(model.histogram, w, acc.data(), inv_pairs, options.similarity);
+        std::fill(present.begin(), present.end(), 0);
+      }
     }
+  }
+  if (stats != nullptr) {
+    stats->runs_seconds = t1 - t0;
+    stats->histogram_seconds = t2 - t1;
+    stats->matching_seconds = ThreadCpuSeconds() - t2;
+    stats->runs = static_cast<int64_t>(runs.size());
+    stats->run_pairs = run_pairs;
+    stats->block_entries = 0;
+    for (const auto& list : blocks) stats->block_entries += static_cast<int64_t>(list.size());
   }
   return m;
 }

@@ -8,14 +8,21 @@
 // pair within d_max belongs to one unordered cell pair (c, c + r) with a
 // canonical relative offset r (r.y > 0, or r.y == 0 and r.x >= 0). The pair
 // counts of each such block (cell, r) are accumulated ONCE per scene as
-// sparse (bin, count) lists, enumerating only non-background pixels; a
-// window's histogram is then the sum of the blocks of the cell pairs inside
-// it (for K = 2: 4 cells + 6 cell pairs). Matching runs over the dense
-// histogram. ComputeVotesNaive enumerates each window's pairs directly; both
-// give identical integer counts, hence identical votes.
+// sparse (bin, count) lists; a window's histogram is then the sum of the
+// blocks of the cell pairs inside it (for K = 2: 4 cells + 6 cell pairs).
+// Pairs are not enumerated pixel by pixel: each row is run-length encoded
+// (runs of one label, cut at cell borders, background dropped), and for two
+// runs in rows dy apart the pixel pairs whose dx lies in the offsets'
+// interval [lo(dy), hi(dy)] are counted in O(1) from a tabulated ramp sum.
+// For intersection, label pairs the model lacks are not counted (they add
+// min(0, h) = 0) and only a window's non-zero bins are matched, in bin
+// order. ComputeVotesNaive enumerates each window's pairs directly; both
+// give identical integer counts and sum the same terms in the same order,
+// hence bit-identical votes.
 #ifndef SEEKMAP_CORE_VISION_RFCH_DETECTOR_H_
 #define SEEKMAP_CORE_VISION_RFCH_DETECTOR_H_
 
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
@@ -86,10 +93,22 @@ struct Hypothesis {
 // The options a model is searched with (resolves window_object_fraction).
 DetectorOptions EffectiveOptions(const ObjectModel& model, const DetectorOptions& options);
 
+// Where ComputeVotes spends its time (thread CPU seconds) and how much work
+// the scene gave it; for benchmarks.
+struct VoteStats {
+  double runs_seconds = 0;       // run-length encoding of the label image
+  double histogram_seconds = 0;  // pair counts of the cell blocks
+  double matching_seconds = 0;   // window sums of blocks and similarity
+  int64_t runs = 0;              // non-background runs
+  int64_t run_pairs = 0;         // run pairs counted in closed form
+  int64_t block_entries = 0;     // (bin, count) entries of all blocks
+};
+
 // Votes of all windows fully inside `labels` (quantised with model.clusters).
-// `options` must be valid and already effective (EffectiveOptions).
+// `options` must be valid and already effective (EffectiveOptions). `stats`
+// (optional) receives the phase times and work counts.
 VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
-                        const DetectorOptions& options);
+                        const DetectorOptions& options, VoteStats* stats = nullptr);
 // Same, each window's histogram built from its pixels: baseline and test
 // reference.
 VoteMatrix ComputeVotesNaive(const LabelImage& labels, const ObjectModel& model,

@@ -10,8 +10,10 @@ namespace {
 
 // A model with n clusters and a random normalised histogram; only the
 // cluster count matters to the vote computation.
-ObjectModel RandomModel(int n, int d_max, uint64_t seed) {
+// zero_fraction of the bins are left empty (label pairs the object lacks).
+ObjectModel RandomModel(int n, int d_max, uint64_t seed, double zero_fraction = 0.0) {
   std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
   ObjectModel m;
   m.name = "random";
   m.d_max_px = d_max;
@@ -21,7 +23,7 @@ ObjectModel RandomModel(int n, int d_max, uint64_t seed) {
   m.histogram.resize(NumPairBins(n));
   double sum = 0;
   for (float& h : m.histogram) {
-    h = static_cast<float>(rng() % 1000);
+    h = u(rng) < zero_fraction ? 0.0f : static_cast<float>(rng() % 1000);
     sum += h;
   }
   for (float& h : m.histogram) h = static_cast<float>(h / sum * 0.7);
@@ -30,7 +32,8 @@ ObjectModel RandomModel(int n, int d_max, uint64_t seed) {
   return m;
 }
 
-LabelImage RandomLabels(int w, int h, int n, double background, uint64_t seed) {
+// noise: the share of pixels with a random label instead of their patch's.
+LabelImage RandomLabels(int w, int h, int n, double background, uint64_t seed, double noise = 0.3) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
   LabelImage l;
@@ -41,9 +44,10 @@ LabelImage RandomLabels(int w, int h, int n, double background, uint64_t seed) {
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
       const int patch = static_cast<int>((x / 7) * 31 + (y / 5) * 17) % n;
-      const int label = u(rng) < 0.3 ? static_cast<int>(rng() % n) : patch;
+      const int label = u(rng) < noise ? static_cast<int>(rng() % n) : patch;
+      const bool bg = background >= 1.0 || u(rng) < background;
       l.labels[static_cast<size_t>(y) * w + x] =
-          static_cast<int16_t>(u(rng) < background ? kBackgroundLabel : label);
+          static_cast<int16_t>(bg ? kBackgroundLabel : label);
     }
   }
   return l;
@@ -92,6 +96,58 @@ TEST(RfchDetectorTest, FastVotesEqualNaiveVotesExactly) {
     for (const float v : fast.votes) max_vote = std::max<double>(max_vote, v);
     EXPECT_GT(max_vote, 0.0);
   }
+}
+
+// The run-length path: long runs (no noise, runs as long as a cell), short
+// ones (all noise), models lacking most label pairs (the skipped bins of
+// intersection), backgrounds from none to all, d_max beyond the cell reach
+// (pairs between cells no window holds), steps that do not divide the image.
+TEST(RfchDetectorTest, FastVotesEqualNaiveVotesOnRunsSparseModelsAndBackground) {
+  struct RunCase {
+    int n, d_max, window, step, width, height;
+    Similarity similarity;
+    SceneWeighting scene_ratio;
+    double background, noise, zero_fraction;
+  };
+  const RunCase cases[] = {
+      {80, 10, 40, 20, 320, 240, Similarity::kIntersection, SceneWeighting::kNone, 0.6, 0.3, 0.7},
+      {80, 10, 40, 20, 161, 127, Similarity::kIntersection, SceneWeighting::kNone, 0.0, 0.0, 0.3},
+      {12, 10, 40, 20, 161, 127, Similarity::kIntersection, SceneWeighting::kContrast, 0.1, 0.0,
+       0.5},
+      {50, 10, 40, 20, 150, 100, Similarity::kChiSquare, SceneWeighting::kNone, 0.3, 1.0, 0.5},
+      {30, 25, 40, 20, 150, 110, Similarity::kIntersection, SceneWeighting::kNone, 0.2, 0.1,
+       0.2},  // reach 1 < ceil(25 / 20)
+      {30, 13, 24, 8, 101, 77, Similarity::kIntersection, SceneWeighting::kRatio, 0.4, 0.2,
+       0.4},  // 3x3 cells of 8 px, reach 2
+      {30, 3, 12, 4, 64, 48, Similarity::kIntersection, SceneWeighting::kNone, 0.5, 0.5, 0.9},
+      {20, 0, 40, 20, 120, 100, Similarity::kIntersection, SceneWeighting::kNone, 0.3, 0.0, 0.5},
+      {20, 10, 40, 20, 120, 100, Similarity::kIntersection, SceneWeighting::kNone, 0.97, 0.3, 0.0},
+  };
+  uint64_t seed = 101;
+  for (const RunCase& c : cases) {
+    const ObjectModel model = RandomModel(c.n, c.d_max, seed++, c.zero_fraction);
+    const LabelImage labels = RandomLabels(c.width, c.height, c.n, c.background, seed++, c.noise);
+    DetectorOptions options;
+    options.window_px = c.window;
+    options.step_px = c.step;
+    options.similarity = c.similarity;
+    options.scene_ratio = c.scene_ratio;
+    VoteStats stats;
+    const VoteMatrix fast = ComputeVotes(labels, model, options, &stats);
+    const VoteMatrix naive = ComputeVotesNaive(labels, model, options);
+    ASSERT_EQ(fast.rows, naive.rows);
+    ASSERT_EQ(fast.cols, naive.cols);
+    ASSERT_GT(fast.votes.size(), 0u);
+    EXPECT_EQ(fast.votes, naive.votes) << "n " << c.n << " d_max " << c.d_max << " step " << c.step
+                                       << " background " << c.background;
+    EXPECT_GT(stats.runs, 0);
+  }
+  // All background: every vote 0.
+  const ObjectModel model = RandomModel(10, 10, 7);
+  const LabelImage empty = RandomLabels(100, 80, 10, 1.0, 8);
+  const VoteMatrix v = ComputeVotes(empty, model, DetectorOptions());
+  EXPECT_EQ(v.votes, ComputeVotesNaive(empty, model, DetectorOptions()).votes);
+  for (const float x : v.votes) EXPECT_EQ(x, 0.0f);
 }
 
 TEST(RfchDetectorTest, EmptyMatrixWhenTheSceneIsSmallerThanTheWindow) {
