@@ -1,5 +1,6 @@
 #include "core/vision/kmeans.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <set>
@@ -84,6 +85,40 @@ TEST(KMeansTest, QuantiserAgreesWithReference) {
       for (int d = 0; d < 6; ++d) v[d] = samples[(i % 2000) * 6 + d];
     }
     ASSERT_EQ(q.Label(v), NearestContainingCluster(*c, v)) << i;
+  }
+}
+
+// Hand-made clusters: every channel count (1 and 2 grid axes, the SIMD
+// path, beyond kMaxDims the scalar one), duplicate centres (a tie: the
+// lower index wins) and nested radii.
+TEST(KMeansTest, QuantiserAgreesWithReferenceOnTiesAndAnyChannelCount) {
+  std::mt19937_64 rng(17);
+  for (const int dims : {1, 2, 3, 6, 9, 10, 40}) {
+    Clusters c;
+    c.dims = dims;
+    const int k = 37;
+    for (int i = 0; i < k; ++i) {
+      for (int d = 0; d < dims; ++d) {
+        // Clusters 2i + 1 copy the centre of 2i (ties).
+        const float x = i % 2 == 1 ? c.centres[(i - 1) * dims + d]
+                                   : static_cast<float>(rng() % 200) + 28.0f + 0.25f * (i % 4);
+        c.centres.push_back(x);
+      }
+      c.radius_sq.push_back(static_cast<float>(400 + rng() % 4000) * dims / 6.0f);
+    }
+    const Quantiser q(c);
+    for (int i = 0; i < 20000; ++i) {
+      std::vector<uint8_t> v(dims);
+      const int near = static_cast<int>(rng() % k);
+      for (int d = 0; d < dims; ++d) {
+        const int jitter = static_cast<int>(rng() % 41) - 20;
+        const int x = i % 3 == 0 ? static_cast<int>(rng() & 255)
+                                 : static_cast<int>(c.centres[near * dims + d]) + jitter;
+        v[d] = static_cast<uint8_t>(std::clamp(x, 0, 255));
+      }
+      ASSERT_EQ(q.Label(v.data()), NearestContainingCluster(c, v.data()))
+          << "dims " << dims << " sample " << i;
+    }
   }
 }
 

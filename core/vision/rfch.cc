@@ -4,6 +4,9 @@
 #include <cmath>
 #include <limits>
 #include <utility>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
@@ -29,34 +32,89 @@ Quantiser::Quantiser(const Clusters& clusters) : clusters_(clusters) {
   for (int i = 0; i < num_axes_; ++i) axes_[i] = spread[i].second;
   int num_cells = 1;
   for (int i = 0; i < num_axes_; ++i) num_cells *= kBins;
-  cell_begin_.assign(num_cells + 1, 0);
   constexpr float kBinSize = 1 << kShift;
   auto gap = [](float v, int b) {
     const float lo = b * kBinSize, hi = lo + kBinSize - 1;
     return v < lo ? lo - v : v > hi ? v - hi : 0.0f;
   };
-  for (int cell = 0; cell < num_cells; ++cell) {
-    cell_begin_[cell] = static_cast<int32_t>(candidates_.size());
-    for (int c = 0; c < k; ++c) {
-      // Squared distance from the centre to the cell's box on the axes: a
-      // lower bound of its distance to any vector of the cell.
-      float g2 = 0;
-      int rest = cell;
-      for (int i = 0; i < num_axes_; ++i) {
-        const float g = gap(clusters.Centre(c)[axes_[i]], rest % kBins);
-        rest /= kBins;
-        g2 += g * g;
+  // Cluster c is a candidate of a cell when the squared distance from its
+  // centre to the cell's box on the axes (a lower bound of its distance to
+  // any vector of the cell) is within its radius. Only the cells of the box
+  // of bins where each axis alone passes are tested; (cell, cluster) in
+  // cluster order, then sorted stably by cell, so every list ascends.
+  std::vector<std::pair<int32_t, int16_t>> hits;
+  float g2_axis[3][kBins];
+  for (int c = 0; c < k; ++c) {
+    const float r2 = clusters.radius_sq[c];
+    int lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};  // bins [lo, hi] per axis
+    bool empty = false;
+    for (int i = 0; i < 3; ++i) {
+      if (i >= num_axes_) {
+        g2_axis[i][0] = 0.0f;
+        continue;
       }
-      if (g2 <= clusters.radius_sq[c]) candidates_.push_back(static_cast<int16_t>(c));
+      lo[i] = kBins;
+      hi[i] = -1;
+      for (int b = 0; b < kBins; ++b) {
+        const float g = gap(clusters.Centre(c)[axes_[i]], b);
+        g2_axis[i][b] = g * g;
+        if (g * g <= r2) {
+          lo[i] = std::min(lo[i], b);
+          hi[i] = b;
+        }
+      }
+      empty = empty || hi[i] < 0;
+    }
+    if (empty) continue;
+    for (int b2 = lo[2]; b2 <= hi[2]; ++b2) {
+      for (int b1 = lo[1]; b1 <= hi[1]; ++b1) {
+        for (int b0 = lo[0]; b0 <= hi[0]; ++b0) {
+          // The same sum order as the axes: ((0 + g0^2) + g1^2) + g2^2.
+          const float g2 = g2_axis[0][b0] + g2_axis[1][b1] + g2_axis[2][b2];
+          if (g2 <= r2) hits.emplace_back((b2 * kBins + b1) * kBins + b0, static_cast<int16_t>(c));
+        }
+      }
     }
   }
+  cell_begin_.assign(num_cells + 1, 0);
+  for (const auto& hit : hits) ++cell_begin_[hit.first + 1];
+  for (int cell = 0; cell < num_cells; ++cell) cell_begin_[cell + 1] += cell_begin_[cell];
+  candidates_.resize(hits.size());
+  {
+    std::vector<int32_t> fill(cell_begin_.begin(), cell_begin_.end() - 1);
+    for (const auto& hit : hits) candidates_[fill[hit.first]++] = hit.second;
+  }
   cell_begin_[num_cells] = static_cast<int32_t>(candidates_.size());
+#if defined(__SSE2__)
+  if (dims > kMaxDims) return;
+#else
+  return;
+#endif
+  group_begin_.assign(num_cells + 1, 0);
+  for (int cell = 0; cell < num_cells; ++cell) {
+    const int n = cell_begin_[cell + 1] - cell_begin_[cell];
+    group_begin_[cell + 1] = group_begin_[cell] + (n + kLanes - 1) / kLanes;
+  }
+  const size_t num_groups = group_begin_[num_cells];
+  group_centres_.assign(num_groups * dims * kLanes, 0.0f);
+  group_radius_sq_.assign(num_groups * kLanes, -1.0f);
+  group_cluster_.assign(num_groups * kLanes, 0);
+  for (int cell = 0; cell < num_cells; ++cell) {
+    for (int i = cell_begin_[cell]; i < cell_begin_[cell + 1]; ++i) {
+      const int slot = i - cell_begin_[cell];
+      const size_t g = group_begin_[cell] + slot / kLanes;
+      const int lane = slot % kLanes, c = candidates_[i];
+      group_cluster_[g * kLanes + lane] = c;
+      group_radius_sq_[g * kLanes + lane] = clusters.radius_sq[c];
+      for (int d = 0; d < dims; ++d) {
+        group_centres_[(g * dims + d) * kLanes + lane] = clusters.Centre(c)[d];
+      }
+    }
+  }
 }
 
-int Quantiser::Label(const uint8_t* v) const {
+int Quantiser::LabelScalar(const uint8_t* v, int cell) const {
   const int dims = clusters_.dims;
-  int cell = 0;
-  for (int i = num_axes_ - 1; i >= 0; --i) cell = cell * kBins + (v[axes_[i]] >> kShift);
   int best = kBackgroundLabel;
   float best_d = std::numeric_limits<float>::max();
   for (int i = cell_begin_[cell]; i < cell_begin_[cell + 1]; ++i) {
@@ -79,6 +137,54 @@ int Quantiser::Label(const uint8_t* v) const {
     }
   }
   return best;
+}
+
+int Quantiser::Label(const uint8_t* v) const {
+  int cell = 0;
+  for (int i = num_axes_ - 1; i >= 0; --i) cell = cell * kBins + (v[axes_[i]] >> kShift);
+#if defined(__SSE2__)
+  if (group_begin_.empty()) return LabelScalar(v, cell);
+  // SSE2 (every x86-64): no FMA, so each lane rounds exactly like the scalar
+  // sum of NearestContainingCluster.
+  static_assert(kLanes == 4, "one __m128 per group");
+  const int dims = clusters_.dims;
+  __m128 value[kMaxDims];
+  for (int d = 0; d < dims; ++d) value[d] = _mm_set1_ps(static_cast<float>(v[d]));
+  __m128 best_s = _mm_set1_ps(std::numeric_limits<float>::max());
+  __m128 best_k = _mm_castsi128_ps(_mm_set1_epi32(kBackgroundLabel));
+  for (int g = group_begin_[cell]; g < group_begin_[cell + 1]; ++g) {
+    const float* centres = group_centres_.data() + static_cast<size_t>(g) * dims * kLanes;
+    __m128 s = _mm_setzero_ps();
+    for (int d = 0; d < dims; ++d) {
+      const __m128 e = _mm_sub_ps(_mm_loadu_ps(centres + d * kLanes), value[d]);
+      s = _mm_add_ps(s, _mm_mul_ps(e, e));
+    }
+    const __m128 r = _mm_loadu_ps(group_radius_sq_.data() + static_cast<size_t>(g) * kLanes);
+    const __m128 k = _mm_castsi128_ps(_mm_loadu_si128(
+        reinterpret_cast<const __m128i*>(group_cluster_.data() + static_cast<size_t>(g) * kLanes)));
+    // Strict <: within a lane the earlier (lower) cluster keeps a tie.
+    const __m128 better = _mm_and_ps(_mm_cmple_ps(s, r), _mm_cmplt_ps(s, best_s));
+    best_s = _mm_or_ps(_mm_and_ps(better, s), _mm_andnot_ps(better, best_s));
+    best_k = _mm_or_ps(_mm_and_ps(better, k), _mm_andnot_ps(better, best_k));
+  }
+  alignas(16) float lane_s[kLanes];
+  alignas(16) int32_t lane_k[kLanes];
+  _mm_store_ps(lane_s, best_s);
+  _mm_store_si128(reinterpret_cast<__m128i*>(lane_k), _mm_castps_si128(best_k));
+  // Across lanes: the smallest distance, ties to the lowest cluster index.
+  int best = kBackgroundLabel;
+  float best_d = std::numeric_limits<float>::max();
+  for (int lane = 0; lane < kLanes; ++lane) {
+    if (lane_k[lane] == kBackgroundLabel) continue;
+    if (lane_s[lane] < best_d || (lane_s[lane] == best_d && lane_k[lane] < best)) {
+      best_d = lane_s[lane];
+      best = lane_k[lane];
+    }
+  }
+  return best;
+#else
+  return LabelScalar(v, cell);
+#endif
 }
 
 void Quantiser::Quantise(const uint8_t* descriptors, int width, int height, LabelImage* out) const {

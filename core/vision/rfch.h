@@ -25,10 +25,16 @@ struct LabelImage {
 };
 
 // Fast nearest-containing-centre quantiser: a grid over (up to) the three
-// descriptor channels along which the centres spread most (16 bins each)
-// lists, per grid cell, the clusters whose radius sphere reaches that cell;
-// a pixel visits only those, with partial-distance early exit. Gives
-// exactly NearestContainingCluster's labels. Keeps a reference to clusters.
+// descriptor channels along which the centres spread most (32 bins each)
+// lists, per grid cell, the clusters whose radius sphere reaches that cell.
+// A pixel computes the full distances to those candidates kLanes at a time
+// with SSE2 (centres stored channel-major per group of kLanes, so the loop
+// has no data-dependent branch; scalar with early exit elsewhere) and keeps
+// the nearest containing one. Each lane
+// sums the squared channel differences in NearestContainingCluster's order
+// with the same float operations, and ties go to the lowest cluster index
+// as there: exactly NearestContainingCluster's labels. Keeps a reference to
+// clusters.
 class Quantiser {
  public:
   explicit Quantiser(const Clusters& clusters);
@@ -36,13 +42,26 @@ class Quantiser {
   void Quantise(const uint8_t* descriptors, int width, int height, LabelImage* out) const;
 
  private:
-  static constexpr int kShift = 4;  // 256 >> 4 = 16 bins per axis
+  static constexpr int kShift = 3;  // 256 >> 3 = 32 bins per axis
   static constexpr int kBins = 256 >> kShift;
+  static constexpr int kLanes = 4;
+  static constexpr int kMaxDims = 32;  // beyond: the scalar candidate loop
+  int LabelScalar(const uint8_t* v, int cell) const;
+
   const Clusters& clusters_;
   int num_axes_ = 0;
   int axes_[3] = {0, 0, 0};
   std::vector<int32_t> cell_begin_;  // kBins^num_axes + 1
   std::vector<int16_t> candidates_;
+  // Groups of kLanes candidates: cell c owns groups [group_begin_[c],
+  // group_begin_[c + 1]); group g holds centre channel d of its lanes at
+  // group_centres_[(g * dims + d) * kLanes + lane], the squared radius at
+  // group_radius_sq_[g * kLanes + lane] (-1 for padding lanes, which
+  // contain nothing) and the cluster at group_cluster_[g * kLanes + lane].
+  std::vector<int32_t> group_begin_;
+  std::vector<float> group_centres_;
+  std::vector<float> group_radius_sq_;
+  std::vector<int32_t> group_cluster_;
 };
 
 // Unordered pixel-pair offsets (dx, dy) with 0 < dx^2 + dy^2 <= d_max^2 in
