@@ -95,6 +95,9 @@ float MatchPresent(const std::vector<float>& model, const float* weights, int32_
   return s;
 }
 
+// Longest run (pixels): bounds the pair-count table.
+constexpr int kMaxRunPx = 16;
+
 double ThreadCpuSeconds() {
   timespec t;
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
@@ -265,22 +268,27 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
     max_dx = std::max({max_dx, dx_hi[dy], -dx_lo[dy]});
   }
 
-  // Pair counts between two runs in O(1) without branches: with
-  // ramp_nb(k) = sum_{u=1..k} clamp(u, 0, nb), the pairs (x1 in run a,
-  // x2 in run b) with x2 - x1 <= t number
-  // P(t) = ramp(a.end + t - b.begin + 1) - ramp(a.begin + t - b.begin),
-  // and those with x2 - x1 in [lo, hi] P(hi) - P(lo - 1). ramp is tabulated:
-  // ramp_table[nb * ramp_stride + k + ramp_origin] for every k that occurs
-  // (-(2 max_dx + step) <= k <= 2 step + 2 max_dx).
-  const int ramp_origin = 2 * step + 2 * max_dx + 4;
-  const int ramp_stride = 2 * ramp_origin + 1;
-  std::vector<int32_t> ramp_table(static_cast<size_t>(step + 1) * ramp_stride);
-  for (int nb = 1; nb <= step; ++nb) {
-    for (int i = 0; i < ramp_stride; ++i) {
-      const int k = i - ramp_origin;
-      const int c = std::clamp(k, 0, nb);
-      ramp_table[static_cast<size_t>(nb) * ramp_stride + i] =
-          c * (c + 1) / 2 + std::max(k - nb, 0) * nb;
+  // Pair counts between two runs in O(1) with two table lookups. Runs are
+  // at most max_run pixels long (cut at cell borders and every max_run px).
+  // For runs a (x1 = a.begin + u, u < n1) and b (x2 = b.begin + v, v < n2),
+  // reflecting u and v gives #{x2 - x1 >= t} = F_{n1,n2}(t + a.end + 1 -
+  // b.end - 1) with F_{n1,n2}(m) = #{(u, v): u - v >= m}, so the pairs with
+  // x2 - x1 in [lo, hi] number F(lo + a.end + 1 - (b.end + 1)) -
+  // F(hi + a.end + 2 - (b.end + 1)). Tabulated (recurrence over n1:
+  // F_{n1,n2}(m) = F_{n1-1,n2}(m) + clamp(n1 - m, 0, n2)) at
+  // f_table[(n1 * (max_run + 1) + n2) * f_stride + m + f_origin] for every m
+  // that occurs: -(2 max_dx + max_run) <= m <= max_run + 2 max_dx + 1.
+  const int max_run = std::min(step, kMaxRunPx);
+  const int f_origin = 2 * max_dx + max_run + 1;
+  const int f_stride = f_origin + max_run + 2 * max_dx + 2;
+  const size_t f_slice = static_cast<size_t>(max_run + 1) * f_stride;  // one n1
+  std::vector<int32_t> f_table((max_run + 1) * f_slice, 0);
+  for (int n1 = 1; n1 <= max_run; ++n1) {
+    for (int n2 = 1; n2 <= max_run; ++n2) {
+      const int32_t* prev =
+          f_table.data() + (n1 - 1) * f_slice + static_cast<size_t>(n2) * f_stride;
+      int32_t* f = f_table.data() + n1 * f_slice + static_cast<size_t>(n2) * f_stride;
+      for (int i = 0; i < f_stride; ++i) f[i] = prev[i] + std::clamp(n1 - (i - f_origin), 0, n2);
     }
   }
 
@@ -296,7 +304,8 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   std::vector<int32_t> touched(static_cast<size_t>(num_rel) * slot_stride);
 
   // Runs: maximal horizontal stretches of one non-background label inside
-  // one cell row segment (cut at cell borders and at x_end), row by row.
+  // one cell row segment (cut at cell borders, every max_run px and at
+  // x_end), row by row.
   // Background pixels are never visited again. For a row y and x in
   // [0, x_end]: ends_from[y * (x_end + 1) + x] = the first run of the row
   // ending at or after x, starts_from[...] = the first beginning at or
@@ -306,8 +315,8 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   };
   struct RunData {
     int32_t label;
-    int32_t ramp_offset;  // nb * ramp_stride + ramp_origin - begin
-    int32_t cell_slot;    // cell column * slot_stride
+    int32_t f_offset;   // n * f_stride - (end + 1)
+    int32_t cell_slot;  // cell column * slot_stride
   };
   std::vector<Run> runs;
   std::vector<RunData> run_data;
@@ -324,11 +333,12 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
       for (int x = cx * step; x < cell_end;) {
         const int a = row[x];
         int e = x + 1;
-        while (e < cell_end && row[e] == a) ++e;
+        const int run_end = std::min(cell_end, x + max_run);
+        while (e < run_end && row[e] == a) ++e;
         const int32_t index = static_cast<int32_t>(runs.size());
         if (a >= 0) {
           runs.push_back({x, e - 1});
-          run_data.push_back({a, (e - x) * ramp_stride + ramp_origin - x, cx * slot_stride});
+          run_data.push_back({a, (e - x) * f_stride - e, cx * slot_stride});
         }
         for (int i = x; i < e; ++i) {
           ef[i] = index;
@@ -352,7 +362,16 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
       if (!(model.histogram[bin] > 0)) bin = trash;
     }
   }
-  const int32_t* ramp = ramp_table.data();
+  struct RowPass {
+    int32_t f_lo, f_hi, base;
+  };
+  std::vector<RowPass> row_pass(max_dy + 1);
+  // At most max_run + 2 max_dx + 1 candidates per row (runs are >= 1 px).
+  std::vector<int32_t> pending(static_cast<size_t>(max_dy + 1) * (max_run + 2 * max_dx + 2) + 8);
+  if (max_dy >= 128 || runs.size() >= (size_t{1} << 24)) {
+    std::fprintf(stderr, "ComputeVotes: d_max or the scene too large for the pair records\n");
+    std::abort();
+  }
   // Some pairs join cells too far apart for any window (they are dropped).
   const bool reach_limited = reach < (max_dx + step - 1) / step;
   for (int cy = 0; cy < ncy; ++cy) {
@@ -361,43 +380,52 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
       for (int y = cy * step; y < (cy + 1) * step; ++y) {
         const int32_t* ef = ends_from.data() + y * row_len;
         const int32_t r1_end = ef[(cx + 1) * step];
+        // Row distances reaching a counted cell row, and per dy the table
+        // offsets of [lo, hi] and the scratch row of its cell row.
+        const int dy_end = std::min({max_dy + 1, y_end - y, (cy + reach + 1) * step - y});
+        for (int dy = 0; dy < dy_end; ++dy) {
+          row_pass[dy].f_lo = dx_lo[dy] + 1;
+          row_pass[dy].f_hi = dx_hi[dy] + 2;
+          row_pass[dy].base = rel_index(-cx, (y + dy) / step - cy) * slot_stride;
+        }
         for (int32_t r1 = ef[cx * step]; r1 < r1_end; ++r1) {
           const Run run1 = runs[r1];
           const int32_t* arow = count_bins.data() + static_cast<size_t>(run_data[r1].label) * n;
-          const int n1 = run1.end - run1.begin;  // length - 1
-          for (int dy = 0; dy <= max_dy; ++dy) {
-            const int y2 = y + dy;
-            if (y2 >= y_end) break;
-            const int ry = y2 / step - cy;
-            if (ry > reach) break;
-            const int lo = dx_lo[dy], hi = dx_hi[dy];
-            // Candidates: the runs of row y2 meeting [begin + lo, end + hi].
-            const int from = std::clamp(run1.begin + lo, 0, x_end);
-            const int to = std::clamp(run1.end + hi + 1, 0, x_end);
-            const int32_t r2_begin = ends_from[y2 * row_len + from];
-            const int32_t r2_end = starts_from[y2 * row_len + to];
-            run_pairs += r2_end - r2_begin;
-            // P(hi) - P(lo - 1) as four ramp lookups at k = q - b.begin.
-            const int q1 = run1.begin + hi + n1 + 1, q2 = run1.begin + hi;
-            const int q3 = run1.begin + lo + n1, q4 = run1.begin + lo - 1;
-            // Scratch index of (rx, ry, bin) = base + rx' * slot_stride + bin
-            // with rx' the run's cell column.
-            const int base = rel_index(-cx, ry) * slot_stride;
-            for (int32_t r2 = r2_begin; r2 < r2_end; ++r2) {
-              const RunData& d = run_data[r2];
-              if (reach_limited) {
-                const int rx = (d.cell_slot >> slot_shift) - cx;
-                if (rx > reach || rx < -reach) continue;
-              }
-              const int32_t* rt = ramp + d.ramp_offset;
-              const int32_t count = rt[q1] - rt[q2] - rt[q3] + rt[q4];
-              const int32_t slot = base + d.cell_slot + arow[d.label];
-              int32_t& cnt = scratch[slot];
-              // Branch-free append of a newly touched slot.
-              touched[num_touched] = slot;
-              num_touched += cnt == 0;
-              cnt += count;
+          // F_{n1,.} shifted by run1.end: count = f1[f_lo + off] - f1[f_hi + off].
+          const int32_t* f1 =
+              f_table.data() + (run1.end - run1.begin + 1) * f_slice + f_origin + run1.end;
+          // Pass 1: the candidates of every row, as (run << 7 | dy), each
+          // row's written as a fixed block of 8 (no data-dependent branch;
+          // the surplus is overwritten or ignored).
+          int32_t num_pending = 0;
+          for (int dy = 0; dy < dy_end; ++dy) {
+            // Candidates: the runs of row y + dy meeting [begin + lo, end + hi].
+            const size_t row2 = static_cast<size_t>(y + dy) * row_len;
+            const int32_t r2_begin = ends_from[row2 + std::clamp(run1.begin + dx_lo[dy], 0, x_end)];
+            const int32_t r2_end = starts_from[row2 + std::min(run1.end + dx_hi[dy] + 1, x_end)];
+            const int32_t count = r2_end - r2_begin;
+            int32_t* out = pending.data() + num_pending;
+            for (int i = 0; i < 8; ++i) out[i] = ((r2_begin + i) << 7) | dy;
+            for (int i = 8; i < count; ++i) out[i] = ((r2_begin + i) << 7) | dy;
+            num_pending += count;
+          }
+          run_pairs += num_pending;
+          // Pass 2: one flat loop over the run's pairs.
+          for (int32_t i = 0; i < num_pending; ++i) {
+            const int32_t p = pending[i];
+            const RowPass& pass = row_pass[p & 127];
+            const RunData& d = run_data[p >> 7];
+            if (reach_limited) {
+              const int rx = (d.cell_slot >> slot_shift) - cx;
+              if (rx > reach || rx < -reach) continue;
             }
+            const int32_t count = f1[pass.f_lo + d.f_offset] - f1[pass.f_hi + d.f_offset];
+            const int32_t slot = pass.base + d.cell_slot + arow[d.label];
+            int32_t& cnt = scratch[slot];
+            // Branch-free append of a newly touched slot.
+            touched[num_touched] = slot;
+            num_touched += cnt == 0;
+            cnt += count;
           }
         }
       }
