@@ -93,7 +93,7 @@ TEST(KMeansTest, QuantiserAgreesWithReference) {
 // lower index wins) and nested radii.
 TEST(KMeansTest, QuantiserAgreesWithReferenceOnTiesAndAnyChannelCount) {
   std::mt19937_64 rng(17);
-  for (const int dims : {1, 2, 3, 6, 9, 10, 40}) {
+  for (const int dims : {1, 2, 3, 4, 5, 6, 9, 10, 40}) {
     Clusters c;
     c.dims = dims;
     const int k = 37;
@@ -107,6 +107,8 @@ TEST(KMeansTest, QuantiserAgreesWithReferenceOnTiesAndAnyChannelCount) {
       c.radius_sq.push_back(static_cast<float>(400 + rng() % 4000) * dims / 6.0f);
     }
     const Quantiser q(c);
+    std::vector<uint8_t> image;  // the samples as a 20000 x 1 descriptor image
+    std::vector<int16_t> expected;
     for (int i = 0; i < 20000; ++i) {
       std::vector<uint8_t> v(dims);
       const int near = static_cast<int>(rng() % k);
@@ -118,7 +120,12 @@ TEST(KMeansTest, QuantiserAgreesWithReferenceOnTiesAndAnyChannelCount) {
       }
       ASSERT_EQ(q.Label(v.data()), NearestContainingCluster(c, v.data()))
           << "dims " << dims << " sample " << i;
+      image.insert(image.end(), v.begin(), v.end());
+      expected.push_back(static_cast<int16_t>(NearestContainingCluster(c, v.data())));
     }
+    LabelImage labels;
+    q.Quantise(image.data(), 20000, 1, &labels);
+    EXPECT_EQ(labels.labels, expected) << "dims " << dims;
   }
 }
 

@@ -139,16 +139,23 @@ int Quantiser::LabelScalar(const uint8_t* v, int cell) const {
   return best;
 }
 
-int Quantiser::Label(const uint8_t* v) const {
+int Quantiser::Cell(const uint8_t* v) const {
   int cell = 0;
   for (int i = num_axes_ - 1; i >= 0; --i) cell = cell * kBins + (v[axes_[i]] >> kShift);
+  return cell;
+}
+
 #if defined(__SSE2__)
-  if (group_begin_.empty()) return LabelScalar(v, cell);
+// kDims > 0: the channel count known at compile time (unrolled, the pixel
+// kept in registers); 0: any count up to kMaxDims.
+template <int kDims>
+int Quantiser::LabelGroups(const uint8_t* v) const {
+  const int cell = Cell(v);
   // SSE2 (every x86-64): no FMA, so each lane rounds exactly like the scalar
   // sum of NearestContainingCluster.
   static_assert(kLanes == 4, "one __m128 per group");
-  const int dims = clusters_.dims;
-  __m128 value[kMaxDims];
+  const int dims = kDims > 0 ? kDims : clusters_.dims;
+  __m128 value[kDims > 0 ? kDims : kMaxDims];
   for (int d = 0; d < dims; ++d) value[d] = _mm_set1_ps(static_cast<float>(v[d]));
   __m128 best_s = _mm_set1_ps(std::numeric_limits<float>::max());
   __m128 best_k = _mm_castsi128_ps(_mm_set1_epi32(kBackgroundLabel));
@@ -171,20 +178,34 @@ int Quantiser::Label(const uint8_t* v) const {
   alignas(16) int32_t lane_k[kLanes];
   _mm_store_ps(lane_s, best_s);
   _mm_store_si128(reinterpret_cast<__m128i*>(lane_k), _mm_castps_si128(best_k));
-  // Across lanes: the smallest distance, ties to the lowest cluster index.
-  int best = kBackgroundLabel;
-  float best_d = std::numeric_limits<float>::max();
-  for (int lane = 0; lane < kLanes; ++lane) {
-    if (lane_k[lane] == kBackgroundLabel) continue;
-    if (lane_s[lane] < best_d || (lane_s[lane] == best_d && lane_k[lane] < best)) {
-      best_d = lane_s[lane];
-      best = lane_k[lane];
-    }
+  // Across lanes: the smallest distance, ties to the lowest cluster index
+  // (branch-free: the lanes' results are data, a branch on them would
+  // mispredict). Lanes without a containing cluster hold (max, -1) and
+  // lose to any found one, whose distance is within its finite radius.
+  float best_d = lane_s[0];
+  int best = lane_k[0];
+  for (int lane = 1; lane < kLanes; ++lane) {
+    const bool take = lane_s[lane] < best_d || (lane_s[lane] == best_d && lane_k[lane] < best);
+    best_d = take ? lane_s[lane] : best_d;
+    best = take ? lane_k[lane] : best;
   }
   return best;
-#else
-  return LabelScalar(v, cell);
+}
+
+template <int kDims>
+void Quantiser::QuantiseGroups(const uint8_t* descriptors, size_t n, int16_t* out) const {
+  const int dims = kDims > 0 ? kDims : clusters_.dims;
+  for (size_t i = 0; i < n; ++i) {
+    out[i] = static_cast<int16_t>(LabelGroups<kDims>(descriptors + i * dims));
+  }
+}
 #endif
+
+int Quantiser::Label(const uint8_t* v) const {
+#if defined(__SSE2__)
+  if (!group_begin_.empty()) return LabelGroups<0>(v);
+#endif
+  return LabelScalar(v, Cell(v));
 }
 
 void Quantiser::Quantise(const uint8_t* descriptors, int width, int height, LabelImage* out) const {
@@ -192,9 +213,32 @@ void Quantiser::Quantise(const uint8_t* descriptors, int width, int height, Labe
   out->height = height;
   out->labels.resize(static_cast<size_t>(width) * height);
   const size_t n = out->labels.size();
+  int16_t* labels = out->labels.data();
+#if defined(__SSE2__)
+  if (!group_begin_.empty()) {
+    // The descriptor sets' channel counts (descriptors.h) unrolled.
+    switch (clusters_.dims) {
+      case 2:
+        return QuantiseGroups<2>(descriptors, n, labels);
+      case 4:
+        return QuantiseGroups<4>(descriptors, n, labels);
+      case 5:
+        return QuantiseGroups<5>(descriptors, n, labels);
+      case 6:
+        return QuantiseGroups<6>(descriptors, n, labels);
+      case 9:
+        return QuantiseGroups<9>(descriptors, n, labels);
+      case 10:
+        return QuantiseGroups<10>(descriptors, n, labels);
+      default:
+        return QuantiseGroups<0>(descriptors, n, labels);
+    }
+  }
+#endif
   const int dims = clusters_.dims;
   for (size_t i = 0; i < n; ++i) {
-    out->labels[i] = static_cast<int16_t>(Label(descriptors + i * dims));
+    labels[i] =
+        static_cast<int16_t>(LabelScalar(descriptors + i * dims, Cell(descriptors + i * dims)));
   }
 }
 

@@ -46,7 +46,12 @@ class Quantiser {
   static constexpr int kBins = 256 >> kShift;
   static constexpr int kLanes = 4;
   static constexpr int kMaxDims = 32;  // beyond: the scalar candidate loop
+  int Cell(const uint8_t* v) const;
   int LabelScalar(const uint8_t* v, int cell) const;
+  template <int kDims>
+  int LabelGroups(const uint8_t* v) const;
+  template <int kDims>
+  void QuantiseGroups(const uint8_t* descriptors, size_t n, int16_t* out) const;
 
   const Clusters& clusters_;
   int num_axes_ = 0;
