@@ -251,11 +251,11 @@ int main(int argc, char** argv) {
         1e3 * g_fast_seconds, 1.0 / g_fast_seconds, 1e3 * g_naive_seconds,
         g_naive_seconds / g_fast_seconds);
     const double votes =
-        g_stats.runs_seconds + g_stats.histogram_seconds + g_stats.matching_seconds;
+        g_stats.setup_seconds + g_stats.histogram_seconds + g_stats.matching_seconds;
     std::printf(
-        "vote matrix phases (one call): runs %.3f ms (%.0f%%), histogram %.3f ms (%.0f%%), "
+        "vote matrix phases (one call): set-up %.3f ms (%.0f%%), histogram %.3f ms (%.0f%%), "
         "matching %.3f ms (%.0f%%)\n",
-        1e3 * g_stats.runs_seconds, 100 * g_stats.runs_seconds / votes,
+        1e3 * g_stats.setup_seconds, 100 * g_stats.setup_seconds / votes,
         1e3 * g_stats.histogram_seconds, 100 * g_stats.histogram_seconds / votes,
         1e3 * g_stats.matching_seconds, 100 * g_stats.matching_seconds / votes);
     if (g_descriptor_seconds > 0 && g_quantise_seconds > 0) {
@@ -265,7 +265,8 @@ int main(int argc, char** argv) {
           "histogram %.0f%%, matching %.0f%% (of %.3f ms)\n",
           1e3 * g_descriptor_seconds, 100 * g_descriptor_seconds / total, 1e3 * g_quantise_seconds,
           100 * g_quantise_seconds / total,
-          100 * g_fast_seconds * (g_stats.runs_seconds + g_stats.histogram_seconds) / votes / total,
+          100 * g_fast_seconds * (g_stats.setup_seconds + g_stats.histogram_seconds) / votes /
+              total,
           100 * g_fast_seconds * g_stats.matching_seconds / votes / total, 1e3 * total);
     }
   }

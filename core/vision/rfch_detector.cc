@@ -305,11 +305,12 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
 
   // Runs: maximal horizontal stretches of one non-background label inside
   // one cell row segment (cut at cell borders, every max_run px and at
-  // x_end), row by row.
-  // Background pixels are never visited again. For a row y and x in
-  // [0, x_end]: ends_from[y * (x_end + 1) + x] = the first run of the row
-  // ending at or after x, starts_from[...] = the first beginning at or
-  // after x (the row's end index when there is none).
+  // x_end), built row by row as the cell rows need them. Background pixels
+  // are never visited again. For a row y and x in [0, x_end], in a ring of
+  // the ring_rows rows one cell row reaches: ends_from[(y % ring_rows) *
+  // (x_end + 1) + x] = the first run of the row ending at or after x,
+  // starts_from[...] = the first beginning at or after x (the row's end
+  // index when there is none).
   struct Run {
     int begin, end;
   };
@@ -318,16 +319,22 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
     int32_t f_offset;   // n * f_stride - (end + 1)
     int32_t cell_slot;  // cell column * slot_stride
   };
+  if (max_dy >= 128 || static_cast<int64_t>(x_end) * y_end >= (int64_t{1} << 24)) {
+    std::fprintf(stderr, "ComputeVotes: d_max or the scene too large for the pair records\n");
+    std::abort();
+  }
   std::vector<Run> runs;
   std::vector<RunData> run_data;
   runs.reserve(static_cast<size_t>(x_end) * y_end / 4);
   run_data.reserve(runs.capacity());
   const size_t row_len = static_cast<size_t>(x_end) + 1;
-  std::vector<int32_t> ends_from(row_len * y_end), starts_from(row_len * y_end);
-  for (int y = 0; y < y_end; ++y) {
+  const int ring_rows = step + max_dy;
+  std::vector<int32_t> ends_from(row_len * ring_rows), starts_from(row_len * ring_rows);
+  int rows_built = 0;
+  auto build_row = [&](int y) {
     const int16_t* row = labels.labels.data() + static_cast<size_t>(y) * labels.width;
-    int32_t* ef = ends_from.data() + y * row_len;
-    int32_t* sf = starts_from.data() + y * row_len;
+    int32_t* ef = ends_from.data() + (y % ring_rows) * row_len;
+    int32_t* sf = starts_from.data() + (y % ring_rows) * row_len;
     for (int cx = 0; cx < ncx; ++cx) {
       const int cell_end = (cx + 1) * step;
       for (int x = cx * step; x < cell_end;) {
@@ -348,7 +355,7 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
       }
     }
     ef[x_end] = sf[x_end] = static_cast<int32_t>(runs.size());
-  }
+  };
   const double t1 = stats != nullptr ? ThreadCpuSeconds() : 0;
   int64_t run_pairs = 0;
 
@@ -364,21 +371,22 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   }
   struct RowPass {
     int32_t f_lo, f_hi, base;
+    const int32_t* ends_from;    // of row y + dy
+    const int32_t* starts_from;  // of row y + dy
   };
   std::vector<RowPass> row_pass(max_dy + 1);
   // At most max_run + 2 max_dx + 1 candidates per row (runs are >= 1 px).
   std::vector<int32_t> pending(static_cast<size_t>(max_dy + 1) * (max_run + 2 * max_dx + 2) + 8);
-  if (max_dy >= 128 || runs.size() >= (size_t{1} << 24)) {
-    std::fprintf(stderr, "ComputeVotes: d_max or the scene too large for the pair records\n");
-    std::abort();
-  }
   // Some pairs join cells too far apart for any window (they are dropped).
   const bool reach_limited = reach < (max_dx + step - 1) / step;
   for (int cy = 0; cy < ncy; ++cy) {
+    // The rows this cell row reaches (the ring holds exactly those).
+    const int rows_needed = std::min({y_end, (cy + 1) * step + max_dy, (cy + reach + 1) * step});
+    for (; rows_built < rows_needed; ++rows_built) build_row(rows_built);
     for (int cx = 0; cx < ncx; ++cx) {
       int32_t num_touched = 0;
       for (int y = cy * step; y < (cy + 1) * step; ++y) {
-        const int32_t* ef = ends_from.data() + y * row_len;
+        const int32_t* ef = ends_from.data() + (y % ring_rows) * row_len;
         const int32_t r1_end = ef[(cx + 1) * step];
         // Row distances reaching a counted cell row, and per dy the table
         // offsets of [lo, hi] and the scratch row of its cell row.
@@ -387,6 +395,8 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
           row_pass[dy].f_lo = dx_lo[dy] + 1;
           row_pass[dy].f_hi = dx_hi[dy] + 2;
           row_pass[dy].base = rel_index(-cx, (y + dy) / step - cy) * slot_stride;
+          row_pass[dy].ends_from = ends_from.data() + ((y + dy) % ring_rows) * row_len;
+          row_pass[dy].starts_from = starts_from.data() + ((y + dy) % ring_rows) * row_len;
         }
         for (int32_t r1 = ef[cx * step]; r1 < r1_end; ++r1) {
           const Run run1 = runs[r1];
@@ -400,9 +410,9 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
           int32_t num_pending = 0;
           for (int dy = 0; dy < dy_end; ++dy) {
             // Candidates: the runs of row y + dy meeting [begin + lo, end + hi].
-            const size_t row2 = static_cast<size_t>(y + dy) * row_len;
-            const int32_t r2_begin = ends_from[row2 + std::clamp(run1.begin + dx_lo[dy], 0, x_end)];
-            const int32_t r2_end = starts_from[row2 + std::min(run1.end + dx_hi[dy] + 1, x_end)];
+            const RowPass& pass = row_pass[dy];
+            const int32_t r2_begin = pass.ends_from[std::clamp(run1.begin + dx_lo[dy], 0, x_end)];
+            const int32_t r2_end = pass.starts_from[std::min(run1.end + dx_hi[dy] + 1, x_end)];
             const int32_t count = r2_end - r2_begin;
             int32_t* out = pending.data() + num_pending;
             for (int i = 0; i < 8; ++i) out[i] = ((r2_begin + i) << 7) | dy;
@@ -506,7 +516,7 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
     }
   }
   if (stats != nullptr) {
-    stats->runs_seconds = t1 - t0;
+    stats->setup_seconds = t1 - t0;
     stats->histogram_seconds = t2 - t1;
     stats->matching_seconds = ThreadCpuSeconds() - t2;
     stats->runs = static_cast<int64_t>(runs.size());

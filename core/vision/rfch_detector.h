@@ -96,8 +96,8 @@ DetectorOptions EffectiveOptions(const ObjectModel& model, const DetectorOptions
 // Where ComputeVotes spends its time (thread CPU seconds) and how much work
 // the scene gave it; for benchmarks.
 struct VoteStats {
-  double runs_seconds = 0;       // run-length encoding of the label image
-  double histogram_seconds = 0;  // pair counts of the cell blocks
+  double setup_seconds = 0;      // tables and buffers
+  double histogram_seconds = 0;  // run-length encoding and pair counts of the cell blocks
   double matching_seconds = 0;   // window sums of blocks and similarity
   int64_t runs = 0;              // non-background runs
   int64_t run_pairs = 0;         // run pairs counted in closed form
