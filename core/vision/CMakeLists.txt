@@ -4,6 +4,7 @@
 add_library(seekmap_vision STATIC
   descriptors.cc
   kmeans.cc
+  parallel_for.cc
   rfch.cc
   rfch_detector.cc)
 target_include_directories(seekmap_vision PUBLIC ${PROJECT_SOURCE_DIR})

@@ -74,8 +74,11 @@ struct DescriptorImage {
 };
 
 // Descriptors of a BGR 8UC3 image. InvalidArgument for another type, an
-// empty image or an empty set.
-absl::StatusOr<DescriptorImage> ComputeDescriptors(const cv::Mat& bgr, const DescriptorSet& set);
+// empty image or an empty set. The per-pixel loops and the derivative
+// planes of different (base, sigma) are split over num_threads threads
+// (ParallelFor); the result does not depend on the count.
+absl::StatusOr<DescriptorImage> ComputeDescriptors(const cv::Mat& bgr, const DescriptorSet& set,
+                                                   int num_threads = 1);
 
 }  // namespace seekmap::vision
 

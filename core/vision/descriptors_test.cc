@@ -73,6 +73,17 @@ TEST(DescriptorsTest, EdgesRespondAndValuesSpanTheRangeOnRandomImages) {
   EXPECT_EQ(d->At(5, 10)[1], 0);
 }
 
+TEST(DescriptorsTest, ThreadCountDoesNotChangeTheResult) {
+  const cv::Mat img = RandomImage(97, 71, 9);
+  for (const std::string& name : DescriptorSetNames()) {
+    const DescriptorSet set = *ParseDescriptorSet(name);
+    const DescriptorImage one = *ComputeDescriptors(img, set, 1);
+    for (const int threads : {2, 3}) {
+      EXPECT_EQ(ComputeDescriptors(img, set, threads)->data, one.data) << name << " " << threads;
+    }
+  }
+}
+
 TEST(DescriptorsTest, RejectsBadInput) {
   EXPECT_FALSE(ComputeDescriptors(cv::Mat(), *ParseDescriptorSet("6d")).ok());
   EXPECT_FALSE(ComputeDescriptors(cv::Mat(4, 4, CV_8UC1), *ParseDescriptorSet("6d")).ok());

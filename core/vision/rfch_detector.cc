@@ -1,13 +1,11 @@
 #include "core/vision/rfch_detector.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
 #include <limits>
-#include <thread>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -572,22 +570,6 @@ std::vector<Hypothesis> Hypotheses(const VoteMatrix& votes, double threshold) {
   return out;
 }
 
-void ParallelFor(int n, int num_threads, const std::function<void(int)>& fn) {
-  const int threads = std::max(1, std::min(num_threads, n));
-  if (threads == 1) {
-    for (int i = 0; i < n; ++i) fn(i);
-    return;
-  }
-  std::atomic<int> next{0};
-  auto worker = [&] {
-    for (int i = next++; i < n; i = next++) fn(i);
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
-}
-
 RfchDetector::RfchDetector(const DetectorOptions& options) : options_(options) {}
 
 absl::Status RfchDetector::AddObject(ObjectModel model) {
@@ -621,7 +603,7 @@ absl::StatusOr<std::vector<Detection>> RfchDetector::Detect(const cv::Mat& scene
   std::map<std::string, DescriptorImage> descriptors;
   for (const ObjectModel* m : models) {
     if (descriptors.count(m->descriptors.name) != 0) continue;
-    absl::StatusOr<DescriptorImage> d = ComputeDescriptors(scene_bgr, m->descriptors);
+    absl::StatusOr<DescriptorImage> d = ComputeDescriptors(scene_bgr, m->descriptors, num_threads);
     if (!d.ok()) return d.status();
     descriptors.emplace(m->descriptors.name, *std::move(d));
   }

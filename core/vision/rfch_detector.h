@@ -23,7 +23,6 @@
 #define SEEKMAP_CORE_VISION_RFCH_DETECTOR_H_
 
 #include <cstdint>
-#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -32,6 +31,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "core/vision/descriptors.h"
+#include "core/vision/parallel_for.h"
 #include "core/vision/rfch.h"
 #include "opencv2/core.hpp"
 
@@ -150,10 +150,6 @@ class RfchDetector {
   std::vector<std::unique_ptr<ObjectModel>> models_;
   std::map<std::string, int> by_name_;
 };
-
-// Runs fn(i) for i in [0, n) on num_threads threads (the calling one and
-// num_threads - 1 it starts and joins).
-void ParallelFor(int n, int num_threads, const std::function<void(int)>& fn);
 
 }  // namespace seekmap::vision
 
