@@ -3,7 +3,8 @@
 // pixels; BM_Votes uses the cell-block decomposition with run-pair counts
 // (rfch_detector.h). Both are single-threaded; the ratio naive/fast printed
 // at the end is of thread CPU time (robust against other load on the
-// machine), as are the shares of the one-object pipeline.
+// machine), as are the shares of the one-object pipeline. OpenCV's own
+// threads are off (main), so one-core figures are one core.
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -13,6 +14,7 @@
 
 #include "benchmark/benchmark.h"
 #include "core/vision/rfch_detector.h"
+#include "opencv2/core/utility.hpp"
 #include "opencv2/imgcodecs.hpp"
 #include "opencv2/imgproc.hpp"
 
@@ -233,6 +235,10 @@ BENCHMARK(BM_TenObjects640)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseR
 }  // namespace seekmap::vision
 
 int main(int argc, char** argv) {
+  // OpenCV (descriptors) would otherwise run its filters on its own worker
+  // threads, whose time the thread CPU clock of the caller does not see:
+  // every figure here is for the threads the detector is given.
+  cv::setNumThreads(1);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

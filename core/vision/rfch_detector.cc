@@ -241,10 +241,14 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   const int span = 2 * reach + 1;
   const int num_rel = (reach + 1) * span;
   auto rel_index = [&](int rx, int ry) { return ry * span + rx + reach; };
-  // blocks[cell * num_rel + rel]: sparse (bin, count) lists; a list may hold
-  // a bin twice (contributions from both cells of a row pair).
-  std::vector<std::vector<std::pair<int32_t, int32_t>>> blocks(static_cast<size_t>(ncx) * ncy *
-                                                               num_rel);
+  // Sparse (bin, count) lists, one flat array: cell c's pairs with offset
+  // index ri are entries[block_begin[c * num_rel + ri] ..
+  // block_begin[c * num_rel + ri + 1]). The non-canonical indices (rx < 0,
+  // ry = 0) hold pairs with the cell rx to the left, i.e. part of that
+  // cell's block (-rx, 0).
+  std::vector<std::pair<int32_t, int32_t>> entries;
+  std::vector<int32_t> block_begin(static_cast<size_t>(ncx) * ncy * num_rel + 1, 0);
+  std::vector<int32_t> rel_count(num_rel);
 
   // Per row distance dy the offsets' dx form one interval [dx_lo, dx_hi]
   // (PairOffsets: a half disc; d_max 0: dy = 0, dx in [0, 0]).
@@ -437,22 +441,27 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
           }
         }
       }
-      // Flush: canonical offsets to this cell's blocks, same-row left ones
-      // to the left neighbour's (rx' = -rx, 0) block.
+      // Flush, sorted by offset index (counting sort).
+      std::fill(rel_count.begin(), rel_count.end(), 0);
       for (int32_t i = 0; i < num_touched; ++i) {
         const int32_t slot = touched[i];
-        const int ri = slot >> slot_shift, bin = slot & (slot_stride - 1);
-        const int32_t count = scratch[slot];
+        rel_count[slot >> slot_shift] += (slot & (slot_stride - 1)) != trash;
+      }
+      const size_t cell_block = (static_cast<size_t>(cy) * ncx + cx) * num_rel;
+      int32_t start = static_cast<int32_t>(entries.size());
+      for (int ri = 0; ri < num_rel; ++ri) {
+        block_begin[cell_block + ri] = start;
+        const int32_t count = rel_count[ri];
+        rel_count[ri] = start;  // next free entry of ri
+        start += count;
+      }
+      block_begin[cell_block + num_rel] = start;
+      entries.resize(start);
+      for (int32_t i = 0; i < num_touched; ++i) {
+        const int32_t slot = touched[i];
+        const int bin = slot & (slot_stride - 1);
+        if (bin != trash) entries[rel_count[slot >> slot_shift]++] = {bin, scratch[slot]};
         scratch[slot] = 0;
-        if (bin == trash) continue;
-        const int ry = ri / span, rx = ri % span - reach;
-        size_t block;
-        if (ry == 0 && rx < 0) {
-          block = (static_cast<size_t>(cy) * ncx + (cx + rx)) * num_rel + rel_index(-rx, 0);
-        } else {
-          block = (static_cast<size_t>(cy) * ncx + cx) * num_rel + ri;
-        }
-        blocks[block].emplace_back(bin, count);
       }
     }
   }
@@ -465,9 +474,7 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
     // under intersection the bins the model lacks are missing, and their
     // weights are never used.
     std::vector<int64_t> scene(nbins, 0);
-    for (const auto& list : blocks) {
-      for (const auto& [bin, cnt] : list) scene[bin] += cnt;
-    }
+    for (const auto& [bin, cnt] : entries) scene[bin] += cnt;
     int64_t pairs = 0;
     for (const PairOffset& o : offsets) {
       const int64_t nx = x_end - std::abs(o.dx), ny = y_end - std::abs(o.dy);
@@ -493,11 +500,17 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
               if (ry == 0 && rx < 0) continue;
               const int bx = i + rx, by = j + ry;
               if (bx < 0 || bx >= kx || by >= ky) continue;
-              const auto& list =
-                  blocks[(static_cast<size_t>(ay) * ncx + ax) * num_rel + rel_index(rx, ry)];
-              for (const auto& [bin, cnt] : list) {
-                acc[bin] += cnt;
-                present[bin >> 6] |= uint64_t{1} << (bin & 63);
+              auto add = [&](size_t block) {
+                for (int32_t e = block_begin[block]; e < block_begin[block + 1]; ++e) {
+                  const auto [bin, cnt] = entries[e];
+                  acc[bin] += cnt;
+                  present[bin >> 6] |= uint64_t{1} << (bin & 63);
+                }
+              };
+              add((static_cast<size_t>(ay) * ncx + ax) * num_rel + rel_index(rx, ry));
+              // Same-row pairs counted from the right cell.
+              if (ry == 0 && rx > 0) {
+                add((static_cast<size_t>(ay) * ncx + ax + rx) * num_rel + rel_index(-rx, 0));
               }
             }
           }
@@ -519,8 +532,7 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
     stats->matching_seconds = ThreadCpuSeconds() - t2;
     stats->runs = static_cast<int64_t>(runs.size());
     stats->run_pairs = run_pairs;
-    stats->block_entries = 0;
-    for (const auto& list : blocks) stats->block_entries += static_cast<int64_t>(list.size());
+    stats->block_entries = static_cast<int64_t>(entries.size());
   }
   return m;
 }
