@@ -8,6 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "core/vision/descriptors.h"
+#include "core/vision/multi_set_detector.h"
 #include "opencv2/imgcodecs.hpp"
 #include "opencv2/imgproc.hpp"
 #include "seekmap/v1/object_model.pb.h"
@@ -299,54 +300,25 @@ absl::StatusOr<std::vector<ObjectDetectionResult>> DetectObjects(
   for (const auto& [width, group] : by_width) {
     const double scale = DetectionScale(image.cols, width);
     const cv::Mat scene = Resized(image, scale, cv::INTER_AREA);
-    vision::RfchDetector detector(options.detector);
-    std::vector<std::string> keys;
+    // Per object the mean of its set models' votes, each divided by its
+    // self vote, best training-scale group (vision::MultiSetDetector).
+    vision::MultiSetDetector detector(options.detector, vision::SetCombination::kMean);
+    std::vector<std::string> ids;
     for (const LoadedObject* o : group) {
-      for (size_t g = 0; g < o->rfch.size(); ++g) {
-        for (size_t k = 0; k < o->rfch[g].size(); ++k) {
-          vision::ObjectModel m = o->rfch[g][k];
-          m.name = absl::StrCat(o->object_id, "@", g, "/", k);
-          keys.push_back(m.name);
-          if (absl::Status st = detector.AddObject(std::move(m)); !st.ok()) return st;
-        }
-      }
+      ids.push_back(absl::StrCat(o->object_id));
+      if (absl::Status st = detector.AddObject(ids.back(), o->rfch); !st.ok()) return st;
     }
-    absl::StatusOr<std::vector<vision::Detection>> found =
-        detector.Detect(scene, keys, options.detect_threads);
+    absl::StatusOr<std::vector<vision::MultiSetDetection>> found =
+        detector.Detect(scene, ids, options.detect_threads);
     if (!found.ok()) return found.status();
-    // Detections come in the order of `keys`: per object, per scale group,
-    // per descriptor set.
-    size_t next = 0;
-    for (const LoadedObject* o : group) {
+    for (size_t i = 0; i < group.size(); ++i) {
+      const LoadedObject* o = group[i];
       ObjectDetectionResult r;
       r.object_id = o->object_id;
       r.name = o->name;
-      vision::VoteMatrix best_votes;
-      vision::Hypothesis best{0, 0, -1e300};
-      double best_threshold = 0;
-      for (const auto& models : o->rfch) {
-        // The mean of the set models' votes, each divided by its self vote.
-        vision::VoteMatrix mean = (*found)[next].votes;
-        std::fill(mean.votes.begin(), mean.votes.end(), 0.0f);
-        double threshold = 0;
-        for (size_t k = 0; k < models.size(); ++k) {
-          const vision::VoteMatrix& v = (*found)[next + k].votes;
-          const double self =
-              models.size() > 1 && models[k].self_vote > 0 ? models[k].self_vote : 1;
-          const float w = static_cast<float>(1.0 / (self * models.size()));
-          for (size_t i = 0; i < mean.votes.size() && i < v.votes.size(); ++i) {
-            mean.votes[i] += w * v.votes[i];
-          }
-          threshold += models[k].threshold / (self * models.size());
-        }
-        next += models.size();
-        const vision::Hypothesis h = vision::Strongest(mean);
-        if (h.score > best.score) {
-          best = h;
-          best_votes = std::move(mean);
-          best_threshold = threshold;
-        }
-      }
+      const vision::VoteMatrix& best_votes = (*found)[i].votes;
+      const vision::Hypothesis& best = (*found)[i].strongest;
+      const double best_threshold = (*found)[i].threshold;
       const auto back = [scale](vision::Hypothesis h) {
         h.x /= scale;
         h.y /= scale;

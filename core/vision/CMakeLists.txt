@@ -4,6 +4,7 @@
 add_library(seekmap_vision STATIC
   descriptors.cc
   kmeans.cc
+  multi_set_detector.cc
   parallel_for.cc
   rfch.cc
   rfch_detector.cc)
@@ -14,7 +15,7 @@ target_link_libraries(seekmap_vision
 
 if(SEEKMAP_BUILD_TESTS)
   seekmap_add_test(NAME vision_test
-    SOURCES descriptors_test.cc kmeans_test.cc rfch_detector_test.cc
+    SOURCES descriptors_test.cc kmeans_test.cc multi_set_detector_test.cc rfch_detector_test.cc
     LIBS seekmap_vision)
 endif()
 

@@ -19,6 +19,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "core/vision/descriptors.h"
+#include "core/vision/multi_set_detector.h"
 #include "core/vision/rfch.h"
 #include "core/vision/rfch_detector.h"
 #include "opencv2/core.hpp"
@@ -76,15 +77,17 @@ absl::StatusOr<std::unique_ptr<SceneDetector>> MakeBaseline(const std::string& m
   return std::make_unique<BaselineSceneDetector>(*std::move(b));
 }
 
-// RFCH with one model per (training scale, descriptor set): the vote
-// matrices of the descriptor sets of one scale are summed, each divided by
-// its model's self vote (so that sets of different ranges weigh alike); the
-// strongest window over all scales wins.
+// RFCH with one model per (training scale, descriptor set), combined by
+// vision::MultiSetDetector: per scale the vote matrices of the descriptor
+// sets are summed, each divided by its model's self vote (so that sets of
+// different ranges weigh alike); the strongest window over all scales wins.
 class RfchSceneDetector : public SceneDetector {
  public:
   RfchSceneDetector(const DetectConfig& config, std::vector<vision::DescriptorSet> descriptors,
                     vision::DetectorOptions options)
-      : config_(config), descriptors_(std::move(descriptors)), detector_(options) {}
+      : config_(config),
+        descriptors_(std::move(descriptors)),
+        detector_(options, vision::SetCombination::kSum) {}
 
   absl::Status AddObject(const std::string& name, const cv::Mat& bgr,
                          const cv::Mat& mask) override {
@@ -94,6 +97,7 @@ class RfchSceneDetector : public SceneDetector {
     options.kmeans.seed = config_.seed;
     options.d_max_px = config_.d_max_px;
     options.black_background = config_.black_background;
+    std::vector<std::vector<vision::ObjectModel>> groups;
     for (size_t s = 0; s < config_.train_scales.size(); ++s) {
       const double scale = config_.train_scales[s];
       cv::Mat image = bgr, m = mask;
@@ -102,55 +106,30 @@ class RfchSceneDetector : public SceneDetector {
                    scale < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
         cv::resize(mask, m, image.size(), 0, 0, cv::INTER_NEAREST);
       }
-      std::vector<std::string> keys;
+      groups.emplace_back();
       for (const vision::DescriptorSet& set : descriptors_) {
-        const std::string key = absl::StrCat(name, "@", s, "/", set.name);
-        absl::StatusOr<vision::ObjectModel> model =
-            vision::TrainObjectModel(key, image, m, set, options);
+        absl::StatusOr<vision::ObjectModel> model = vision::TrainObjectModel(
+            absl::StrCat(name, "@", s, "/", set.name), image, m, set, options);
         if (!model.ok()) return model.status();
-        if (absl::Status st = detector_.AddObject(*std::move(model)); !st.ok()) return st;
-        keys.push_back(key);
+        groups.back().push_back(*std::move(model));
       }
-      keys_[name].push_back(keys);
     }
-    return absl::OkStatus();
+    return detector_.AddObject(name, std::move(groups));
   }
 
   absl::StatusOr<std::array<double, 3>> Strongest(const cv::Mat& scene,
                                                   const std::string& name) override {
-    auto it = keys_.find(name);
-    if (it == keys_.end()) return absl::NotFoundError(absl::StrCat("no object '", name, "'"));
-    std::vector<std::string> all;
-    for (const auto& keys : it->second) all.insert(all.end(), keys.begin(), keys.end());
-    absl::StatusOr<std::vector<vision::Detection>> d =
-        detector_.Detect(scene, all, config_.threads);
+    absl::StatusOr<std::vector<vision::MultiSetDetection>> d =
+        detector_.Detect(scene, {name}, config_.threads);
     if (!d.ok()) return d.status();
-    std::array<double, 3> best = {0, 0, -1e300};
-    size_t next = 0;
-    for (const auto& keys : it->second) {
-      vision::VoteMatrix sum = (*d)[next].votes;
-      if (keys.size() > 1) {
-        std::fill(sum.votes.begin(), sum.votes.end(), 0.0f);
-        for (size_t k = 0; k < keys.size(); ++k) {
-          const vision::Detection& det = (*d)[next + k];
-          const double self = detector_.Find(keys[k])->self_vote;
-          const float scale = static_cast<float>(self > 0 ? 1.0 / self : 1.0);
-          for (size_t i = 0; i < sum.votes.size(); ++i) sum.votes[i] += scale * det.votes.votes[i];
-        }
-      }
-      next += keys.size();
-      const vision::Hypothesis h = vision::Strongest(sum);
-      if (h.score > best[2]) best = {h.x, h.y, h.score};
-    }
-    return best;
+    const vision::Hypothesis& h = (*d)[0].strongest;
+    return std::array<double, 3>{h.x, h.y, h.score};
   }
 
  private:
   DetectConfig config_;
   std::vector<vision::DescriptorSet> descriptors_;
-  vision::RfchDetector detector_;
-  // Per object: per training scale, the model keys of the descriptor sets.
-  std::map<std::string, std::vector<std::vector<std::string>>> keys_;
+  vision::MultiSetDetector detector_;
 };
 
 absl::StatusOr<std::unique_ptr<SceneDetector>> MakeDetector(const DetectConfig& config) {
