@@ -303,7 +303,8 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   while ((1 << slot_shift) < nbins + 1) ++slot_shift;
   const int slot_stride = 1 << slot_shift, trash = nbins;
   std::vector<int32_t> scratch(static_cast<size_t>(num_rel) * slot_stride, 0);
-  std::vector<int32_t> touched(static_cast<size_t>(num_rel) * slot_stride);
+  // (+ 1: the branch-free append writes one past the last entry.)
+  std::vector<int32_t> touched(static_cast<size_t>(num_rel) * slot_stride + 1);
 
   // Runs: maximal horizontal stretches of one non-background label inside
   // one cell row segment (cut at cell borders, every max_run px and at
@@ -321,7 +322,8 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
     int32_t f_offset;   // n * f_stride - (end + 1)
     int32_t cell_slot;  // cell column * slot_stride
   };
-  if (max_dy >= 128 || static_cast<int64_t>(x_end) * y_end >= (int64_t{1} << 24)) {
+  // Pair records (run << 7 | dy), runs + 8 (surplus block entries) < 2^24.
+  if (max_dy >= 128 || static_cast<int64_t>(x_end) * y_end + 8 >= (int64_t{1} << 24)) {
     std::fprintf(stderr, "ComputeVotes: d_max or the scene too large for the pair records\n");
     std::abort();
   }
