@@ -1,10 +1,11 @@
 #include "core/vision/rfch_detector.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
 #include <limits>
-#include <thread>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -67,6 +68,38 @@ float Match(const std::vector<float>& model, const float* weights, int32_t* coun
     }
   }
   return 1.0f - 0.5f * s;
+}
+
+// Match for kIntersection over the bins set in `present` (num_words
+// 64-bit words, bin b = bit b % 64 of word b / 64), ascending. Bit-identical
+// to Match when every other bin has count 0: each skipped term is
+// min(model, 0) (times a finite weight) = +0, and adding +0 to a sum of
+// non-negative terms leaves it unchanged. Resets those counts and bits.
+float MatchPresent(const std::vector<float>& model, const float* weights, int32_t* counts,
+                   float inv_pairs, uint64_t* present, int num_words) {
+  float s = 0;
+  for (int i = 0; i < num_words; ++i) {
+    uint64_t bits = present[i];
+    present[i] = 0;
+    while (bits != 0) {
+      const int b = i * 64 + __builtin_ctzll(bits);
+      bits &= bits - 1;
+      const float hw = static_cast<float>(counts[b]) * inv_pairs;
+      counts[b] = 0;
+      const float m = std::min(model[b], hw);
+      s += weights != nullptr ? m * weights[b] : m;
+    }
+  }
+  return s;
+}
+
+// Longest run (pixels): bounds the pair-count table.
+constexpr int kMaxRunPx = 16;
+
+double ThreadCpuSeconds() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 VoteMatrix EmptyMatrix(const LabelImage& labels, const DetectorOptions& options) {
@@ -185,7 +218,7 @@ VoteMatrix ComputeVotesNaive(const LabelImage& labels, const ObjectModel& model,
 }
 
 VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
-                        const DetectorOptions& options) {
+                        const DetectorOptions& options, VoteStats* stats) {
   VoteMatrix m = EmptyMatrix(labels, options);
   if (m.votes.empty()) return m;
   const int n = model.clusters.size();
@@ -198,6 +231,7 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   const std::vector<int32_t> bins = PairBinTable(n);
   const float inv_pairs = 1.0f / static_cast<float>(WindowPairCount(
                                      options.window_px, options.WindowHeight(), offsets));
+  const double t0 = stats != nullptr ? ThreadCpuSeconds() : 0;
 
   // Canonical cell offsets r = (rx, ry): ry in [0, R], rx in [-R, R], with
   // ry > 0 or rx >= 0, R = min(k - 1, ceil(d_max / step)). Index
@@ -207,102 +241,242 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   const int span = 2 * reach + 1;
   const int num_rel = (reach + 1) * span;
   auto rel_index = [&](int rx, int ry) { return ry * span + rx + reach; };
-  // blocks[cell * num_rel + rel]: sparse (bin, count) lists; a list may hold
-  // a bin twice (contributions from both cells of a row pair).
-  std::vector<std::vector<std::pair<int32_t, int32_t>>> blocks(static_cast<size_t>(ncx) * ncy *
-                                                               num_rel);
+  // Sparse (bin, count) lists, one flat array: cell c's pairs with offset
+  // index ri are entries[block_begin[c * num_rel + ri] ..
+  // block_begin[c * num_rel + ri + 1]). The non-canonical indices (rx < 0,
+  // ry = 0) hold pairs with the cell rx to the left, i.e. part of that
+  // cell's block (-rx, 0).
+  std::vector<std::pair<int32_t, int32_t>> entries;
+  std::vector<int32_t> block_begin(static_cast<size_t>(ncx) * ncy * num_rel + 1, 0);
+  std::vector<int32_t> rel_count(num_rel);
 
-  // Per-cell dense scratch, one per relative offset incl. the non-canonical
-  // same-row ones to the left (rx < 0, ry = 0), stored at index
-  // rel_index(rx, 0) < rel_index(0, 0), unused otherwise.
-  std::vector<int32_t> scratch(static_cast<size_t>(num_rel) * nbins, 0);
-  std::vector<std::vector<int32_t>> touched(num_rel);
-  // rel_of[(uy * step + ux) * num_offsets + o]: relative-offset index of the
-  // pair (p, p + o) for p at (ux, uy) inside its cell, -1 beyond the reach;
-  // linear[o]: o as an index offset. No division in the pair loop.
-  const int num_offsets = static_cast<int>(offsets.size());
-  std::vector<int16_t> rel_of(static_cast<size_t>(step) * step * num_offsets);
-  std::vector<int> linear(num_offsets);
-  for (int o = 0; o < num_offsets; ++o) {
-    linear[o] = offsets[o].dy * labels.width + offsets[o].dx;
+  // Per row distance dy the offsets' dx form one interval [dx_lo, dx_hi]
+  // (PairOffsets: a half disc; d_max 0: dy = 0, dx in [0, 0]).
+  int max_dy = 0;
+  for (const PairOffset& o : offsets) max_dy = std::max(max_dy, o.dy);
+  std::vector<int> dx_lo(max_dy + 1, std::numeric_limits<int>::max()),
+      dx_hi(max_dy + 1, std::numeric_limits<int>::min()), dx_count(max_dy + 1, 0);
+  for (const PairOffset& o : offsets) {
+    dx_lo[o.dy] = std::min(dx_lo[o.dy], o.dx);
+    dx_hi[o.dy] = std::max(dx_hi[o.dy], o.dx);
+    ++dx_count[o.dy];
   }
-  auto floor_div = [](int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); };
-  for (int uy = 0; uy < step; ++uy) {
-    for (int ux = 0; ux < step; ++ux) {
-      for (int o = 0; o < num_offsets; ++o) {
-        const int rx = floor_div(ux + offsets[o].dx, step),
-                  ry = floor_div(uy + offsets[o].dy, step);
-        rel_of[(static_cast<size_t>(uy) * step + ux) * num_offsets + o] =
-            static_cast<int16_t>(rx > reach || rx < -reach || ry > reach ? -1 : rel_index(rx, ry));
-      }
+  int max_dx = 0;
+  for (int dy = 0; dy <= max_dy; ++dy) {
+    if (dx_count[dy] != dx_hi[dy] - dx_lo[dy] + 1) {
+      std::fprintf(stderr, "ComputeVotes: pair offsets of row %d are not an interval\n", dy);
+      std::abort();
+    }
+    max_dx = std::max({max_dx, dx_hi[dy], -dx_lo[dy]});
+  }
+
+  // Pair counts between two runs in O(1) with two table lookups. Runs are
+  // at most max_run pixels long (cut at cell borders and every max_run px).
+  // For runs a (x1 = a.begin + u, u < n1) and b (x2 = b.begin + v, v < n2),
+  // reflecting u and v gives #{x2 - x1 >= t} = F_{n1,n2}(t + a.end + 1 -
+  // b.end - 1) with F_{n1,n2}(m) = #{(u, v): u - v >= m}, so the pairs with
+  // x2 - x1 in [lo, hi] number F(lo + a.end + 1 - (b.end + 1)) -
+  // F(hi + a.end + 2 - (b.end + 1)). Tabulated (recurrence over n1:
+  // F_{n1,n2}(m) = F_{n1-1,n2}(m) + clamp(n1 - m, 0, n2)) at
+  // f_table[(n1 * (max_run + 1) + n2) * f_stride + m + f_origin] for every m
+  // that occurs: -(2 max_dx + max_run) <= m <= max_run + 2 max_dx + 1.
+  const int max_run = std::min(step, kMaxRunPx);
+  const int f_origin = 2 * max_dx + max_run + 1;
+  const int f_stride = f_origin + max_run + 2 * max_dx + 2;
+  const size_t f_slice = static_cast<size_t>(max_run + 1) * f_stride;  // one n1
+  std::vector<int32_t> f_table((max_run + 1) * f_slice, 0);
+  for (int n1 = 1; n1 <= max_run; ++n1) {
+    for (int n2 = 1; n2 <= max_run; ++n2) {
+      const int32_t* prev =
+          f_table.data() + (n1 - 1) * f_slice + static_cast<size_t>(n2) * f_stride;
+      int32_t* f = f_table.data() + n1 * f_slice + static_cast<size_t>(n2) * f_stride;
+      for (int i = 0; i < f_stride; ++i) f[i] = prev[i] + std::clamp(n1 - (i - f_origin), 0, n2);
     }
   }
-  const int16_t* lab = labels.labels.data();
-  std::vector<int> pixels;  // non-background pixel indices of one cell
-  for (int cy = 0; cy < ncy; ++cy) {
+
+  // Per-cell dense scratch, one row of slot_stride per relative offset incl.
+  // the non-canonical same-row ones to the left (rx < 0, ry = 0), stored at
+  // index rel_index(rx, 0) < rel_index(0, 0). Slot nbins is a trash bin for
+  // pairs that are not counted (see count_bins). touched: the scratch
+  // indices made non-zero since the last flush, each once (every add >= 1).
+  int slot_shift = 0;
+  while ((1 << slot_shift) < nbins + 1) ++slot_shift;
+  const int slot_stride = 1 << slot_shift, trash = nbins;
+  std::vector<int32_t> scratch(static_cast<size_t>(num_rel) * slot_stride, 0);
+  // (+ 1: the branch-free append writes one past the last entry.)
+  std::vector<int32_t> touched(static_cast<size_t>(num_rel) * slot_stride + 1);
+
+  // Runs: maximal horizontal stretches of one non-background label inside
+  // one cell row segment (cut at cell borders, every max_run px and at
+  // x_end), built row by row as the cell rows need them. Background pixels
+  // are never visited again. For a row y and x in [0, x_end], in a ring of
+  // the ring_rows rows one cell row reaches: ends_from[(y % ring_rows) *
+  // (x_end + 1) + x] = the first run of the row ending at or after x,
+  // starts_from[...] = the first beginning at or after x (the row's end
+  // index when there is none).
+  struct Run {
+    int begin, end;
+  };
+  struct RunData {
+    int32_t label;
+    int32_t f_offset;   // n * f_stride - (end + 1)
+    int32_t cell_slot;  // cell column * slot_stride
+  };
+  // Pair records (run << 7 | dy), runs + 8 (surplus block entries) < 2^24.
+  if (max_dy >= 128 || static_cast<int64_t>(x_end) * y_end + 8 >= (int64_t{1} << 24)) {
+    std::fprintf(stderr, "ComputeVotes: d_max or the scene too large for the pair records\n");
+    std::abort();
+  }
+  std::vector<Run> runs;
+  std::vector<RunData> run_data;
+  runs.reserve(static_cast<size_t>(x_end) * y_end / 4);
+  run_data.reserve(runs.capacity());
+  const size_t row_len = static_cast<size_t>(x_end) + 1;
+  const int ring_rows = step + max_dy;
+  std::vector<int32_t> ends_from(row_len * ring_rows), starts_from(row_len * ring_rows);
+  int rows_built = 0;
+  auto build_row = [&](int y) {
+    const int16_t* row = labels.labels.data() + static_cast<size_t>(y) * labels.width;
+    int32_t* ef = ends_from.data() + (y % ring_rows) * row_len;
+    int32_t* sf = starts_from.data() + (y % ring_rows) * row_len;
     for (int cx = 0; cx < ncx; ++cx) {
-      pixels.clear();
+      const int cell_end = (cx + 1) * step;
+      for (int x = cx * step; x < cell_end;) {
+        const int a = row[x];
+        int e = x + 1;
+        const int run_end = std::min(cell_end, x + max_run);
+        while (e < run_end && row[e] == a) ++e;
+        const int32_t index = static_cast<int32_t>(runs.size());
+        if (a >= 0) {
+          runs.push_back({x, e - 1});
+          run_data.push_back({a, (e - x) * f_stride - e, cx * slot_stride});
+        }
+        for (int i = x; i < e; ++i) {
+          ef[i] = index;
+          sf[i] = index + (a >= 0 && i > x ? 1 : 0);
+        }
+        x = e;
+      }
+    }
+    ef[x_end] = sf[x_end] = static_cast<int32_t>(runs.size());
+  };
+  const double t1 = stats != nullptr ? ThreadCpuSeconds() : 0;
+  int64_t run_pairs = 0;
+
+  // Intersection: a bin the model lacks adds min(0, h) = 0 whatever its
+  // count, so its pairs are not counted (they go to the trash slot) and
+  // matching visits only the bins counted. Chi-square needs every bin.
+  const bool sparse = options.similarity == Similarity::kIntersection;
+  std::vector<int32_t> count_bins = bins;
+  if (sparse) {
+    for (int32_t& bin : count_bins) {
+      if (!(model.histogram[bin] > 0)) bin = trash;
+    }
+  }
+  struct RowPass {
+    int32_t f_lo, f_hi, base;
+    const int32_t* ends_from;    // of row y + dy
+    const int32_t* starts_from;  // of row y + dy
+  };
+  std::vector<RowPass> row_pass(max_dy + 1);
+  // At most max_run + 2 max_dx + 1 candidates per row (runs are >= 1 px).
+  std::vector<int32_t> pending(static_cast<size_t>(max_dy + 1) * (max_run + 2 * max_dx + 2) + 8);
+  // Some pairs join cells too far apart for any window (they are dropped).
+  const bool reach_limited = reach < (max_dx + step - 1) / step;
+  for (int cy = 0; cy < ncy; ++cy) {
+    // The rows this cell row reaches (the ring holds exactly those).
+    const int rows_needed = std::min({y_end, (cy + 1) * step + max_dy, (cy + reach + 1) * step});
+    for (; rows_built < rows_needed; ++rows_built) build_row(rows_built);
+    for (int cx = 0; cx < ncx; ++cx) {
+      int32_t num_touched = 0;
       for (int y = cy * step; y < (cy + 1) * step; ++y) {
-        const int16_t* row = lab + static_cast<size_t>(y) * labels.width;
-        for (int x = cx * step; x < (cx + 1) * step; ++x) {
-          if (row[x] >= 0) pixels.push_back(y * labels.width + x);
+        const int32_t* ef = ends_from.data() + (y % ring_rows) * row_len;
+        const int32_t r1_end = ef[(cx + 1) * step];
+        // Row distances reaching a counted cell row, and per dy the table
+        // offsets of [lo, hi] and the scratch row of its cell row.
+        const int dy_end = std::min({max_dy + 1, y_end - y, (cy + reach + 1) * step - y});
+        for (int dy = 0; dy < dy_end; ++dy) {
+          row_pass[dy].f_lo = dx_lo[dy] + 1;
+          row_pass[dy].f_hi = dx_hi[dy] + 2;
+          row_pass[dy].base = rel_index(-cx, (y + dy) / step - cy) * slot_stride;
+          row_pass[dy].ends_from = ends_from.data() + ((y + dy) % ring_rows) * row_len;
+          row_pass[dy].starts_from = starts_from.data() + ((y + dy) % ring_rows) * row_len;
         }
-      }
-      if (pixels.empty()) continue;
-      // Cells whose d_max neighbourhood stays inside the grid area need no
-      // bounds checks.
-      const bool interior = cx * step - model.d_max_px >= 0 &&
-                            (cx + 1) * step + model.d_max_px <= x_end &&
-                            (cy + 1) * step + model.d_max_px <= y_end;
-      for (const int p : pixels) {
-        const int px = p % labels.width, py = p / labels.width;
-        const int16_t* rel =
-            rel_of.data() +
-            (static_cast<size_t>(py - cy * step) * step + (px - cx * step)) * num_offsets;
-        const int32_t* arow = bins.data() + static_cast<size_t>(lab[p]) * n;
-        for (int o = 0; o < num_offsets; ++o) {
-          if (!interior) {
-            const int qx = px + offsets[o].dx, qy = py + offsets[o].dy;
-            if (qx < 0 || qx >= x_end || qy >= y_end) continue;
+        for (int32_t r1 = ef[cx * step]; r1 < r1_end; ++r1) {
+          const Run run1 = runs[r1];
+          const int32_t* arow = count_bins.data() + static_cast<size_t>(run_data[r1].label) * n;
+          // F_{n1,.} shifted by run1.end: count = f1[f_lo + off] - f1[f_hi + off].
+          const int32_t* f1 =
+              f_table.data() + (run1.end - run1.begin + 1) * f_slice + f_origin + run1.end;
+          // Pass 1: the candidates of every row, as (run << 7 | dy), each
+          // row's written as a fixed block of 8 (no data-dependent branch;
+          // the surplus is overwritten or ignored).
+          int32_t num_pending = 0;
+          for (int dy = 0; dy < dy_end; ++dy) {
+            // Candidates: the runs of row y + dy meeting [begin + lo, end + hi].
+            const RowPass& pass = row_pass[dy];
+            const int32_t r2_begin = pass.ends_from[std::clamp(run1.begin + dx_lo[dy], 0, x_end)];
+            const int32_t r2_end = pass.starts_from[std::min(run1.end + dx_hi[dy] + 1, x_end)];
+            const int32_t count = r2_end - r2_begin;
+            int32_t* out = pending.data() + num_pending;
+            for (int i = 0; i < 8; ++i) out[i] = ((r2_begin + i) << 7) | dy;
+            for (int i = 8; i < count; ++i) out[i] = ((r2_begin + i) << 7) | dy;
+            num_pending += count;
           }
-          const int b = lab[p + linear[o]];
-          const int ri = rel[o];
-          if (b < 0 || ri < 0) continue;
-          const int bin = arow[b];
-          int32_t& cnt = scratch[static_cast<size_t>(ri) * nbins + bin];
-          if (cnt++ == 0) touched[ri].push_back(bin);
+          run_pairs += num_pending;
+          // Pass 2: one flat loop over the run's pairs.
+          for (int32_t i = 0; i < num_pending; ++i) {
+            const int32_t p = pending[i];
+            const RowPass& pass = row_pass[p & 127];
+            const RunData& d = run_data[p >> 7];
+            if (reach_limited) {
+              const int rx = (d.cell_slot >> slot_shift) - cx;
+              if (rx > reach || rx < -reach) continue;
+            }
+            const int32_t count = f1[pass.f_lo + d.f_offset] - f1[pass.f_hi + d.f_offset];
+            const int32_t slot = pass.base + d.cell_slot + arow[d.label];
+            int32_t& cnt = scratch[slot];
+            // Branch-free append of a newly touched slot.
+            touched[num_touched] = slot;
+            num_touched += cnt == 0;
+            cnt += count;
+          }
         }
       }
-      // Flush: canonical offsets to this cell's blocks, same-row left ones
-      // to the left neighbour's (rx' = -rx, 0) block.
+      // Flush, sorted by offset index (counting sort).
+      std::fill(rel_count.begin(), rel_count.end(), 0);
+      for (int32_t i = 0; i < num_touched; ++i) {
+        const int32_t slot = touched[i];
+        rel_count[slot >> slot_shift] += (slot & (slot_stride - 1)) != trash;
+      }
+      const size_t cell_block = (static_cast<size_t>(cy) * ncx + cx) * num_rel;
+      int32_t start = static_cast<int32_t>(entries.size());
       for (int ri = 0; ri < num_rel; ++ri) {
-        if (touched[ri].empty()) continue;
-        const int ry = ri / span, rx = ri % span - reach;
-        size_t block;
-        if (ry == 0 && rx < 0) {
-          block = (static_cast<size_t>(cy) * ncx + (cx + rx)) * num_rel + rel_index(-rx, 0);
-        } else {
-          block = (static_cast<size_t>(cy) * ncx + cx) * num_rel + ri;
-        }
-        auto& list = blocks[block];
-        int32_t* s = scratch.data() + static_cast<size_t>(ri) * nbins;
-        for (const int32_t bin : touched[ri]) {
-          list.emplace_back(bin, s[bin]);
-          s[bin] = 0;
-        }
-        touched[ri].clear();
+        block_begin[cell_block + ri] = start;
+        const int32_t count = rel_count[ri];
+        rel_count[ri] = start;  // next free entry of ri
+        start += count;
+      }
+      block_begin[cell_block + num_rel] = start;
+      entries.resize(start);
+      for (int32_t i = 0; i < num_touched; ++i) {
+        const int32_t slot = touched[i];
+        const int bin = slot & (slot_stride - 1);
+        if (bin != trash) entries[rel_count[slot >> slot_shift]++] = {bin, scratch[slot]};
+        scratch[slot] = 0;
       }
     }
   }
+  const double t2 = stats != nullptr ? ThreadCpuSeconds() : 0;
 
   std::vector<float> weights;
   if (options.scene_ratio != SceneWeighting::kNone) {
     // The scene's histogram is the sum of all blocks (every pair of the grid
-    // area when d_max <= (k - 1) * step, as the naive path counts them).
+    // area when d_max <= (k - 1) * step, as the naive path counts them);
+    // under intersection the bins the model lacks are missing, and their
+    // weights are never used.
     std::vector<int64_t> scene(nbins, 0);
-    for (const auto& list : blocks) {
-      for (const auto& [bin, cnt] : list) scene[bin] += cnt;
-    }
+    for (const auto& [bin, cnt] : entries) scene[bin] += cnt;
     int64_t pairs = 0;
     for (const PairOffset& o : offsets) {
       const int64_t nx = x_end - std::abs(o.dx), ny = y_end - std::abs(o.dy);
@@ -311,7 +485,13 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
     weights = SceneRatioWeights(model.histogram, scene, pairs, options.scene_ratio);
   }
 
+  // Windows: the sum of the blocks of their cell pairs. For intersection
+  // only the bins with a non-zero count are matched, in ascending order
+  // (a bitmap of them), which adds the same non-zero terms in the same order
+  // as Match: bit-identical votes.
   std::vector<int32_t> acc(nbins, 0);
+  std::vector<uint64_t> present((nbins + 63) / 64, 0);
+  const float* w = weights.empty() ? nullptr : weights.data();
   for (int r = 0; r < m.rows; ++r) {
     for (int c = 0; c < m.cols; ++c) {
       for (int j = 0; j < ky; ++j) {
@@ -322,17 +502,39 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
               if (ry == 0 && rx < 0) continue;
               const int bx = i + rx, by = j + ry;
               if (bx < 0 || bx >= kx || by >= ky) continue;
-              const auto& list =
-                  blocks[(static_cast<size_t>(ay) * ncx + ax) * num_rel + rel_index(rx, ry)];
-              for (const auto& [bin, cnt] : list) acc[bin] += cnt;
+              auto add = [&](size_t block) {
+                for (int32_t e = block_begin[block]; e < block_begin[block + 1]; ++e) {
+                  const auto [bin, cnt] = entries[e];
+                  acc[bin] += cnt;
+                  present[bin >> 6] |= uint64_t{1} << (bin & 63);
+                }
+              };
+              add((static_cast<size_t>(ay) * ncx + ax) * num_rel + rel_index(rx, ry));
+              // Same-row pairs counted from the right cell.
+              if (ry == 0 && rx > 0) {
+                add((static_cast<size_t>(ay) * ncx + ax + rx) * num_rel + rel_index(-rx, 0));
+              }
             }
           }
         }
       }
-      m.votes[static_cast<size_t>(r) * m.cols + c] =
-          Match(model.histogram, weights.empty() ? nullptr : weights.data(), acc.data(), inv_pairs,
-                options.similarity);
+      float& vote = m.votes[static_cast<size_t>(r) * m.cols + c];
+      if (sparse) {
+        vote = MatchPresent(model.histogram, w, acc.data(), inv_pairs, present.data(),
+                            static_cast<int>(present.size()));
+      } else {
+        vote = Match(model.histogram, w, acc.data(), inv_pairs, options.similarity);
+        std::fill(present.begin(), present.end(), 0);
+      }
     }
+  }
+  if (stats != nullptr) {
+    stats->setup_seconds = t1 - t0;
+    stats->histogram_seconds = t2 - t1;
+    stats->matching_seconds = ThreadCpuSeconds() - t2;
+    stats->runs = static_cast<int64_t>(runs.size());
+    stats->run_pairs = run_pairs;
+    stats->block_entries = static_cast<int64_t>(entries.size());
   }
   return m;
 }
@@ -382,22 +584,6 @@ std::vector<Hypothesis> Hypotheses(const VoteMatrix& votes, double threshold) {
   return out;
 }
 
-void ParallelFor(int n, int num_threads, const std::function<void(int)>& fn) {
-  const int threads = std::max(1, std::min(num_threads, n));
-  if (threads == 1) {
-    for (int i = 0; i < n; ++i) fn(i);
-    return;
-  }
-  std::atomic<int> next{0};
-  auto worker = [&] {
-    for (int i = next++; i < n; i = next++) fn(i);
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
-}
-
 RfchDetector::RfchDetector(const DetectorOptions& options) : options_(options) {}
 
 absl::Status RfchDetector::AddObject(ObjectModel model) {
@@ -431,7 +617,7 @@ absl::StatusOr<std::vector<Detection>> RfchDetector::Detect(const cv::Mat& scene
   std::map<std::string, DescriptorImage> descriptors;
   for (const ObjectModel* m : models) {
     if (descriptors.count(m->descriptors.name) != 0) continue;
-    absl::StatusOr<DescriptorImage> d = ComputeDescriptors(scene_bgr, m->descriptors);
+    absl::StatusOr<DescriptorImage> d = ComputeDescriptors(scene_bgr, m->descriptors, num_threads);
     if (!d.ok()) return d.status();
     descriptors.emplace(m->descriptors.name, *std::move(d));
   }
