@@ -571,7 +571,7 @@ grpc::Status SeekmapApi::SaveMap(const v1::SaveMapRequest& req, v1::MapInfo* res
     if (!state.ok()) return ToGrpc(state.status());
     if (!state->slam_map && !state->localizer) {
       // Mapping: the SLAM map as it stands (thread-safe copy of the nodes).
-      if (const mapping::MapBuilder* builder = deps_.mapping->map_builder()) {
+      if (const auto builder = deps_.mapping->map_builder()) {
         auto frozen = std::make_shared<mapping::FrozenMap>(builder->Freeze());
         if (!frozen->nodes.empty()) state->slam_map = std::move(frozen);
       }
@@ -656,6 +656,26 @@ grpc::Status SeekmapApi::LoadMap(const v1::LoadMapRequest& req, v1::MapInfo* res
 }
 #pragma GCC diagnostic pop
 
+grpc::Status SeekmapApi::NewMap(const v1::NewMapRequest& req, v1::MapInfo* resp) noexcept {
+  return Guard("NewMap", [&] {
+    absl::Status valid = ValidateMapName("name", req.name());
+    if (!valid.ok()) return ToGrpc(valid);
+    absl::MutexLock lock(&maps_mu_);
+    auto created = deps_.store->CreateMap(req.name());
+    if (!created.ok()) return ToGrpc(created.status());
+    Mapping* mapping = deps_.mapping;
+    auto reset = mapping->commands().Post<bool>([mapping](MappingState&) -> absl::StatusOr<bool> {
+      absl::Status started = mapping->StartNewMap();
+      if (!started.ok()) return started;
+      return true;
+    });
+    auto done = AwaitCommand(reset, deps_.command_timeout, "mapping");
+    if (!done.ok()) return ToGrpc(done.status());
+    ToProto(*created, resp);
+    return grpc::Status::OK;
+  });
+}
+
 grpc::Status SeekmapApi::DeleteMap(const v1::DeleteMapRequest& req,
                                    v1::DeleteMapResponse*) noexcept {
   return Guard("DeleteMap", [&] {
@@ -679,7 +699,7 @@ grpc::Status SeekmapApi::GetTrajectory(const v1::GetTrajectoryRequest& req,
     const size_t stride = std::max<uint32_t>(req.stride(), 1);
     const size_t max_poses = req.max_poses() == 0 ? 100000 : req.max_poses();
     std::vector<std::pair<double, sensors::Pose2>> poses;
-    const mapping::MapBuilder* builder = deps_.mapping->map_builder();
+    const auto builder = deps_.mapping->map_builder();
     if (builder != nullptr && !deps_.mapping->Get()->localizing) {
       // MapBuilder::Trajectory is thread-safe; it holds the builder's lock
       // only for the copy (about 1 ms for the whole Intel log).

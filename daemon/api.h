@@ -71,6 +71,7 @@ class SeekmapApi {
   grpc::Status ListMaps(const v1::ListMapsRequest& req, v1::ListMapsResponse* resp) noexcept;
   grpc::Status SaveMap(const v1::SaveMapRequest& req, v1::MapInfo* resp) noexcept;
   grpc::Status LoadMap(const v1::LoadMapRequest& req, v1::MapInfo* resp) noexcept;
+  grpc::Status NewMap(const v1::NewMapRequest& req, v1::MapInfo* resp) noexcept;
   grpc::Status DeleteMap(const v1::DeleteMapRequest& req, v1::DeleteMapResponse* resp) noexcept;
   grpc::Status GetTrajectory(const v1::GetTrajectoryRequest& req,
                              v1::GetTrajectoryResponse* resp) noexcept;

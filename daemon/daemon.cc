@@ -75,10 +75,14 @@ absl::StatusOr<std::unique_ptr<Daemon>> Daemon::Create(const v1::DaemonConfig& c
   // relocalisation searches.
   d->slam_worker_ = std::make_unique<SerialWorker>("global_slam");
   SerialWorker* worker = d->slam_worker_.get();
+  Mapping::BuilderFactory new_builder;
   if (config.slam_enabled()) {
-    auto created = mapping::MapBuilder::Create(
-        mapping::MapBuilderOptions{},
-        [worker](std::function<void()> task) { worker->Schedule(std::move(task)); });
+    new_builder = [worker] {
+      return mapping::MapBuilder::Create(
+          mapping::MapBuilderOptions{},
+          [worker](std::function<void()> task) { worker->Schedule(std::move(task)); });
+    };
+    auto created = new_builder();
     if (!created.ok()) return created.status();
     builder = std::move(*created);
   }
@@ -88,6 +92,7 @@ absl::StatusOr<std::unique_ptr<Daemon>> Daemon::Create(const v1::DaemonConfig& c
       &d->queue_, std::move(initial), std::move(builder),
       [products](std::function<void()> task) { products->Schedule(std::move(task)); },
       [worker](std::function<void()> task) { worker->Schedule(std::move(task)); });
+  d->mapping_->SetBuilderFactory(std::move(new_builder));
 
   SensorIntake* intake = d->intake_.get();
   Mapping* mapping = d->mapping_.get();

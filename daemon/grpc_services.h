@@ -107,6 +107,10 @@ class MapServiceImpl final : public v1::MapService::Service {
                        v1::MapInfo* resp) override {
     return api_->LoadMap(*req, resp);
   }
+  grpc::Status NewMap(grpc::ServerContext*, const v1::NewMapRequest* req,
+                      v1::MapInfo* resp) override {
+    return api_->NewMap(*req, resp);
+  }
   grpc::Status DeleteMap(grpc::ServerContext*, const v1::DeleteMapRequest* req,
                          v1::DeleteMapResponse* resp) override {
     return api_->DeleteMap(*req, resp);

@@ -1,6 +1,7 @@
 #include "daemon/mapping.h"
 
 #include <cmath>
+#include <utility>
 #include <variant>
 
 #include "absl/strings/str_cat.h"
@@ -185,6 +186,36 @@ Mapping::Mapping(MessageQueue* in, MappingState initial,
   batch_.reserve(kMaxMessagesPerCycle);
 }
 
+absl::Status Mapping::StartNewMap() {
+  std::shared_ptr<mapping::MapBuilder> fresh;
+  if (builder_factory_) {
+    auto created = builder_factory_();
+    if (!created.ok()) return created.status();
+    fresh = std::move(*created);
+  }
+  std::shared_ptr<mapping::MapBuilder> old;
+  {
+    absl::MutexLock lock(&builder_mu_);
+    old = std::exchange(builder_, std::move(fresh));
+  }
+  if (old && global_) {
+    // The worker runs the old builder's queued tasks first (it is serial).
+    global_([old = std::move(old)]() mutable { old.reset(); });
+  }
+  state_ = MappingState{};
+  state_.nav.emplace(navgraph::NavGraphOptions{});
+  rooms_ = state_.nav->rooms();
+  localized_ = false;
+  localization_score_ = 0.0;
+  last_scan_time_s_ = 0.0;
+  // The old map's products go now; the new ones come at the next build.
+  products_snapshot_.Publish(std::make_shared<const MapProducts>(
+      BuildMapProducts(MapProductsInputs{}, nullptr, ++products_version_)));
+  products_scans_ = UINT64_MAX;
+  last_products_ = {};
+  return absl::OkStatus();
+}
+
 absl::StatusOr<std::shared_ptr<mapping::Localizer>> Mapping::CreateLocalizer(
     std::shared_ptr<const mapping::FrozenMap> map) const {
   auto created = mapping::Localizer::Create(mapping::LocalizerOptions{}, std::move(map), global_);
@@ -293,7 +324,7 @@ void Mapping::MaybeScheduleProducts(std::chrono::steady_clock::time_point now) {
   if (state_.localizer) {
     grid = [localizer = state_.localizer] { return localizer->occupancy_grid(); };
   } else if (builder_ && state_.laser_scans > 0) {
-    grid = [builder = builder_.get()] { return builder->RenderOccupancyGrid(kGridResolutionM); };
+    grid = [builder = builder_] { return builder->RenderOccupancyGrid(kGridResolutionM); };
   }
   products_busy_->store(true);
   products_([this, inputs = std::move(inputs), grid = std::move(grid), version,

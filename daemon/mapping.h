@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "absl/synchronization/mutex.h"
 #include "core/mapping/frozen_map.h"
 #include "core/mapping/localizer.h"
 #include "core/mapping/map_builder.h"
@@ -94,7 +95,21 @@ class Mapping {
   CommandQueue<MappingState>& commands() { return commands_; }
   // The SLAM pipeline (null without one). Its AddScan/Finish belong to the
   // thread that runs Cycle().
-  mapping::MapBuilder* map_builder() const { return builder_.get(); }
+  // Callable from any thread; the pointer keeps the builder alive while
+  // held (StartNewMap may replace it).
+  std::shared_ptr<mapping::MapBuilder> map_builder() const {
+    absl::MutexLock lock(&builder_mu_);
+    return builder_;
+  }
+  // How StartNewMap makes a fresh MapBuilder (unset: the map restarts
+  // without SLAM). Set before the loop runs.
+  using BuilderFactory = std::function<absl::StatusOr<std::unique_ptr<mapping::MapBuilder>>()>;
+  void SetBuilderFactory(BuilderFactory factory) { builder_factory_ = std::move(factory); }
+  // A new, empty map: clears the state (graph, trajectory, SLAM map,
+  // localisation) and starts mapping with a fresh MapBuilder. The old
+  // builder is released on the `global` schedule, after the tasks it
+  // queued there. Mapping loop thread only: call from a command.
+  absl::Status StartNewMap();
   // A localizer for `map` whose searches run on the `global` schedule; slow
   // (renders the map); callable from any thread.
   absl::StatusOr<std::shared_ptr<mapping::Localizer>> CreateLocalizer(
@@ -116,7 +131,11 @@ class Mapping {
 
   MessageQueue* in_;
   MappingState state_;
-  std::unique_ptr<mapping::MapBuilder> builder_;
+  // Written only on the loop thread (under builder_mu_), read there
+  // without the lock; other threads copy it under the lock.
+  mutable absl::Mutex builder_mu_;
+  std::shared_ptr<mapping::MapBuilder> builder_;
+  BuilderFactory builder_factory_;
   uint64_t rejected_scans_ = 0;
   double last_scan_time_s_ = 0.0;
   Schedule products_;

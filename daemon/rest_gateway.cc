@@ -351,6 +351,7 @@ void RestGateway::RegisterRoutes() {
 
   s.Get("/v1/maps", Call(&SeekmapApi::ListMaps, api));
   s.Post("/v1/maps:save", Call(&SeekmapApi::SaveMap, api));
+  s.Post("/v1/maps:new", Call(&SeekmapApi::NewMap, api));
   s.Post(R"(/v1/maps/([^/:]+):load)",
          Call<v1::LoadMapRequest, v1::MapInfo>(&SeekmapApi::LoadMap, api, map_name));
   s.Delete(R"(/v1/maps/([^/:]+))", Call<v1::DeleteMapRequest, v1::DeleteMapResponse>(

@@ -409,6 +409,34 @@ absl::StatusOr<MapRecord> Store::SaveMap(const std::string& name, bool overwrite
   return record;
 }
 
+absl::StatusOr<MapRecord> Store::CreateMap(const std::string& name) {
+  absl::MutexLock lock(&mu_);
+  Transaction tx(db_);
+  SEEKMAP_RETURN_IF_ERROR(tx.begin_status());
+  auto existing = FindMapLocked(name);
+  if (!existing.ok()) return existing.status();
+  if (existing->has_value()) {
+    return absl::AlreadyExistsError(absl::StrCat("name: a map named '", name, "' exists"));
+  }
+  Stmt ins(db_,
+           "INSERT INTO maps(name, format_version, state, laser_scans, created_at_us, "
+           "updated_at_us) VALUES (?1, 0, ?2, 0, ?3, ?3)");
+  ins.Bind(1, name).BindBlob(2, std::string()).Bind(3, NowUs());
+  auto done = ins.Step("insert map");
+  if (!done.ok()) return done.status();
+  const int64_t id = sqlite3_last_insert_rowid(db_);
+  Stmt set(db_, "INSERT OR REPLACE INTO settings(key, value) VALUES ('active_map_id', ?1)");
+  set.Bind(1, std::to_string(id));
+  auto activated = set.Step("set active map");
+  if (!activated.ok()) return activated.status();
+  auto created = FindMapLocked(name);
+  if (!created.ok()) return created.status();
+  SEEKMAP_RETURN_IF_ERROR(tx.Commit());
+  MapRecord record = **created;
+  record.active = true;
+  return record;
+}
+
 absl::StatusOr<std::pair<MapRecord, std::string>> Store::ReadMap(const std::string& name) {
   absl::MutexLock lock(&mu_);
   auto found = FindMapLocked(name);

@@ -106,6 +106,9 @@ class Store {
   absl::StatusOr<MapRecord> SaveMap(const std::string& name, bool overwrite,
                                     uint32_t format_version, const std::string& state,
                                     uint64_t laser_scans);
+  // Creates an empty map (format 0, no labels) and makes it active;
+  // AlreadyExists when the name is taken.
+  absl::StatusOr<MapRecord> CreateMap(const std::string& name);
   // Reads a stored map's state blob; NotFound when absent.
   absl::StatusOr<std::pair<MapRecord, std::string>> ReadMap(const std::string& name);
   // Makes the map active; NotFound when absent.

@@ -121,6 +121,23 @@ TEST_F(StoreTest, SaveAsCopiesLabelsAndActivates) {
   EXPECT_EQ(store_->ReadMap("nope").status().code(), absl::StatusCode::kNotFound);
 }
 
+TEST_F(StoreTest, CreateMapIsEmptyWithoutLabelsAndActive) {
+  const MapId first = store_->ActiveMap()->id;
+  ASSERT_TRUE(store_->SetRoomLabel(first, 7, "bath").ok());
+  auto created = store_->CreateMap("upstairs");
+  ASSERT_TRUE(created.ok()) << created.status();
+  EXPECT_TRUE(created->active);
+  EXPECT_EQ(created->format_version, 0u);
+  EXPECT_EQ(store_->ActiveMap()->name, "upstairs");
+  EXPECT_TRUE(store_->ListRoomLabels(created->id)->empty());
+  auto read = store_->ReadMap("upstairs");
+  ASSERT_TRUE(read.ok());
+  EXPECT_TRUE(read->second.empty());
+  EXPECT_EQ(store_->CreateMap("upstairs").status().code(), absl::StatusCode::kAlreadyExists);
+  EXPECT_EQ(store_->CreateMap("default").status().code(), absl::StatusCode::kAlreadyExists);
+  EXPECT_EQ(store_->ListRoomLabels(first)->size(), 1u);
+}
+
 TEST_F(StoreTest, SaveOverOtherMapNeedsOverwrite) {
   ASSERT_TRUE(store_->SaveMap("a", false, 1, "1", 1).ok());
   ASSERT_TRUE(store_->SaveMap("b", false, 1, "2", 2).ok());

@@ -194,7 +194,7 @@ TEST_F(DaemonTest, MapStore) {
   ASSERT_TRUE(maps_->SaveMap(Ctx().get(), save, &info).ok());
   EXPECT_EQ(info.name(), "flat");
   EXPECT_TRUE(info.active());
-  EXPECT_EQ(info.format_version(), 2u);
+  EXPECT_EQ(info.format_version(), 3u);
 
   v1::ListRoomsResponse rooms;
   ASSERT_TRUE(rooms_->ListRooms(Ctx().get(), {}, &rooms).ok());
@@ -225,6 +225,23 @@ TEST_F(DaemonTest, MapStore) {
   ASSERT_TRUE(maps_->ListMaps(Ctx().get(), {}, &list).ok());
   ASSERT_EQ(list.maps_size(), 1);
   EXPECT_EQ(list.maps(0).name(), "default");
+
+  // A new, empty map: active, no labels, and the name must be free.
+  v1::NewMapRequest fresh;
+  fresh.set_name("upstairs");
+  ASSERT_TRUE(maps_->NewMap(Ctx().get(), fresh, &info).ok());
+  EXPECT_EQ(info.name(), "upstairs");
+  EXPECT_TRUE(info.active());
+  ASSERT_TRUE(rooms_->ListRooms(Ctx().get(), {}, &rooms).ok());
+  EXPECT_EQ(rooms.map(), "upstairs");
+  EXPECT_EQ(rooms.rooms_size(), 0);
+  EXPECT_EQ(maps_->NewMap(Ctx().get(), fresh, &info).error_code(),
+            grpc::StatusCode::ALREADY_EXISTS);
+  fresh.set_name("../etc");
+  EXPECT_EQ(maps_->NewMap(Ctx().get(), fresh, &info).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+  ASSERT_TRUE(maps_->ListMaps(Ctx().get(), {}, &list).ok());
+  EXPECT_EQ(list.maps_size(), 2);
 }
 
 TEST_F(DaemonTest, RestMirror) {
@@ -722,6 +739,25 @@ TEST(DaemonSimulatorTest, RoomsAppearAsTheRobotExploresAndSurviveARestart) {
   ASSERT_TRUE(maps3->GetMap(ctx().get(), {}, &localized_map).ok());
   EXPECT_EQ(localized_map.width(), restored_map.width());
   EXPECT_EQ(localized_map.height(), restored_map.height());
+
+  // NewMap: back to mapping, from an empty graph that grows again.
+  v1::NewMapRequest fresh;
+  fresh.set_name("second");
+  v1::MapInfo created;
+  ASSERT_TRUE(maps3->NewMap(ctx().get(), fresh, &created).ok());
+  v1::GetStatusResponse mapping_again;
+  ASSERT_TRUE(robot3->GetStatus(ctx().get(), {}, &mapping_again).ok());
+  EXPECT_EQ(mapping_again.mapping_mode(), v1::MAPPING_MODE_MAPPING);
+  EXPECT_EQ(mapping_again.active_map(), "second");
+  v1::NavGraph regrown;
+  ASSERT_TRUE(rooms3->GetNavGraph(ctx().get(), {}, &regrown).ok());
+  EXPECT_LT(regrown.nodes_size(), restored.nodes_size());
+  EXPECT_EQ(regrown.places_size(), 0);
+  for (int i = 0; i < 40 && regrown.nodes_size() < 3; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    ASSERT_TRUE(rooms3->GetNavGraph(ctx().get(), {}, &regrown).ok());
+  }
+  EXPECT_GE(regrown.nodes_size(), 3) << (*third)->Stderr();
 }
 
 }  // namespace
