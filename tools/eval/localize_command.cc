@@ -1,7 +1,5 @@
 #include "tools/eval/localize_command.h"
 
-#include <sys/resource.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -20,6 +18,7 @@
 #include "daemon/sensor_intake.h"
 #include "daemon/serial_worker.h"
 #include "drivers/replay/carmen_replay_source.h"
+#include "tools/eval/peak_rss.h"
 
 namespace seekmap::eval {
 namespace {
@@ -45,12 +44,6 @@ synchronous) and compared with the tracked pose: the global search's
 success rate (within 0.3 m and 3 deg) and time per search. --trace writes
 "timestamp localised score x y theta" for every scan.
 )";
-
-double PeakRssMiB() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<double>(usage.ru_maxrss) / 1024.0;
-}
 
 }  // namespace
 

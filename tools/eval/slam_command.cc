@@ -1,7 +1,5 @@
 #include "tools/eval/slam_command.h"
 
-#include <sys/resource.h>
-
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -19,6 +17,7 @@
 #include "daemon/sensor_intake.h"
 #include "daemon/serial_worker.h"
 #include "drivers/replay/carmen_replay_source.h"
+#include "tools/eval/peak_rss.h"
 
 namespace seekmap::eval {
 namespace {
@@ -49,12 +48,6 @@ seekmap-eval localize. --until F stops reading the log after the fraction F
 
 Score with: seekmap-eval relations --poses POSES.txt --relations FILE.relations
 )";
-
-double PeakRssMiB() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<double>(usage.ru_maxrss) / 1024.0;
-}
 
 }  // namespace
 
