@@ -193,7 +193,8 @@ std::optional<slam::FastMatchResult> Localizer::Relocalize(const sensors::LaserS
       std::nullopt);
 }
 
-void Localizer::MaybeScheduleRelocalization(const sensors::LaserScan& scan,
+void Localizer::MaybeScheduleRelocalization(const slam::RangeData& range_data,
+                                            const slam::PointCloud& points,
                                             const std::optional<slam::Rigid2>& odometry_pose,
                                             const std::optional<slam::Rigid2>& hypothesis) {
   if (++scans_since_search_ < options_.relocalize_every_n_scans && num_scans_ > 0) return;
@@ -210,12 +211,10 @@ void Localizer::MaybeScheduleRelocalization(const sensors::LaserScan& scan,
     around = hypothesis;
     ++local_searches_;
   }
-  const slam::RangeData range_data = slam::ToRangeData(scan, options_.range_data);
   auto task =
       [shared = shared_, odometry_pose, hypothesis, around, margin = options_.relocalization_margin,
        search = slam::AdaptiveVoxelFilter(range_data.returns, options_.relocalization_voxel_filter),
-       refine = slam::AdaptiveVoxelFilter(range_data.returns,
-                                          options_.range_data.adaptive_voxel_filter)] {
+       refine = points] {
         const auto start = std::chrono::steady_clock::now();
         std::optional<slam::FastMatchResult> match = shared->Search(search, refine, around);
         if (match.has_value() && hypothesis.has_value() && !around.has_value()) {
@@ -314,7 +313,7 @@ absl::StatusOr<LocalizationResult> Localizer::AddScan(const sensors::LaserScan& 
     }
   }
   if (!localized_) {
-    MaybeScheduleRelocalization(scan, odometry_pose,
+    MaybeScheduleRelocalization(range_data, points, odometry_pose,
                                 have_pose_ ? std::optional<slam::Rigid2>(pose) : std::nullopt);
   }
 

@@ -135,7 +135,10 @@ class Localizer {
   struct Shared;
   Localizer(const LocalizerOptions& options, std::shared_ptr<const FrozenMap> map,
             Schedule schedule, std::shared_ptr<Shared> shared);
-  void MaybeScheduleRelocalization(const sensors::LaserScan& scan,
+  // `range_data` and `points` (the tracking cloud) are the scan's, as
+  // AddScan computed them.
+  void MaybeScheduleRelocalization(const slam::RangeData& range_data,
+                                   const slam::PointCloud& points,
                                    const std::optional<slam::Rigid2>& odometry_pose,
                                    const std::optional<slam::Rigid2>& hypothesis);
 
