@@ -300,10 +300,7 @@ absl::Status Store::Migrate() {
     if (!done.ok()) return done.status();
     id = sqlite3_last_insert_rowid(db_);
   }
-  Stmt set(db_, "INSERT OR REPLACE INTO settings(key, value) VALUES ('active_map_id', ?1)");
-  set.Bind(1, std::to_string(id));
-  auto done = set.Step("set active map");
-  if (!done.ok()) return done.status();
+  SEEKMAP_RETURN_IF_ERROR(SetActiveMapLocked(id));
   return tx.Commit();
 }
 
@@ -343,6 +340,13 @@ absl::StatusOr<std::vector<MapRecord>> Store::ListMaps() {
     out.push_back(ReadMapRow(s));
   }
   return out;
+}
+
+absl::Status Store::SetActiveMapLocked(int64_t id) {
+  Stmt set(db_, "INSERT OR REPLACE INTO settings(key, value) VALUES ('active_map_id', ?1)");
+  set.Bind(1, std::to_string(id));
+  auto done = set.Step("set active map");
+  return done.ok() ? absl::OkStatus() : done.status();
 }
 
 absl::StatusOr<MapRecord> Store::SaveMap(const std::string& name, bool overwrite,
@@ -395,12 +399,7 @@ absl::StatusOr<MapRecord> Store::SaveMap(const std::string& name, bool overwrite
     auto copied = copy.Step("copy room labels");
     if (!copied.ok()) return copied.status();
   }
-  if (id != active->id.value) {
-    Stmt set(db_, "INSERT OR REPLACE INTO settings(key, value) VALUES ('active_map_id', ?1)");
-    set.Bind(1, std::to_string(id));
-    auto done = set.Step("set active map");
-    if (!done.ok()) return done.status();
-  }
+  if (id != active->id.value) SEEKMAP_RETURN_IF_ERROR(SetActiveMapLocked(id));
   auto saved = FindMapLocked(target);
   if (!saved.ok()) return saved.status();
   SEEKMAP_RETURN_IF_ERROR(tx.Commit());
@@ -425,10 +424,7 @@ absl::StatusOr<MapRecord> Store::CreateMap(const std::string& name) {
   auto done = ins.Step("insert map");
   if (!done.ok()) return done.status();
   const int64_t id = sqlite3_last_insert_rowid(db_);
-  Stmt set(db_, "INSERT OR REPLACE INTO settings(key, value) VALUES ('active_map_id', ?1)");
-  set.Bind(1, std::to_string(id));
-  auto activated = set.Step("set active map");
-  if (!activated.ok()) return activated.status();
+  SEEKMAP_RETURN_IF_ERROR(SetActiveMapLocked(id));
   auto created = FindMapLocked(name);
   if (!created.ok()) return created.status();
   SEEKMAP_RETURN_IF_ERROR(tx.Commit());
@@ -461,10 +457,7 @@ absl::StatusOr<MapRecord> Store::ActivateMap(const std::string& name) {
   if (!found->has_value()) {
     return absl::NotFoundError(absl::StrCat("name: no map named '", name, "'"));
   }
-  Stmt set(db_, "INSERT OR REPLACE INTO settings(key, value) VALUES ('active_map_id', ?1)");
-  set.Bind(1, std::to_string((*found)->id.value));
-  auto done = set.Step("set active map");
-  if (!done.ok()) return done.status();
+  SEEKMAP_RETURN_IF_ERROR(SetActiveMapLocked((*found)->id.value));
   SEEKMAP_RETURN_IF_ERROR(tx.Commit());
   MapRecord record = **found;
   record.active = true;

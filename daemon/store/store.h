@@ -148,6 +148,8 @@ class Store {
   Store(std::string path, sqlite3* db);
   absl::Status Migrate() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   absl::StatusOr<MapRecord> ActiveMapLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // Records `id` as the active map (inside the caller's transaction).
+  absl::Status SetActiveMapLocked(int64_t id) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   absl::StatusOr<std::optional<MapRecord>> FindMapLocked(const std::string& name)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   absl::StatusOr<std::vector<RoomLabel>> ListRoomLabelsLocked(MapId map)
