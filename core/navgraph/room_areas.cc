@@ -42,6 +42,63 @@ void MarkSegment(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Eige
   }
 }
 
+// Rooms whose cells fall apart into several large pieces at the wall cuts:
+// the largest piece keeps the id, each other piece of at least
+// min_wall_room_m2 becomes an extra room (smaller ones and the cut cells
+// stay).
+void SplitAtWallCuts(const OccupancyGrid& grid, const RoomPartition& partition,
+                     const RoomAreaOptions& options, RoomAreas* out) {
+  const int w = grid.width;
+  const size_t n = out->labels.size();
+  std::vector<uint8_t> wall(n, 0);
+  for (const DoorCut& c : options.wall_cuts) MarkSegment(grid, c.a, c.b, &wall);
+  const int64_t min_cells = static_cast<int64_t>(
+      std::ceil(options.min_wall_room_m2 / (grid.resolution_m * grid.resolution_m)));
+  std::vector<int32_t> comp(n, -1);
+  std::vector<std::vector<int>> pieces;
+  absl::flat_hash_map<int32_t, std::vector<int>> by_room;  // room -> large pieces
+  for (size_t s = 0; s < n; ++s) {
+    const int32_t room = out->labels[s];
+    if (room <= 0 || wall[s] || comp[s] >= 0) continue;
+    const int c = static_cast<int>(pieces.size());
+    pieces.emplace_back(1, static_cast<int>(s));
+    comp[s] = c;
+    std::vector<int>& cells = pieces.back();
+    for (size_t k = 0; k < cells.size(); ++k) {
+      const int i = cells[k];
+      const int cx = i % w, cy = i / w;
+      for (int d = 0; d < 4; ++d) {
+        const int nx = cx + kDx4[d], ny = cy + kDy4[d];
+        if (!grid.InBounds(nx, ny)) continue;
+        const int j = ny * w + nx;
+        if (comp[j] >= 0 || wall[j] || out->labels[j] != room) continue;
+        comp[j] = c;
+        cells.push_back(j);
+      }
+    }
+    if (static_cast<int64_t>(cells.size()) >= min_cells) by_room[room].push_back(c);
+  }
+  int32_t next_id = std::max<int32_t>(partition.next_room_id, 1);
+  for (const Room& r : partition.rooms) next_id = std::max(next_id, r.id.value + 1);
+  for (RoomId r : out->extra_rooms) next_id = std::max(next_id, r.value + 1);
+  std::vector<int32_t> rooms;
+  for (const auto& [room, list] : by_room) {
+    if (list.size() >= 2) rooms.push_back(room);
+  }
+  std::sort(rooms.begin(), rooms.end());
+  for (int32_t room : rooms) {
+    std::vector<int> list = by_room[room];
+    std::sort(list.begin(), list.end(), [&](int a, int b) {
+      return pieces[a].size() != pieces[b].size() ? pieces[a].size() > pieces[b].size() : a < b;
+    });
+    for (size_t k = 1; k < list.size(); ++k) {
+      out->extra_rooms.push_back(RoomId(next_id));
+      for (int i : pieces[list[k]]) out->labels[i] = next_id;
+      ++next_id;
+    }
+  }
+}
+
 }  // namespace
 
 int OccupancyGrid::CellX(double x_m) const {
@@ -250,6 +307,8 @@ RoomAreas AssignRoomAreas(const OccupancyGrid& grid, const NavGraph& graph,
     if (out.labels[i] != 0) queue.push_back(static_cast<int>(i));
   }
   flood(true);
+
+  if (!options.wall_cuts.empty()) SplitAtWallCuts(grid, partition, options, &out);
 
   // Free space no node reaches at all (never visited, cut off by walls):
   // each component of at least min_extra_room_cells is a room of its own.

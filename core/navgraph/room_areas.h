@@ -68,6 +68,12 @@ struct RoomAreaOptions {
   // with their room). Default 3.0.
   double min_cue_room_m2 = 3.0;
   std::vector<DoorCut> map_door_cuts;
+  // Wall cuts (e.g. FindWallGaps): after the areas are assigned, a room
+  // whose cells fall apart at these cuts into several pieces of at least
+  // min_wall_room_m2 keeps its largest piece; each other such piece becomes
+  // an extra room. Default 8 square metres.
+  std::vector<DoorCut> wall_cuts;
+  double min_wall_room_m2 = 8.0;
 };
 
 struct RoomPolygon {

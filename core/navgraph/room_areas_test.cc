@@ -132,6 +132,36 @@ TEST(RoomAreasTest, DoorsOneCanWalkAroundAreRefuted) {
   EXPECT_EQ(g2.node(d).kind, NodeKind::kFalseDoor);
 }
 
+TEST(RoomAreasTest, WallCutsSplitOnlyLargePieces) {
+  // TwoRoomGrid with the wall at column 20 opened completely (a broken wall
+  // the robot drove through): one graph room spanning both halves.
+  OccupancyGrid grid = TwoRoomGrid();
+  for (int y = 1; y < 19; ++y) grid.free[y * 40 + 20] = 1;
+  NavGraph g;
+  const NodeId a = g.AddNode(NodeKind::kWaypoint, 1.0, 1.0, 0);
+  const NodeId b = g.AddNode(NodeKind::kWaypoint, 3.0, 1.0, 0);
+  g.ConnectNodes(a, b);
+  const RoomPartition p = PartitionRooms(g, RoomPartition());
+  ASSERT_EQ(p.rooms.size(), 1u);
+  RoomAreaOptions o;
+  o.wall_cuts.push_back({{2.05, 0.0}, {2.05, 2.0}});
+  // Each half is 1.9 x 1.8 m = 3.4 m^2.
+  o.min_wall_room_m2 = 3.0;
+  const RoomAreas split = AssignRoomAreas(grid, g, p, o);
+  ASSERT_EQ(split.extra_rooms.size(), 1u);
+  const RoomId left = split.RoomAt(1.0, 1.0), right = split.RoomAt(3.0, 1.0);
+  EXPECT_NE(left, right);
+  // The graph's room keeps one piece; the other gets a new id.
+  EXPECT_TRUE(left == p.rooms[0].id || right == p.rooms[0].id);
+  EXPECT_TRUE(left == split.extra_rooms[0] || right == split.extra_rooms[0]);
+  EXPECT_GE(split.extra_rooms[0].value, p.next_room_id);
+  // Pieces below the size limit stay with their room.
+  o.min_wall_room_m2 = 4.0;
+  const RoomAreas whole = AssignRoomAreas(grid, g, p, o);
+  EXPECT_TRUE(whole.extra_rooms.empty());
+  EXPECT_EQ(whole.RoomAt(1.0, 1.0), whole.RoomAt(3.0, 1.0));
+}
+
 TEST(GridDoorwaysTest, CorridorsAndWideOpeningsAreNotDoorways) {
   OccupancyGrid g;
   g.width = 60;

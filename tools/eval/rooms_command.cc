@@ -113,8 +113,21 @@ absl::StatusOr<SimulatedRoomsResult> RunSimulatedRooms(const SimulatedRoomsOptio
   if (options.map_cues) {
     area_options.map_door_cuts = navgraph::FindGridDoorways(grid, options.doorways);
     result.map_doorways = static_cast<int>(area_options.map_door_cuts.size());
+    navgraph::RoomAreaOptions separation_options = area_options;
+    if (options.wall_gaps) {
+      const std::vector<navgraph::DoorCut> gaps = navgraph::FindWallGaps(grid, options.wall_gap);
+      result.wall_gap_cuts = static_cast<int>(gaps.size());
+      result.wall_gaps = gaps;
+      separation_options.map_door_cuts.insert(separation_options.map_door_cuts.end(), gaps.begin(),
+                                              gaps.end());
+      if (options.wall_gap_rooms_m2 > 0.0) {
+        area_options.wall_cuts = gaps;
+        area_options.min_wall_room_m2 = options.wall_gap_rooms_m2;
+      }
+    }
     if (options.refute_unseparating_doors) {
-      result.map_refuted_doors += navgraph::RefuteDoorsNotSeparating(grid, area_options, &graph);
+      result.map_refuted_doors +=
+          navgraph::RefuteDoorsNotSeparating(grid, separation_options, &graph);
     }
   }
   const navgraph::RoomPartition partition =
@@ -170,6 +183,9 @@ cv::Mat RenderRooms(const SimulatedRoomsResult& result, double resolution_m) {
     const navgraph::Node& b = result.graph.node(e.b);
     cv::line(image, px(a.x_m, a.y_m), px(b.x_m, b.y_m), cv::Scalar(90, 90, 90), 1);
   }
+  for (const navgraph::DoorCut& c : result.wall_gaps) {
+    cv::line(image, px(c.a.x(), c.a.y()), px(c.b.x(), c.b.y()), cv::Scalar(0, 200, 200), 1);
+  }
   for (const navgraph::DoorCut& c : result.map_door_cuts) {
     cv::line(image, px(c.a.x(), c.a.y()), px(c.b.x(), c.b.y()), cv::Scalar(0, 200, 0), 1);
   }
@@ -210,9 +226,14 @@ std::string RoomsUsage() {
          "  --door-max-width M         widest opening the laser door detector accepts\n"
          "  --node-spacing M, --min-node-spacing M   graph node spacing (NavGraphOptions)\n"
          "  --doorway-min-width M, --doorway-max-width M, --doorway-depth M,\n"
-         "  --no-separation-test       keep laser doors one can walk around in the grid\n"
          "  --doorway-widen M, --min-wall M, --min-cue-room M2\n"
          "                             map-cue parameters (core/navgraph/grid_doorways.h)\n"
+         "  --no-separation-test       keep laser doors one can walk around in the grid\n"
+         "  --no-wall-gaps             the separation test ignores gaps in broken walls\n"
+         "  --wall-gap-rooms M2        also split rooms at wall gaps into pieces >= M2\n"
+         "                             (default 0: off)\n"
+         "  --wall-min-length M, --wall-min-fill F, --wall-max-gap M, --wall-band N,\n"
+         "  --wall-side N              wall-gap parameters (core/navgraph/wall_gaps.h)\n"
          "\n"
          "Prints rooms, doors, nodes, tour length and time. Exit status: 0 ok, 1 the map\n"
          "cannot be read or the label image not written, 2 usage.\n";
@@ -266,6 +287,20 @@ int RunRooms(int argc, char** argv) {
       if (arg == "--min-wall") options.doorways.min_wall_m = v;
       if (arg == "--min-cue-room") options.min_cue_room_m2 = v;
       if (arg == "--min-node-spacing") options.graph.min_node_spacing_m = v;
+    } else if (arg == "--no-wall-gaps") {
+      options.wall_gaps = false;
+    } else if (arg == "--wall-min-length" || arg == "--wall-min-fill" || arg == "--wall-max-gap" ||
+               arg == "--wall-band" || arg == "--wall-side" || arg == "--wall-gap-rooms") {
+      double v = 0;
+      if (!value(&text) || !ParseDouble(text, &v) || !(v >= 0.0)) {
+        return UsageError(std::string(arg) + " needs a number >= 0");
+      }
+      if (arg == "--wall-min-length") options.wall_gap.min_length_m = v;
+      if (arg == "--wall-min-fill") options.wall_gap.min_fill = v;
+      if (arg == "--wall-max-gap") options.wall_gap.max_gap_m = v;
+      if (arg == "--wall-band") options.wall_gap.band_cells = static_cast<int>(v);
+      if (arg == "--wall-side") options.wall_gap.side_cells = static_cast<int>(v);
+      if (arg == "--wall-gap-rooms") options.wall_gap_rooms_m2 = v;
     } else if (arg == "--no-separation-test") {
       options.refute_unseparating_doors = false;
     } else if (arg == "--no-map-cues") {
@@ -308,6 +343,7 @@ int RunRooms(int argc, char** argv) {
               result->rooms, result->graph_rooms, result->extra_rooms);
   std::printf("doors:        %d (refuted %d, of which by the map %d; map doorways %d)\n",
               result->doors, result->false_doors, result->map_refuted_doors, result->map_doorways);
+  std::printf("wall gaps:    %d cuts\n", result->wall_gap_cuts);
   std::printf("nodes:        %d (edges %d)\n", result->nodes, result->edges);
   std::printf("tour:         %.1f m, %.1f simulated s, finished %s, coverage %.1f %%\n",
               result->tour_length_m, result->sim_time_s, result->tour_finished ? "yes" : "no",

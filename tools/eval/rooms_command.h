@@ -12,6 +12,7 @@
 #include "core/navgraph/grid_doorways.h"
 #include "core/navgraph/nav_graph_builder.h"
 #include "core/navgraph/room_areas.h"
+#include "core/navgraph/wall_gaps.h"
 #include "opencv2/core/mat.hpp"
 
 namespace seekmap::eval {
@@ -30,6 +31,13 @@ struct SimulatedRoomsOptions {
   double max_duration_s = 14400.0;
   navgraph::NavGraphOptions graph;
   navgraph::GridDoorwayOptions doorways;
+  // With map cues: the gaps of broken wall lines (navgraph::FindWallGaps)
+  // are cuts for the separation test (the laser doors in such walls stay).
+  bool wall_gaps = true;
+  navgraph::WallGapOptions wall_gap;
+  // With wall gaps: > 0 also splits rooms at them into pieces of at least
+  // this many square metres (RoomAreaOptions::wall_cuts). Default 0 = off.
+  double wall_gap_rooms_m2 = 0.0;
   double min_cue_room_m2 = navgraph::RoomAreaOptions().min_cue_room_m2;
 };
 
@@ -43,6 +51,7 @@ struct SimulatedRoomsResult {
   int doors = 0;
   int false_doors = 0;
   int map_doorways = 0;
+  int wall_gap_cuts = 0;
   int map_refuted_doors = 0;  // laser doors whose jambs are not walls
   int nodes = 0;
   int edges = 0;
@@ -53,6 +62,8 @@ struct SimulatedRoomsResult {
   double coverage = 0.0;
   navgraph::NavGraph graph;
   std::vector<navgraph::DoorCut> map_door_cuts;
+  // Wall-gap cuts (navgraph::FindWallGaps), drawn in yellow.
+  std::vector<navgraph::DoorCut> wall_gaps;
 };
 
 // A colour picture for people: rooms in colours, walls black, graph edges

@@ -78,5 +78,34 @@ INSTANTIATE_TEST_SUITE_P(Ipa, RoomsEvalTest,
                                   (info.param.map_cues ? "_combined" : "_seed_only");
                          });
 
+// A real cluttered SLAM map with broken walls (ROSE2 dev set), scored as
+// `seekmap-eval rooms-score --format rose2` does. Measured (seed 1,
+// Release): map15 77.8 / 91.6 % with the wall-gap cue, 72.4 / 92.1 %
+// without it (--no-wall-gaps).
+TEST(RoomsEvalRose2Test, Map15ScoresAboveTheBound) {
+  const std::string dir = DataRoot() + "/rooms/rose2_dev/full/map15";
+  if (!std::filesystem::exists(dir + "/input_binary.png")) {
+    GTEST_SKIP() << "SKIPPED: ROSE2 room data not found at " << dir << " (set SEEKMAP_DATA)";
+  }
+  SimulatedRoomsOptions options;
+  options.map_path = dir + "/input_binary.png";
+  absl::StatusOr<SimulatedRoomsResult> result = RunSimulatedRooms(options);
+  ASSERT_TRUE(result.ok()) << result.status();
+  cv::Mat colour = cv::imread(dir + "/gt_colored.png", cv::IMREAD_COLOR);
+  absl::StatusOr<cv::Mat> gt = rooms::LabelsFromColorImage(colour, 200);
+  ASSERT_TRUE(gt.ok()) << gt.status();
+  absl::StatusOr<cv::Mat> labels = rooms::LabelsFromGreyImage(result->labels);
+  ASSERT_TRUE(labels.ok()) << labels.status();
+  rooms::SegmentationMetricOptions metric;
+  metric.max_dropped_segment_area_px = 0;  // as rooms-score --format rose2
+  absl::StatusOr<rooms::SegmentationScores> scores = rooms::ScoreSegmentation(*labels, *gt, metric);
+  ASSERT_TRUE(scores.ok()) << scores.status();
+  std::cout << "[rooms] rose2 map15 (graph + map cues): precision "
+            << 100.0 * scores->precision_mean << " %, recall " << 100.0 * scores->recall_mean
+            << " %, wall gap cuts " << result->wall_gap_cuts << "\n";
+  EXPECT_GE(scores->precision_mean, 0.76);
+  EXPECT_GE(scores->recall_mean, 0.89);
+}
+
 }  // namespace
 }  // namespace seekmap::eval

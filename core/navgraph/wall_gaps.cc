@@ -1,0 +1,109 @@
+#include "core/navgraph/wall_gaps.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace seekmap::navgraph {
+namespace {
+
+struct Run {
+  int line;   // v of the band row
+  int begin;  // first free u
+  int end;    // last free u
+};
+
+// free(u, v) on a transposable view: u along the line, v across.
+template <typename FreeFn>
+std::vector<Run> FindGapRuns(int len_u, int len_v, FreeFn free, const WallGapOptions& o,
+                             double res) {
+  const int max_gap = std::max(1, static_cast<int>(std::floor(o.max_gap_m / res)));
+  const int min_len = std::max(1, static_cast<int>(std::ceil(o.min_length_m / res)));
+  const int b = std::max(0, o.band_cells);
+  std::vector<Run> runs;
+  const int k_free = std::max(1, o.side_cells);
+  // 1: the band is occupied there and free space lies within k_free cells
+  // on both sides of it (a thin wall between two free areas); 0 otherwise.
+  std::vector<uint8_t> occ(len_u);
+  auto side_free = [&](int u, int v0, int dir) {
+    for (int k = 1; k <= k_free; ++k) {
+      const int v = v0 + dir * k;
+      if (v < 0 || v >= len_v) return false;
+      if (free(u, v)) return true;
+    }
+    return false;
+  };
+  for (int v = b; v + b < len_v; ++v) {
+    for (int u = 0; u < len_u; ++u) {
+      bool any = false;
+      for (int dv = -b; dv <= b && !any; ++dv) any = !free(u, v + dv);
+      occ[u] = (any && side_free(u, v + b, 1) && side_free(u, v - b, -1)) ? 1 : 0;
+    }
+    int u = 0;
+    while (u < len_u) {
+      if (!occ[u]) {
+        ++u;
+        continue;
+      }
+      // A line from occupied cell u: extend over gaps of at most max_gap.
+      const int start = u;
+      int last = u, filled = 0;
+      int k = u;
+      while (k < len_u) {
+        if (occ[k]) {
+          int e = k;
+          while (e + 1 < len_u && occ[e + 1]) ++e;
+          filled += e - k + 1;
+          last = e;
+          k = e + 1;
+          continue;
+        }
+        int g = k;
+        while (g < len_u && !occ[g]) ++g;
+        if (g >= len_u || g - k > max_gap) break;
+        k = g;
+      }
+      const int length = last - start + 1;
+      if (length >= min_len && filled >= o.min_fill * length) {
+        for (int dv = -b; dv <= b; ++dv) {
+          int x = start;
+          while (x <= last) {
+            if (!free(x, v + dv)) {
+              ++x;
+              continue;
+            }
+            int e = x;
+            while (e + 1 <= last && free(e + 1, v + dv)) ++e;
+            runs.push_back({v + dv, x, e});
+            x = e + 1;
+          }
+        }
+      }
+      u = last + 1;
+    }
+  }
+  return runs;
+}
+
+}  // namespace
+
+std::vector<DoorCut> FindWallGaps(const OccupancyGrid& grid, const WallGapOptions& options) {
+  std::vector<DoorCut> cuts;
+  const double res = grid.resolution_m;
+  auto centre = [&](int cx, int cy) {
+    return Eigen::Vector2d(grid.origin_x_m + (cx + 0.5) * res, grid.origin_y_m + (cy + 0.5) * res);
+  };
+  for (const Run& r : FindGapRuns(
+           grid.width, grid.height, [&](int u, int v) { return grid.IsFree(u, v); }, options,
+           res)) {
+    cuts.push_back({centre(r.begin, r.line), centre(r.end, r.line)});
+  }
+  for (const Run& r : FindGapRuns(
+           grid.height, grid.width, [&](int u, int v) { return grid.IsFree(v, u); }, options,
+           res)) {
+    cuts.push_back({centre(r.line, r.begin), centre(r.line, r.end)});
+  }
+  return cuts;
+}
+
+}  // namespace seekmap::navgraph
