@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "core/common/heap_policy.h"
 #include "daemon/config.h"
 #include "daemon/daemon.h"
 #include "daemon/log.h"
@@ -158,8 +159,12 @@ int ParseArgs(int argc, char** argv, Args* args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Before any thread starts: freed image and scan buffers stay in the heap
+  // for reuse instead of page-faulting back in on every frame.
+  const bool heap_policy = seekmap::KeepFreedMemory();
   Args args;
   if (const int rc = ParseArgs(argc, argv, &args); rc != 0) return rc < 0 ? 0 : rc;
+  if (!heap_policy) LogError("could not set the heap policy (mallopt); continuing without it");
 
   // A default config path that does not exist is fine (defaults apply);
   // a path the user named must exist.

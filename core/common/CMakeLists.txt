@@ -1,9 +1,12 @@
-# seekmap_common: small pure helpers shared by every layer (name validation).
+# seekmap_common: small helpers shared by every layer (name validation, the
+# process heap policy that mains set).
 add_library(seekmap_common STATIC
+  heap_policy.cc
   names.cc)
 target_include_directories(seekmap_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seekmap_common PUBLIC absl::status absl::statusor absl::strings PRIVATE seekmap_flags)
 
 if(SEEKMAP_BUILD_TESTS)
   seekmap_add_test(NAME names_test SOURCES names_test.cc LIBS seekmap_common)
+  seekmap_add_test(NAME heap_policy_test SOURCES heap_policy_test.cc LIBS seekmap_common)
 endif()

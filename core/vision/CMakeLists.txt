@@ -21,8 +21,8 @@ endif()
 
 if(SEEKMAP_BUILD_BENCHMARKS)
   add_executable(rfch_benchmark rfch_benchmark.cc)
-  target_link_libraries(rfch_benchmark PRIVATE seekmap_vision seekmap::opencv_imgcodecs benchmark::benchmark
-    seekmap_flags)
+  target_link_libraries(rfch_benchmark PRIVATE seekmap_vision seekmap_common
+    seekmap::opencv_imgcodecs benchmark::benchmark seekmap_flags)
   set_target_properties(rfch_benchmark PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
 endif()
 

@@ -4,7 +4,10 @@
 // (rfch_detector.h). Both are single-threaded; the ratio naive/fast printed
 // at the end is of thread CPU time (robust against other load on the
 // machine), as are the shares of the one-object pipeline. OpenCV's own
-// threads are off (main), so one-core figures are one core.
+// threads are off (main), so one-core figures are one core. The heap keeps
+// freed memory for reuse as in seekmapd (core/common/heap_policy.h);
+// --glibc-default-heap leaves glibc's default (freed blocks of 128 KiB and
+// more go back to the kernel at once) to show what that costs.
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -13,6 +16,7 @@
 #include <string>
 
 #include "benchmark/benchmark.h"
+#include "core/common/heap_policy.h"
 #include "core/vision/rfch_detector.h"
 #include "opencv2/core/utility.hpp"
 #include "opencv2/imgcodecs.hpp"
@@ -239,12 +243,26 @@ int main(int argc, char** argv) {
   // threads, whose time the thread CPU clock of the caller does not see:
   // every figure here is for the threads the detector is given.
   cv::setNumThreads(1);
+  bool default_heap = false;
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--glibc-default-heap") {
+      default_heap = true;
+      for (int j = i; j + 1 < argc; ++j) argv[j] = argv[j + 1];
+      --argc;
+      break;
+    }
+  }
+  if (!default_heap && !seekmap::KeepFreedMemory()) {
+    std::fprintf(stderr, "warning: mallopt failed\n");
+  }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   using seekmap::vision::g_fast_seconds;
   using seekmap::vision::g_naive_seconds;
+  std::printf("heap: %s\n", default_heap ? "glibc default (--glibc-default-heap)"
+                                         : "freed memory kept (KeepFreedMemory, as seekmapd)");
   std::printf("input: %s\n", seekmap::vision::UseKo8() ? "KO8 cup_001 scene, KO8 training images"
                                                        : "synthetic (KO8 not found)");
   using seekmap::vision::g_descriptor_seconds;

@@ -23,7 +23,7 @@ target_link_libraries(seekmap_eval_lib PRIVATE seekmap_rooms seekmap_vision seek
 target_link_libraries(seekmap_eval_lib PUBLIC seekmap_navgraph seekmap::opencv_core PRIVATE seekmap_sim)
 
 add_executable(seekmap-eval main.cc)
-target_link_libraries(seekmap-eval PRIVATE seekmap_eval_lib seekmap_flags)
+target_link_libraries(seekmap-eval PRIVATE seekmap_eval_lib seekmap_common seekmap_flags)
 install(TARGETS seekmap-eval RUNTIME DESTINATION bin)
 
 if(SEEKMAP_BUILD_TESTS)

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <string_view>
 
+#include "core/common/heap_policy.h"
 #include "tools/eval/detect_command.h"
 #include "tools/eval/ko8_command.h"
 #include "tools/eval/load_command.h"
@@ -68,6 +69,9 @@ void PrintUsage(std::FILE* out) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // As seekmapd: freed buffers stay in the heap (core/common/heap_policy.h),
+  // so the evaluations time what the daemon does.
+  seekmap::KeepFreedMemory();
   if (argc < 2) {
     std::fprintf(stderr, "seekmap-eval: missing subcommand\n");
     PrintUsage(stderr);
