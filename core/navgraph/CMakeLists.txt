@@ -7,6 +7,7 @@ add_library(seekmap_navgraph STATIC
   nav_graph_builder.cc
   room_areas.cc
   room_partition.cc
+  wall_frame.cc
   wall_gaps.cc)
 target_include_directories(seekmap_navgraph PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seekmap_navgraph
@@ -20,6 +21,7 @@ if(SEEKMAP_BUILD_TESTS)
       nav_graph_test.cc
       room_areas_test.cc
       room_partition_test.cc
+      wall_frame_test.cc
       wall_gaps_test.cc
     LIBS seekmap_navgraph)
 endif()

@@ -14,6 +14,7 @@
 #include "absl/strings/str_format.h"
 #include "core/navgraph/room_areas.h"
 #include "core/navgraph/room_partition.h"
+#include "core/navgraph/wall_frame.h"
 #include "drivers/sim/explorer.h"
 #include "drivers/sim/laser_sim.h"
 #include "drivers/sim/sim_robot.h"
@@ -111,11 +112,17 @@ absl::StatusOr<SimulatedRoomsResult> RunSimulatedRooms(const SimulatedRoomsOptio
   navgraph::RoomAreaOptions area_options;
   area_options.min_cue_room_m2 = options.min_cue_room_m2;
   if (options.map_cues) {
-    area_options.map_door_cuts = navgraph::FindGridDoorways(grid, options.doorways);
+    // The grid cues look along rows and columns: in the walls' own frame.
+    const navgraph::WallFrame wall_frame(
+        grid, options.wall_frame ? navgraph::WallFrame::kDefaultMinAngleRad : 10.0);
+    result.wall_angle_rad = wall_frame.angle_rad();
+    area_options.map_door_cuts =
+        wall_frame.ToMap(navgraph::FindGridDoorways(wall_frame.grid(), options.doorways));
     result.map_doorways = static_cast<int>(area_options.map_door_cuts.size());
     navgraph::RoomAreaOptions separation_options = area_options;
     if (options.wall_gaps) {
-      const std::vector<navgraph::DoorCut> gaps = navgraph::FindWallGaps(grid, options.wall_gap);
+      const std::vector<navgraph::DoorCut> gaps =
+          wall_frame.ToMap(navgraph::FindWallGaps(wall_frame.grid(), options.wall_gap));
       result.wall_gap_cuts = static_cast<int>(gaps.size());
       result.wall_gaps = gaps;
       separation_options.map_door_cuts.insert(separation_options.map_door_cuts.end(), gaps.begin(),
@@ -229,6 +236,8 @@ std::string RoomsUsage() {
          "  --doorway-widen M, --min-wall M, --min-cue-room M2\n"
          "                             map-cue parameters (core/navgraph/grid_doorways.h)\n"
          "  --no-separation-test       keep laser doors one can walk around in the grid\n"
+         "  --no-wall-frame            grid cues along the map's rows and columns even when\n"
+         "                             its walls are turned (core/navgraph/wall_frame.h)\n"
          "  --no-wall-gaps             the separation test ignores gaps in broken walls\n"
          "  --wall-gap-rooms M2        also split rooms at wall gaps into pieces >= M2\n"
          "                             (default 0: off)\n"
@@ -287,6 +296,8 @@ int RunRooms(int argc, char** argv) {
       if (arg == "--min-wall") options.doorways.min_wall_m = v;
       if (arg == "--min-cue-room") options.min_cue_room_m2 = v;
       if (arg == "--min-node-spacing") options.graph.min_node_spacing_m = v;
+    } else if (arg == "--no-wall-frame") {
+      options.wall_frame = false;
     } else if (arg == "--no-wall-gaps") {
       options.wall_gaps = false;
     } else if (arg == "--wall-min-length" || arg == "--wall-min-fill" || arg == "--wall-max-gap" ||
@@ -343,7 +354,8 @@ int RunRooms(int argc, char** argv) {
               result->rooms, result->graph_rooms, result->extra_rooms);
   std::printf("doors:        %d (refuted %d, of which by the map %d; map doorways %d)\n",
               result->doors, result->false_doors, result->map_refuted_doors, result->map_doorways);
-  std::printf("wall gaps:    %d cuts\n", result->wall_gap_cuts);
+  std::printf("wall gaps:    %d cuts (walls at %.1f deg to the map axes)\n", result->wall_gap_cuts,
+              result->wall_angle_rad * 180.0 / M_PI);
   std::printf("nodes:        %d (edges %d)\n", result->nodes, result->edges);
   std::printf("tour:         %.1f m, %.1f simulated s, finished %s, coverage %.1f %%\n",
               result->tour_length_m, result->sim_time_s, result->tour_finished ? "yes" : "no",

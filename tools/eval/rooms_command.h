@@ -31,6 +31,9 @@ struct SimulatedRoomsOptions {
   double max_duration_s = 14400.0;
   navgraph::NavGraphOptions graph;
   navgraph::GridDoorwayOptions doorways;
+  // With map cues: run the row/column cues in the walls' frame when the
+  // walls are turned against the map axes (navgraph::WallFrame).
+  bool wall_frame = true;
   // With map cues: the gaps of broken wall lines (navgraph::FindWallGaps)
   // are cuts for the separation test (the laser doors in such walls stay).
   bool wall_gaps = true;
@@ -52,7 +55,8 @@ struct SimulatedRoomsResult {
   int false_doors = 0;
   int map_doorways = 0;
   int wall_gap_cuts = 0;
-  int map_refuted_doors = 0;  // laser doors whose jambs are not walls
+  double wall_angle_rad = 0.0;  // navgraph::DominantWallAngle of the grid
+  int map_refuted_doors = 0;    // laser doors whose jambs are not walls
   int nodes = 0;
   int edges = 0;
   double tour_length_m = 0.0;
