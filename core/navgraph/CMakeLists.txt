@@ -6,11 +6,12 @@ add_library(seekmap_navgraph STATIC
   nav_graph.cc
   nav_graph_builder.cc
   room_areas.cc
-  room_partition.cc)
+  room_partition.cc
+  segment_rooms.cc)
 target_include_directories(seekmap_navgraph PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seekmap_navgraph
   PUBLIC seekmap_sensors Eigen3::Eigen absl::status absl::statusor absl::flat_hash_map
-  PRIVATE seekmap::opencv_imgproc absl::strings absl::str_format seekmap_flags)
+  PRIVATE seekmap::opencv_imgproc absl::flat_hash_set absl::strings absl::str_format seekmap_flags)
 
 if(SEEKMAP_BUILD_TESTS)
   seekmap_add_test(NAME navgraph_test
@@ -19,5 +20,6 @@ if(SEEKMAP_BUILD_TESTS)
       nav_graph_test.cc
       room_areas_test.cc
       room_partition_test.cc
+      segment_rooms_test.cc
     LIBS seekmap_navgraph)
 endif()

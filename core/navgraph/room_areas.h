@@ -13,7 +13,7 @@
 // graph node reaches, or that holds a room's nodes but is not that room's
 // largest component, becomes an extra room (if >= min_cue_room_m2; smaller
 // pieces stay with their room) with an id from partition.next_room_id on
-// (extra_rooms; not stable across calls).
+// (extra_rooms; not stable across calls: SegmentRooms keeps them stable).
 //
 // Polygons: the outer contours (cv::findContours) of each room's cells,
 // simplified with cv::approxPolyDP, in map metres.
@@ -75,14 +75,24 @@ struct RoomPolygon {
   std::vector<Eigen::Vector2d> vertices_m;
 };
 
+// First id of the extra rooms' own range when their ids are kept stable
+// (SegmentRooms with previous areas): far above the graph partition's ids,
+// which count up from 1.
+inline constexpr int32_t kFirstExtraRoomId = 1 << 24;
+
 struct RoomAreas {
   int width = 0;
   int height = 0;
   // Room id per cell (grid layout), 0 = none.
   std::vector<int32_t> labels;
   std::vector<RoomPolygon> polygons;
-  // Rooms created by map cues (see above).
+  // Rooms created by map cues and free components no node reaches (see
+  // above).
   std::vector<RoomId> extra_rooms;
+  // The next fresh id of a stable extra room (SegmentRooms with previous
+  // areas); never decreases from one segmentation to the next. AssignRoomAreas
+  // leaves it alone.
+  int32_t next_extra_room_id = kFirstExtraRoomId;
   double resolution_m = 0.05;
   double origin_x_m = 0.0;
   double origin_y_m = 0.0;

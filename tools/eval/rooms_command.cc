@@ -8,12 +8,14 @@
 #include <set>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_format.h"
 #include "core/navgraph/room_areas.h"
 #include "core/navgraph/room_partition.h"
+#include "core/navgraph/segment_rooms.h"
 #include "drivers/sim/explorer.h"
 #include "drivers/sim/laser_sim.h"
 #include "drivers/sim/sim_robot.h"
@@ -102,24 +104,21 @@ absl::StatusOr<SimulatedRoomsResult> RunSimulatedRooms(const SimulatedRoomsOptio
       grid.free[cy * grid.width + cx] = world->IsOccupied(cx, cy) ? 0 : 1;
     }
   }
+  navgraph::RoomSegmentationOptions segmentation_options;
+  segmentation_options.map_cues = options.map_cues;
+  segmentation_options.refute_unseparating_doors = options.refute_unseparating_doors;
+  segmentation_options.doorways = options.doorways;
+  segmentation_options.areas.min_cue_room_m2 = options.min_cue_room_m2;
+  // One-shot: no previous areas, so the extra rooms keep the ids right after
+  // the graph rooms' (the label image's values).
+  navgraph::RoomSegmentation segmentation = navgraph::SegmentRooms(
+      grid, builder.graph(), navgraph::RoomPartition(), segmentation_options);
+  const navgraph::NavGraph& graph = segmentation.graph;
+  const navgraph::RoomPartition& partition = segmentation.partition;
+  const navgraph::RoomAreas& areas = segmentation.areas;
   SimulatedRoomsResult result;
-  navgraph::NavGraph graph = builder.graph();
-  if (options.map_cues) {
-    result.map_refuted_doors =
-        navgraph::RefuteDoorsByMap(grid, options.doorways.min_wall_m, &graph);
-  }
-  navgraph::RoomAreaOptions area_options;
-  area_options.min_cue_room_m2 = options.min_cue_room_m2;
-  if (options.map_cues) {
-    area_options.map_door_cuts = navgraph::FindGridDoorways(grid, options.doorways);
-    result.map_doorways = static_cast<int>(area_options.map_door_cuts.size());
-    if (options.refute_unseparating_doors) {
-      result.map_refuted_doors += navgraph::RefuteDoorsNotSeparating(grid, area_options, &graph);
-    }
-  }
-  const navgraph::RoomPartition partition =
-      navgraph::PartitionRooms(graph, navgraph::RoomPartition());
-  const navgraph::RoomAreas areas = navgraph::AssignRoomAreas(grid, graph, partition, area_options);
+  result.map_refuted_doors = segmentation.map_refuted_doors;
+  result.map_doorways = segmentation.map_doorways;
 
   result.labels = cv::Mat(grid.height, grid.width, CV_16U, cv::Scalar(0));
   std::set<int32_t> ids;
@@ -139,7 +138,7 @@ absl::StatusOr<SimulatedRoomsResult> RunSimulatedRooms(const SimulatedRoomsOptio
   result.nodes = static_cast<int>(graph.nodes().size());
   result.edges = static_cast<int>(graph.edges().size());
   result.graph = graph;
-  result.map_door_cuts = area_options.map_door_cuts;
+  result.map_door_cuts = std::move(segmentation.map_door_cuts);
   result.tour_length_m = robot.distance_travelled_m();
   result.sim_time_s = step * dt;
   result.tour_finished = explorer.finished();

@@ -1,0 +1,113 @@
+#include "core/navgraph/segment_rooms.h"
+
+#include <algorithm>
+#include <cstdint>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+#include "absl/container/flat_hash_map.h"
+#include "absl/container/flat_hash_set.h"
+#include "core/navgraph/check.h"
+
+namespace seekmap::navgraph {
+
+void KeepExtraRoomIds(const RoomAreas& previous, RoomAreas* areas) {
+  int32_t next_id = std::max(previous.next_extra_room_id, kFirstExtraRoomId);
+  const absl::flat_hash_set<int32_t> old_extra = [&] {
+    absl::flat_hash_set<int32_t> s;
+    for (RoomId r : previous.extra_rooms) s.insert(r.value);
+    return s;
+  }();
+  // Index of each new extra room, its cells and its overlap per old id.
+  absl::flat_hash_map<int32_t, size_t> index;
+  for (size_t k = 0; k < areas->extra_rooms.size(); ++k) index[areas->extra_rooms[k].value] = k;
+  std::vector<int64_t> cells(areas->extra_rooms.size(), 0);
+  std::vector<absl::flat_hash_map<int32_t, int64_t>> overlap(areas->extra_rooms.size());
+  for (int cy = 0; cy < areas->height; ++cy) {
+    for (int cx = 0; cx < areas->width; ++cx) {
+      const auto it = index.find(areas->labels[cy * areas->width + cx]);
+      if (it == index.end()) continue;
+      ++cells[it->second];
+      if (old_extra.empty()) continue;
+      const RoomId old = previous.RoomAt(areas->origin_x_m + (cx + 0.5) * areas->resolution_m,
+                                         areas->origin_y_m + (cy + 0.5) * areas->resolution_m);
+      if (old.valid() && old_extra.contains(old.value)) ++overlap[it->second][old.value];
+    }
+  }
+  // Candidates (overlap, old id, new room): each new room's best old room
+  // if it covers more than half of it; served largest overlap first.
+  std::vector<std::tuple<int64_t, int32_t, size_t>> candidates;
+  for (size_t k = 0; k < overlap.size(); ++k) {
+    int32_t best = 0;
+    int64_t best_cells = 0;
+    for (const auto& [old, count] : overlap[k]) {
+      if (count > best_cells || (count == best_cells && old < best)) {
+        best = old;
+        best_cells = count;
+      }
+    }
+    if (2 * best_cells > cells[k]) candidates.emplace_back(best_cells, best, k);
+  }
+  std::sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) {
+    if (std::get<0>(a) != std::get<0>(b)) return std::get<0>(a) > std::get<0>(b);
+    return std::get<2>(a) < std::get<2>(b);
+  });
+  std::vector<int32_t> new_id(areas->extra_rooms.size(), 0);
+  absl::flat_hash_set<int32_t> taken;
+  for (const auto& [count, old, k] : candidates) {
+    if (taken.insert(old).second) new_id[k] = old;
+  }
+  // The rest, in AssignRoomAreas' order: fresh ids.
+  for (int32_t& id : new_id) {
+    if (id != 0) continue;
+    NAVGRAPH_CHECK(next_id < INT32_MAX, "extra room ids exhausted");
+    id = next_id++;
+  }
+  absl::flat_hash_map<int32_t, int32_t> relabel;
+  for (size_t k = 0; k < new_id.size(); ++k) {
+    relabel[areas->extra_rooms[k].value] = new_id[k];
+    areas->extra_rooms[k] = RoomId(new_id[k]);
+  }
+  for (int32_t& v : areas->labels) {
+    const auto it = relabel.find(v);
+    if (it != relabel.end()) v = it->second;
+  }
+  for (RoomPolygon& polygon : areas->polygons) {
+    const auto it = relabel.find(polygon.room.value);
+    if (it != relabel.end()) polygon.room = RoomId(it->second);
+  }
+  areas->next_extra_room_id = next_id;
+}
+
+RoomSegmentation SegmentRooms(const OccupancyGrid& grid, NavGraph graph,
+                              const RoomPartition& previous, const RoomSegmentationOptions& options,
+                              const RoomAreas* previous_areas) {
+  RoomSegmentation out;
+  RoomAreaOptions area_options = options.areas;
+  if (options.map_cues) {
+    // 1. Laser doors whose jambs are not walls.
+    out.map_refuted_doors = RefuteDoorsByMap(grid, options.doorways.min_wall_m, &graph);
+    // 2. Cut sources.
+    {
+      const std::vector<DoorCut> doorways = FindGridDoorways(grid, options.doorways);
+      out.map_doorways = static_cast<int>(doorways.size());
+      area_options.map_door_cuts.insert(area_options.map_door_cuts.end(), doorways.begin(),
+                                        doorways.end());
+    }
+    // 3. Laser doors one can walk around with all cuts in place.
+    if (options.refute_unseparating_doors) {
+      out.map_refuted_doors += RefuteDoorsNotSeparating(grid, area_options, &graph);
+    }
+  }
+  // 4., 5.
+  out.partition = PartitionRooms(graph, previous);
+  out.areas = AssignRoomAreas(grid, graph, out.partition, area_options);
+  // 6.
+  if (previous_areas != nullptr) KeepExtraRoomIds(*previous_areas, &out.areas);
+  out.graph = std::move(graph);
+  out.map_door_cuts = std::move(area_options.map_door_cuts);
+  return out;
+}
+
+}  // namespace seekmap::navgraph

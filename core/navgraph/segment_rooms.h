@@ -1,0 +1,80 @@
+// Room segmentation of an occupancy grid: the seed's navigation-graph method
+// plus map cues, the "combined" method of docs/navgraph.md, in one call used
+// by both the evaluation (`seekmap-eval rooms`) and the daemon's map
+// products.
+//
+// Steps, in this order (each reads the graph as the previous left it):
+//   1. map cues on the laser doors: RefuteDoorsByMap (jambs are not walls);
+//   2. cut sources, each appending DoorCuts to the area options'
+//      map_door_cuts: FindGridDoorways (a further source is one more step
+//      here, with its own count in RoomSegmentation);
+//   3. RefuteDoorsNotSeparating with all cuts in place;
+//   4. PartitionRooms(graph, previous): graph rooms, stable ids;
+//   5. AssignRoomAreas: areas, and extra rooms (cut off by the cues, or free
+//      space no node reaches);
+//   6. with previous_areas: stable extra-room ids (below).
+// Without map_cues only steps 4-6 run (the seed-only method).
+//
+// Stable extra-room ids (previous_areas given): an extra room has no graph
+// nodes, so PartitionRooms cannot keep its id. Each new extra room instead
+// takes the id of the previous extra room that covers most of its cells
+// (cell centres looked up in previous_areas by map coordinates, so the grid
+// may grow or move), if that overlap is more than half of the new room's
+// cells; candidates are served largest overlap first, so an old id goes to
+// at most one new room, the one overlapping it most. Any other extra room
+// gets a fresh id from RoomAreas::next_extra_room_id, which starts at
+// kFirstExtraRoomId and only grows (carried over from previous_areas): ids
+// are never reused, and they stay apart from the graph partition's ids,
+// which count up from 1 and would need 2^24 rooms to reach that range.
+// Without previous_areas (one-shot use, e.g. the evaluation) extra rooms
+// keep AssignRoomAreas' ids, right after the partition's.
+#ifndef SEEKMAP_CORE_NAVGRAPH_SEGMENT_ROOMS_H_
+#define SEEKMAP_CORE_NAVGRAPH_SEGMENT_ROOMS_H_
+
+#include <vector>
+
+#include "core/navgraph/grid_doorways.h"
+#include "core/navgraph/nav_graph.h"
+#include "core/navgraph/room_areas.h"
+#include "core/navgraph/room_partition.h"
+
+namespace seekmap::navgraph {
+
+struct RoomSegmentationOptions {
+  // Apply the map cues (steps 1-3); false = the seed-only method.
+  bool map_cues = true;
+  // With map cues: step 3 (RefuteDoorsNotSeparating).
+  bool refute_unseparating_doors = true;
+  GridDoorwayOptions doorways;
+  // Area options; the cut sources append to a copy of its map_door_cuts.
+  RoomAreaOptions areas;
+};
+
+struct RoomSegmentation {
+  // The input graph with the doors the cues refuted turned into kFalseDoor.
+  NavGraph graph;
+  RoomPartition partition;
+  RoomAreas areas;
+  // Laser doors refuted by steps 1 and 3.
+  int map_refuted_doors = 0;
+  // Cuts found by FindGridDoorways.
+  int map_doorways = 0;
+  // All cuts used for the areas (options.areas.map_door_cuts + sources).
+  std::vector<DoorCut> map_door_cuts;
+};
+
+// Pure; see the file comment. `previous` is the partition whose ids the
+// graph rooms keep (an empty RoomPartition for none).
+RoomSegmentation SegmentRooms(const OccupancyGrid& grid, NavGraph graph,
+                              const RoomPartition& previous, const RoomSegmentationOptions& options,
+                              const RoomAreas* previous_areas = nullptr);
+
+// Step 6 on its own: renumbers areas->extra_rooms (cells, polygons, list)
+// by overlap with previous's extra rooms, fresh ids from
+// max(previous.next_extra_room_id, kFirstExtraRoomId) on; sets
+// areas->next_extra_room_id.
+void KeepExtraRoomIds(const RoomAreas& previous, RoomAreas* areas);
+
+}  // namespace seekmap::navgraph
+
+#endif  // SEEKMAP_CORE_NAVGRAPH_SEGMENT_ROOMS_H_
