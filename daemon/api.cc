@@ -149,16 +149,18 @@ grpc::Status SeekmapApi::GetStatus(const v1::GetStatusRequest&,
 
 namespace {
 
-// Fills a room from the map products (mapped rooms) and its label.
+// Fills a room from the map products (graph rooms and extra rooms) and its
+// label.
 void FillRoom(uint64_t room_id, const std::string& label, const MapProducts& products,
               navgraph::RoomId robot_room, v1::Room* out) {
   out->set_room_id(room_id);
   out->set_label(label);
   const navgraph::RoomId id(static_cast<int32_t>(room_id));
-  const navgraph::Room* room = room_id <= INT32_MAX ? products.rooms.FindRoom(id) : nullptr;
-  out->set_mapped(room != nullptr);
-  if (room == nullptr) return;
-  out->set_nodes(static_cast<uint32_t>(room->nodes.size()));
+  const bool known = room_id <= INT32_MAX && products.HasRoom(id);
+  out->set_mapped(known);
+  if (!known) return;
+  const navgraph::Room* room = products.rooms.FindRoom(id);
+  out->set_nodes(room != nullptr ? static_cast<uint32_t>(room->nodes.size()) : 0u);
   const double cell_m2 = products.areas.resolution_m * products.areas.resolution_m;
   out->set_area_m2(static_cast<double>(products.areas.AreaCells(id)) * cell_m2);
   for (const navgraph::RoomPolygon& poly : products.areas.polygons) {
@@ -171,6 +173,12 @@ void FillRoom(uint64_t room_id, const std::string& label, const MapProducts& pro
     break;  // the first (largest) outline
   }
   out->set_robot_inside(robot_room.valid() && robot_room == id);
+}
+
+// The room the robot is in now, as the products segment the map.
+navgraph::RoomId RobotRoom(const MapProducts& products, const MappingSnapshot& mapping) {
+  return products.RoomOf(mapping.current_node, mapping.current_room, mapping.pose.x,
+                         mapping.pose.y);
 }
 
 std::string LabelOf(const std::vector<store::RoomLabel>& labels, uint64_t room_id) {
@@ -189,9 +197,9 @@ grpc::Status SeekmapApi::ListRooms(const v1::ListRoomsRequest&,
     if (!active.ok()) return ToGrpc(active.status());
     resp->set_map(active->first.name);
     const auto products = deps_.mapping->Products();
-    const navgraph::RoomId robot_room = deps_.mapping->Get()->current_room;
+    const navgraph::RoomId robot_room = RobotRoom(*products, *deps_.mapping->Get());
     std::vector<uint64_t> ids;
-    for (const navgraph::Room& r : products->rooms.rooms) ids.push_back(r.id.value);
+    for (navgraph::RoomId r : products->RoomIds()) ids.push_back(static_cast<uint64_t>(r.value));
     // Labelled rooms the current segmentation does not have are listed too
     // (mapped = false), so that no label is silently lost.
     for (const auto& l : active->second) ids.push_back(l.room_id);
@@ -207,7 +215,8 @@ grpc::Status SeekmapApi::ListRooms(const v1::ListRoomsRequest&,
 grpc::Status SeekmapApi::LabelRoom(const v1::LabelRoomRequest& req, v1::Room* resp) noexcept {
   return Guard("LabelRoom", [&] {
     uint64_t room_id = req.room_id();
-    const navgraph::RoomId robot_room = deps_.mapping->Get()->current_room;
+    const auto products = deps_.mapping->Products();
+    const navgraph::RoomId robot_room = RobotRoom(*products, *deps_.mapping->Get());
     if (req.current_room()) {
       if (room_id != 0) {
         return InvalidArgument("room_id: must be 0 (unset) when current_room is true");
@@ -225,7 +234,7 @@ grpc::Status SeekmapApi::LabelRoom(const v1::LabelRoomRequest& req, v1::Room* re
     if (!name.ok()) return ToGrpc(name.status());
     auto stored = deps_.store->SetActiveRoomLabel(room_id, *name);
     if (!stored.ok()) return ToGrpc(stored.status());
-    FillRoom(room_id, *name, *deps_.mapping->Products(), robot_room, resp);
+    FillRoom(room_id, *name, *products, robot_room, resp);
     return grpc::Status::OK;
   });
 }
@@ -235,8 +244,8 @@ grpc::Status SeekmapApi::ClearLabel(const v1::ClearLabelRequest& req, v1::Room* 
     if (req.room_id() == 0) return InvalidArgument("room_id: must be set (non-zero)");
     auto cleared = deps_.store->ClearActiveRoomLabel(req.room_id());
     if (!cleared.ok()) return ToGrpc(cleared.status());
-    FillRoom(req.room_id(), "", *deps_.mapping->Products(), deps_.mapping->Get()->current_room,
-             resp);
+    const auto products = deps_.mapping->Products();
+    FillRoom(req.room_id(), "", *products, RobotRoom(*products, *deps_.mapping->Get()), resp);
     return grpc::Status::OK;
   });
 }
@@ -290,7 +299,8 @@ grpc::Status SeekmapApi::RoomAt(const v1::RoomAtRequest& req, v1::Room* resp) no
     auto active = deps_.store->ListActiveRoomLabels();
     if (!active.ok()) return ToGrpc(active.status());
     const uint64_t id = static_cast<uint64_t>(room.value);
-    FillRoom(id, LabelOf(active->second, id), *products, deps_.mapping->Get()->current_room, resp);
+    FillRoom(id, LabelOf(active->second, id), *products,
+             RobotRoom(*products, *deps_.mapping->Get()), resp);
     return grpc::Status::OK;
   });
 }
@@ -324,6 +334,14 @@ grpc::Status SeekmapApi::AddPlace(const v1::AddPlaceRequest& req, v1::Place* res
     auto got = AwaitCommand(added, deps_.command_timeout, "mapping");
     if (!got.ok()) return ToGrpc(got.status());
     *resp = *std::move(got);
+    // The room as the products segment the map (the place's node is newer
+    // than them, or moved: by its point and the mapping thread's room).
+    const navgraph::RoomId graph_room =
+        resp->room_id() != 0 ? navgraph::RoomId(static_cast<int32_t>(resp->room_id()))
+                             : navgraph::RoomId();
+    const navgraph::RoomId room = deps_.mapping->Products()->RoomOf(
+        navgraph::NodeId(), graph_room, resp->pose().x_m(), resp->pose().y_m());
+    resp->set_room_id(room.valid() ? static_cast<uint64_t>(room.value) : 0);
     return grpc::Status::OK;
   });
 }
@@ -569,6 +587,15 @@ grpc::Status SeekmapApi::SaveMap(const v1::SaveMapRequest& req, v1::MapInfo* res
         [](MappingState& s) -> absl::StatusOr<MappingState> { return s; });
     auto state = AwaitCommand(future, deps_.command_timeout, "mapping");
     if (!state.ok()) return ToGrpc(state.status());
+    {
+      // Extra-room ids the latest products gave out (a label may already
+      // name one) are never given again after a restart.
+      const auto products = deps_.mapping->Products();
+      if (products->generation == state->generation) {
+        state->next_extra_room_id =
+            std::max(state->next_extra_room_id, products->areas.next_extra_room_id);
+      }
+    }
     if (!state->slam_map && !state->localizer) {
       // Mapping: the SLAM map as it stands (thread-safe copy of the nodes).
       if (const auto builder = deps_.mapping->map_builder()) {

@@ -1,8 +1,10 @@
 #include "daemon/map_products.h"
 
+#include <algorithm>
 #include <utility>
 
 #include "core/mapping/map_builder.h"
+#include "core/navgraph/segment_rooms.h"
 
 namespace seekmap::daemon {
 
@@ -21,23 +23,79 @@ navgraph::OccupancyGrid ToNavGrid(const mapping::OccupancyGrid& grid) {
   return out;
 }
 
+bool MapProducts::IsExtraRoom(navgraph::RoomId room) const {
+  return std::find(areas.extra_rooms.begin(), areas.extra_rooms.end(), room) !=
+         areas.extra_rooms.end();
+}
+
+bool MapProducts::HasRoom(navgraph::RoomId room) const {
+  return rooms.FindRoom(room) != nullptr || IsExtraRoom(room);
+}
+
+std::vector<navgraph::RoomId> MapProducts::RoomIds() const {
+  std::vector<navgraph::RoomId> ids;
+  for (const navgraph::Room& r : rooms.rooms) ids.push_back(r.id);
+  std::vector<navgraph::RoomId> extra = areas.extra_rooms;
+  std::sort(extra.begin(), extra.end());
+  ids.insert(ids.end(), extra.begin(), extra.end());
+  return ids;
+}
+
+navgraph::RoomId MapProducts::RoomOf(navgraph::NodeId node, navgraph::RoomId graph_room, double x_m,
+                                     double y_m) const {
+  const navgraph::RoomId here = areas.RoomAt(x_m, y_m);
+  if (here.valid() && IsExtraRoom(here)) return here;
+  if (node.valid() && static_cast<size_t>(node.value) < graph.nodes().size()) {
+    return rooms.RoomOfNode(node);
+  }
+  const auto it = std::lower_bound(merged_rooms.begin(), merged_rooms.end(), graph_room,
+                                   [](const std::pair<navgraph::RoomId, navgraph::RoomId>& e,
+                                      navgraph::RoomId r) { return e.first < r; });
+  return it != merged_rooms.end() && it->first == graph_room ? it->second : graph_room;
+}
+
 MapProducts BuildMapProducts(MapProductsInputs inputs, const GridSource& grid, uint64_t version) {
   MapProducts out;
   out.version = version;
+  out.generation = inputs.generation;
   out.laser_scans = inputs.laser_scans;
   out.robot_pose = inputs.robot_pose;
   out.dropped_doors = inputs.dropped_doors;
+  // Extra-room ids continue the previous build's (same map) and never go
+  // below the map's stored counter.
+  const navgraph::RoomAreas none;
+  const navgraph::RoomAreas* previous_areas =
+      inputs.previous != nullptr ? &inputs.previous->areas : &none;
+  navgraph::RoomAreas floored;
+  if (previous_areas->next_extra_room_id < inputs.next_extra_room_id) {
+    floored = *previous_areas;
+    floored.next_extra_room_id = inputs.next_extra_room_id;
+    previous_areas = &floored;
+  }
   if (grid) out.grid = grid();
   if (out.grid.width > 0 && out.grid.height > 0) {
-    // Seed-only rooms (the graph's partition, stable ids); the evaluation's
-    // map cues are not applied here because the extra rooms they create do
-    // not keep their ids from one update to the next.
-    out.areas = navgraph::AssignRoomAreas(ToNavGrid(out.grid), inputs.graph, inputs.rooms);
+    // The evaluation's combined method (graph + map cues, default options):
+    // graph rooms keep the mapping thread's ids (inputs.rooms is the
+    // partition of the same graph), extra rooms the previous build's.
+    navgraph::RoomSegmentation segmentation =
+        navgraph::SegmentRooms(ToNavGrid(out.grid), std::move(inputs.graph), inputs.rooms,
+                               navgraph::RoomSegmentationOptions(), previous_areas);
+    for (const navgraph::Room& r : inputs.rooms.rooms) {
+      if (r.nodes.empty()) continue;
+      const navgraph::RoomId merged = segmentation.partition.RoomOfNode(r.nodes.front());
+      if (merged.valid() && merged != r.id) out.merged_rooms.emplace_back(r.id, merged);
+    }
+    out.graph = std::move(segmentation.graph);
+    out.rooms = std::move(segmentation.partition);
+    out.areas = std::move(segmentation.areas);
+    out.map_refuted_doors = segmentation.map_refuted_doors;
+  } else {
+    out.graph = std::move(inputs.graph);
+    out.rooms = std::move(inputs.rooms);
+    out.areas.next_extra_room_id = previous_areas->next_extra_room_id;
   }
-  out.robot_room =
-      inputs.robot_node.valid() ? inputs.rooms.RoomOfNode(inputs.robot_node) : navgraph::RoomId();
-  out.graph = std::move(inputs.graph);
-  out.rooms = std::move(inputs.rooms);
+  out.robot_room = out.RoomOf(inputs.robot_node, out.rooms.RoomOfNode(inputs.robot_node),
+                              inputs.robot_pose.x, inputs.robot_pose.y);
   return out;
 }
 

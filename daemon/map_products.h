@@ -5,6 +5,8 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "core/mapping/occupancy_grid.h"
 #include "core/navgraph/nav_graph.h"
@@ -18,30 +20,69 @@ namespace seekmap::daemon {
 // real-time loop (on the map-products worker) and published as an
 // immutable snapshot: the occupancy grid at the optimised poses, the
 // navigation graph with its rooms, each room's area and outline.
+//
+// Rooms are segmented by navgraph::SegmentRooms with map cues (the
+// evaluation's combined method): graph rooms keep the mapping thread's
+// partition ids (doors the cues refute merge rooms, keeping the oldest id);
+// extra rooms (cut off by cues, or free space no node reaches) have areas
+// and outlines but no nodes, and keep their ids from one build to the next
+// by overlap with the previous build's (ids from navgraph::kFirstExtraRoomId
+// on, never reused within a map).
 struct MapProducts {
   // Increases with every publication.
   uint64_t version = 0;
+  // Which mapping state (map) the products were built from: builds of the
+  // same generation continue each other's extra-room ids.
+  uint64_t generation = 0;
   // Laser scans integrated when the inputs were taken.
   uint64_t laser_scans = 0;
   // Empty (width 0) without SLAM or before the first scan.
   mapping::OccupancyGrid grid;
+  // The mapping thread's graph; with a grid, the doors the map cues refuted
+  // are kFalseDoor here.
   navgraph::NavGraph graph;
+  // Graph rooms of `graph`.
   navgraph::RoomPartition rooms;
+  // Areas of the graph rooms and of the extra rooms (areas.extra_rooms).
   navgraph::RoomAreas areas;
-  // Room of the robot's current graph node (invalid when none).
+  // (mapping-thread room id, room here) for the ids that differ (rooms
+  // merged by refuted doors), ascending.
+  std::vector<std::pair<navgraph::RoomId, navgraph::RoomId>> merged_rooms;
+  // The robot's room when the inputs were taken (RoomOf; invalid when none).
   navgraph::RoomId robot_room;
   int dropped_doors = 0;
+  // Laser doors refuted by the map cues.
+  int map_refuted_doors = 0;
   sensors::Pose2 robot_pose;
+
+  bool IsExtraRoom(navgraph::RoomId room) const;
+  // A graph room or an extra room.
+  bool HasRoom(navgraph::RoomId room) const;
+  // Graph rooms then extra rooms, ascending within each.
+  std::vector<navgraph::RoomId> RoomIds() const;
+  // The room of a robot (or place) at (x_m, y_m) whose graph node is `node`
+  // and whose room in the mapping thread's partition is `graph_room`: the
+  // extra room at that point if there is one (a room the cues split, or
+  // space no node reaches), else the node's room here (for nodes newer than
+  // `graph`: graph_room, through merged_rooms).
+  navgraph::RoomId RoomOf(navgraph::NodeId node, navgraph::RoomId graph_room, double x_m,
+                          double y_m) const;
 };
 
 // Inputs captured on the mapping thread.
 struct MapProductsInputs {
   uint64_t laser_scans = 0;
+  uint64_t generation = 0;
   navgraph::NavGraph graph;
   navgraph::RoomPartition rooms;
   navgraph::NodeId robot_node;
   int dropped_doors = 0;
   sensors::Pose2 robot_pose;
+  // The previous products of the same generation (null: none): their extra
+  // rooms keep their ids.
+  std::shared_ptr<const MapProducts> previous;
+  // Fresh extra-room ids start at least here (the map's stored counter).
+  int32_t next_extra_room_id = navgraph::kFirstExtraRoomId;
 };
 
 // Cell values of mapping::OccupancyGrid below this percentage are free for
@@ -53,8 +94,8 @@ inline constexpr int kFreeBelowPercent = 20;
 // while localising. Empty = no grid.
 using GridSource = std::function<mapping::OccupancyGrid()>;
 
-// Takes the grid (no grid, no areas) and assigns the rooms' areas. Run off
-// the real-time loops.
+// Takes the grid (no grid: the mapping thread's rooms, no areas, no cues)
+// and segments the rooms (see MapProducts). Run off the real-time loops.
 MapProducts BuildMapProducts(MapProductsInputs inputs, const GridSource& grid, uint64_t version);
 
 // The navgraph grid view (free = known and below kFreeBelowPercent).

@@ -1,5 +1,6 @@
 #include "daemon/mapping.h"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 #include <variant>
@@ -102,6 +103,7 @@ std::string SerializeMappingState(const MappingState& state) {
     out->set_theta_rad(p.theta);
   }
   if (state.nav) proto.set_navgraph_state(state.nav->SerializeState());
+  proto.set_next_extra_room_id(state.next_extra_room_id);
   if (state.slam_map) PutSlamMap(*state.slam_map, proto.mutable_slam_map());
   return proto.SerializeAsString();
 }
@@ -130,6 +132,7 @@ absl::StatusOr<MappingState> ParseMappingState(uint32_t format_version, const st
   for (const auto& p : proto.trajectory()) {
     state.trajectory.push_back({p.x_m(), p.y_m(), p.theta_rad()});
   }
+  state.next_extra_room_id = std::max(proto.next_extra_room_id(), navgraph::kFirstExtraRoomId);
   if (!proto.navgraph_state().empty()) {
     auto nav =
         navgraph::NavGraphBuilder::Restore(navgraph::NavGraphOptions{}, proto.navgraph_state());
@@ -169,9 +172,12 @@ Mapping::Mapping(MessageQueue* in, MappingState initial,
     }
   }
   rooms_ = state_.nav->rooms();
+  state_.generation = ++generations_;
   {
     // Until the first build: the restored graph and rooms, no grid.
     MapProductsInputs inputs;
+    inputs.generation = state_.generation;
+    inputs.next_extra_room_id = state_.next_extra_room_id;
     inputs.graph = state_.nav->graph();
     inputs.rooms = rooms_;
     products_snapshot_.Publish(
@@ -275,8 +281,9 @@ void Mapping::Cycle() {
   for (const auto& m : batch_) Integrate(m);
   batch_.clear();
   commands_.Drain(state_, 4);
-  // A command may have replaced the state (LoadMap).
+  // A command may have replaced the state (LoadMap, StartNewMap).
   if (!state_.nav) state_.nav.emplace(navgraph::NavGraphOptions{});
+  if (state_.generation == 0) state_.generation = ++generations_;
   const auto now = std::chrono::steady_clock::now();
   MaybeScheduleProducts(now);
   auto snap = std::make_shared<MappingSnapshot>();
@@ -287,6 +294,7 @@ void Mapping::Cycle() {
   snap->localizing = state_.localizer != nullptr;
   snap->localized = snap->localizing && localized_;
   snap->localization_score = snap->localizing ? localization_score_ : 0.0;
+  snap->current_node = state_.nav->current_node();
   snap->current_room = state_.nav->current_node().valid()
                            ? rooms_.RoomOfNode(state_.nav->current_node())
                            : navgraph::RoomId();
@@ -307,6 +315,16 @@ void Mapping::MaybeScheduleProducts(std::chrono::steady_clock::time_point now) {
   last_products_ = now;
   products_scans_ = changes;
   MapProductsInputs inputs;
+  // The last products continue their extra-room ids if they are of this
+  // map; their counter goes into the state (stored with the map).
+  std::shared_ptr<const MapProducts> previous = products_snapshot_.Get();
+  if (previous->generation == state_.generation) {
+    state_.next_extra_room_id =
+        std::max(state_.next_extra_room_id, previous->areas.next_extra_room_id);
+    inputs.previous = std::move(previous);
+  }
+  inputs.generation = state_.generation;
+  inputs.next_extra_room_id = state_.next_extra_room_id;
   inputs.laser_scans = state_.laser_scans;
   inputs.graph = state_.nav->graph();
   inputs.rooms = rooms_;

@@ -44,6 +44,15 @@ struct MappingState {
   // mapping loop localises instead of mapping. LoadMap and start-up build it
   // off the loop (Mapping::CreateLocalizer) and swap it in with the state.
   std::shared_ptr<mapping::Localizer> localizer;
+  // Fresh extra-room ids (MapProducts) start at least here: stored with the
+  // map so that an id once given to a room the map cues made is never given
+  // to another after a restart or LoadMap (the new rooms get new ids; labels
+  // of the old ones stay listed, unmapped). Updated from the products.
+  int32_t next_extra_room_id = navgraph::kFirstExtraRoomId;
+  // Runtime only, never stored: which state this is (0 = not yet numbered,
+  // e.g. just loaded); map products of the same generation continue each
+  // other's extra-room ids.
+  uint64_t generation = 0;
 };
 
 // Read-only view published every cycle for status calls.
@@ -53,8 +62,11 @@ struct MappingSnapshot {
   sensors::Pose2 pose;
   // Sensor time of the newest integrated scan, seconds (0 before the first).
   double last_scan_time_s = 0.0;
-  // Room of the robot's current graph node (invalid when none).
+  // Room of the robot's current graph node in the mapping thread's
+  // partition (invalid when none); MapProducts::RoomOf gives the room the
+  // API serves.
   navgraph::RoomId current_room;
+  navgraph::NodeId current_node;
   // Localising in a loaded map (else mapping or odometry only).
   bool localizing = false;
   // While localising: whether the pose is known, and the last match score.
@@ -148,6 +160,8 @@ class Mapping {
   uint64_t products_scans_ = UINT64_MAX;
   uint64_t products_version_ = 0;
   navgraph::RoomPartition rooms_;
+  // Last generation handed to a state (MappingState::generation).
+  uint64_t generations_ = 0;
   Snapshot<MapProducts> products_snapshot_;
   std::vector<sensors::SensorMessage> batch_;
   CommandQueue<MappingState> commands_{64};

@@ -70,10 +70,17 @@ TEST(MappingStateTest, SerialisationRoundTripsAndRejectsUnknownVersions) {
   s.odometry_readings = 9;
   s.pose = {1, 2, 3};
   s.trajectory = {{1, 1, 0}, {2, 2, 0.5}};
+  s.next_extra_room_id = navgraph::kFirstExtraRoomId + 3;
   const std::string blob = SerializeMappingState(s);
   auto back = ParseMappingState(kMappingFormatVersion, blob);
   ASSERT_TRUE(back.ok());
   EXPECT_EQ(back->laser_scans, 7u);
+  EXPECT_EQ(back->next_extra_room_id, navgraph::kFirstExtraRoomId + 3);
+  // Blobs without the counter (older daemons) start the extra rooms' range.
+  s.next_extra_room_id = 0;
+  auto old = ParseMappingState(kMappingFormatVersion, SerializeMappingState(s));
+  ASSERT_TRUE(old.ok());
+  EXPECT_EQ(old->next_extra_room_id, navgraph::kFirstExtraRoomId);
   ASSERT_EQ(back->trajectory.size(), 2u);
   EXPECT_DOUBLE_EQ(back->trajectory[1].theta, 0.5);
   EXPECT_TRUE(ParseMappingState(0, "").ok());

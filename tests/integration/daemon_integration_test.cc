@@ -602,13 +602,16 @@ TEST(DaemonSimulatorTest, RoomsAppearAsTheRobotExploresAndSurviveARestart) {
   std::this_thread::sleep_for(std::chrono::milliseconds(3000));
   ASSERT_TRUE(rooms->ListRooms(ctx().get(), {}, &listed).ok());
   int mapped = 0, with_area = 0, inside = 0;
+  // Rooms the map cues cut off have an area but no graph nodes.
+  std::set<uint64_t> extra_rooms;
   for (const auto& r : listed.rooms()) {
     if (!r.mapped()) continue;
     ++mapped;
     if (r.area_m2() > 1.0 && r.polygon_size() >= 3) ++with_area;
     if (r.robot_inside()) ++inside;
-    EXPECT_GT(r.nodes(), 0u);
+    if (r.nodes() == 0) extra_rooms.insert(r.room_id());
   }
+  EXPECT_LT(extra_rooms.size(), static_cast<size_t>(mapped));
   // The built-in flat has five rooms; a room-level result of 3..7 is sane.
   EXPECT_GE(mapped, 3);
   EXPECT_LE(mapped, 7);
@@ -617,6 +620,14 @@ TEST(DaemonSimulatorTest, RoomsAppearAsTheRobotExploresAndSurviveARestart) {
   EXPECT_GE(std::set<int>(mapped_over_time.begin(), mapped_over_time.end()).size(), 3u);
   EXPECT_EQ(with_area, mapped);
   EXPECT_EQ(inside, 1);
+  // The next products build keeps the extra rooms' ids.
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  ASSERT_TRUE(rooms->ListRooms(ctx().get(), {}, &listed).ok());
+  std::set<uint64_t> extra_again;
+  for (const auto& r : listed.rooms()) {
+    if (r.mapped() && r.nodes() == 0) extra_again.insert(r.room_id());
+  }
+  EXPECT_EQ(extra_again, extra_rooms);
 
   v1::NavGraph graph;
   ASSERT_TRUE(rooms->GetNavGraph(ctx().get(), {}, &graph).ok());
