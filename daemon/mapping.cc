@@ -219,6 +219,9 @@ absl::Status Mapping::StartNewMap() {
       BuildMapProducts(MapProductsInputs{}, nullptr, ++products_version_)));
   products_scans_ = UINT64_MAX;
   last_products_ = {};
+  // Before the command completes: a status call right after NewMap sees
+  // the new map (mapping, not localising), not the last cycle's snapshot.
+  PublishSnapshot();
   return absl::OkStatus();
 }
 
@@ -286,6 +289,10 @@ void Mapping::Cycle() {
   if (state_.generation == 0) state_.generation = ++generations_;
   const auto now = std::chrono::steady_clock::now();
   MaybeScheduleProducts(now);
+  PublishSnapshot();
+}
+
+void Mapping::PublishSnapshot() {
   auto snap = std::make_shared<MappingSnapshot>();
   snap->laser_scans = state_.laser_scans;
   snap->odometry_readings = state_.odometry_readings;

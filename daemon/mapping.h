@@ -140,6 +140,8 @@ class Mapping {
  private:
   void Integrate(const sensors::SensorMessage& message);
   void MaybeScheduleProducts(std::chrono::steady_clock::time_point now);
+  // Publishes the MappingSnapshot of state_ (loop thread only).
+  void PublishSnapshot();
 
   MessageQueue* in_;
   MappingState state_;
