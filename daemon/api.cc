@@ -634,6 +634,11 @@ grpc::Status SeekmapApi::LoadMap(const v1::LoadMapRequest& req, v1::MapInfo* res
       return ToGrpc(absl::FailedPreconditionError(
           absl::StrCat("name: map '", req.name(), "': ", std::string(state.status().message()))));
     }
+    if (auto labels = deps_.store->ListRoomLabels(stored->first.id); labels.ok()) {
+      std::vector<uint64_t> ids;
+      for (const store::RoomLabel& l : *labels) ids.push_back(l.room_id);
+      state->next_extra_room_id = ExtraRoomIdAboveLabels(state->next_extra_room_id, ids);
+    }
     if (state->slam_map) {
       // Localisation in the loaded map; built here, off the mapping loop
       // (rendering the map takes about a second for a building).

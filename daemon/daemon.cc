@@ -1,6 +1,7 @@
 #include "daemon/daemon.h"
 
 #include <chrono>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -42,6 +43,11 @@ absl::StatusOr<std::unique_ptr<Daemon>> Daemon::Create(const v1::DaemonConfig& c
     LogWarning(absl::StrCat("active map '", active->name, "' not restored (",
                             std::string(parsed.status().message()),
                             "); starting with an empty mapping state"));
+  }
+  if (auto labels = d->store_->ListRoomLabels(stored->first.id); labels.ok()) {
+    std::vector<uint64_t> ids;
+    for (const store::RoomLabel& l : *labels) ids.push_back(l.room_id);
+    initial.next_extra_room_id = ExtraRoomIdAboveLabels(initial.next_extra_room_id, ids);
   }
 
   std::unique_ptr<sensors::SensorSourceInterface> source;

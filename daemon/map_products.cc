@@ -1,6 +1,7 @@
 #include "daemon/map_products.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <utility>
 
 #include "core/mapping/map_builder.h"
@@ -21,6 +22,17 @@ navgraph::OccupancyGrid ToNavGrid(const mapping::OccupancyGrid& grid) {
     out.free[i] = (v != mapping::OccupancyGrid::kUnknown && v < kFreeBelowPercent) ? 1 : 0;
   }
   return out;
+}
+
+int32_t ExtraRoomIdAboveLabels(int32_t next_extra_room_id,
+                               const std::vector<uint64_t>& labelled_room_ids) {
+  int32_t next = std::max(next_extra_room_id, navgraph::kFirstExtraRoomId);
+  for (uint64_t id : labelled_room_ids) {
+    if (id >= static_cast<uint64_t>(navgraph::kFirstExtraRoomId) && id < INT32_MAX) {
+      next = std::max(next, static_cast<int32_t>(id + 1));
+    }
+  }
+  return next;
 }
 
 bool MapProducts::IsExtraRoom(navgraph::RoomId room) const {

@@ -98,6 +98,14 @@ using GridSource = std::function<mapping::OccupancyGrid()>;
 // and segments the rooms (see MapProducts). Run off the real-time loops.
 MapProducts BuildMapProducts(MapProductsInputs inputs, const GridSource& grid, uint64_t version);
 
+// Room labels are stored at once, a map's state (with its extra-room
+// counter) only on SaveMap: when a stored map is restored, fresh extra-room
+// ids must also start above every labelled one, so that no label moves to
+// another room. Returns max(next_extra_room_id, largest labelled id in the
+// extra rooms' range + 1).
+int32_t ExtraRoomIdAboveLabels(int32_t next_extra_room_id,
+                               const std::vector<uint64_t>& labelled_room_ids);
+
 // The navgraph grid view (free = known and below kFreeBelowPercent).
 navgraph::OccupancyGrid ToNavGrid(const mapping::OccupancyGrid& grid);
 

@@ -121,5 +121,13 @@ TEST(MapProductsTest, DoorsTheMapRefutesMergeRoomsKeepingTheOldestId) {
   EXPECT_EQ(p.RoomOf(NodeId(7), right, 3.0, 1.0), left);
 }
 
+TEST(MapProductsTest, RestoredCountersStartAboveLabelledExtraRooms) {
+  EXPECT_EQ(ExtraRoomIdAboveLabels(0, {}), kFirstExtraRoomId);
+  EXPECT_EQ(ExtraRoomIdAboveLabels(kFirstExtraRoomId + 2, {3, 7}), kFirstExtraRoomId + 2);
+  EXPECT_EQ(ExtraRoomIdAboveLabels(kFirstExtraRoomId + 2, {3, kFirstExtraRoomId + 8}),
+            kFirstExtraRoomId + 9);
+  EXPECT_EQ(ExtraRoomIdAboveLabels(kFirstExtraRoomId, {uint64_t{1} << 40}), kFirstExtraRoomId);
+}
+
 }  // namespace
 }  // namespace seekmap::daemon
