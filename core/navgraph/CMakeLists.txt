@@ -7,12 +7,13 @@ add_library(seekmap_navgraph STATIC
   nav_graph_builder.cc
   room_areas.cc
   room_partition.cc
+  segment_rooms.cc
   wall_frame.cc
   wall_gaps.cc)
 target_include_directories(seekmap_navgraph PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seekmap_navgraph
   PUBLIC seekmap_sensors Eigen3::Eigen absl::status absl::statusor absl::flat_hash_map
-  PRIVATE seekmap::opencv_imgproc absl::strings absl::str_format seekmap_flags)
+  PRIVATE seekmap::opencv_imgproc absl::flat_hash_set absl::strings absl::str_format seekmap_flags)
 
 if(SEEKMAP_BUILD_TESTS)
   seekmap_add_test(NAME navgraph_test
@@ -21,6 +22,7 @@ if(SEEKMAP_BUILD_TESTS)
       nav_graph_test.cc
       room_areas_test.cc
       room_partition_test.cc
+      segment_rooms_test.cc
       wall_frame_test.cc
       wall_gaps_test.cc
     LIBS seekmap_navgraph)
