@@ -96,7 +96,7 @@ std::vector<Hit> FindRuns(int len_u, int len_v, FreeFn free, const GridDoorwayOp
 }  // namespace
 
 bool WallsContinue(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
-                   double min_wall_m) {
+                   double min_wall_m, double min_long_wall_m) {
   if (min_wall_m <= 0.0) return true;
   const Eigen::Vector2d along = b - a;
   if (along.norm() < 1e-9) return false;
@@ -106,9 +106,9 @@ bool WallsContinue(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Ei
   const double step = res / 2.0;
   // Obstacles along `dir` from `from` for min_wall_m, within two cells of
   // the line through `from` along `dir`.
-  auto continues = [&](const Eigen::Vector2d& from, const Eigen::Vector2d& dir) {
+  auto continues_for = [&](const Eigen::Vector2d& from, const Eigen::Vector2d& dir, double length) {
     const Eigen::Vector2d side(-dir.y(), dir.x());
-    for (double t = 0.0; t <= min_wall_m; t += step) {
+    for (double t = 0.0; t <= length; t += step) {
       bool hit = false;
       for (double off : {-2 * res, -res, 0.0, res, 2 * res}) {
         const Eigen::Vector2d r = from + t * dir + off * side;
@@ -121,6 +121,11 @@ bool WallsContinue(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Ei
     }
     return true;
   };
+  auto continues = [&](const Eigen::Vector2d& from, const Eigen::Vector2d& dir) {
+    return continues_for(from, dir, min_wall_m);
+  };
+  // At least one jamb's wall runs on in line with the opening.
+  bool long_wall = min_long_wall_m <= 0.0;
   auto occupied_at = [&](const Eigen::Vector2d& q) {
     return !grid.IsFree(grid.CellX(q.x()), grid.CellY(q.y()));
   };
@@ -133,15 +138,18 @@ bool WallsContinue(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Ei
     // A wall in line with the opening, or one meeting it at a right angle
     // (a door next to a room's corner).
     if (!continues(jamb, dir) && !continues(jamb, perp) && !continues(jamb, -perp)) return false;
+    long_wall = long_wall || continues_for(jamb, dir, min_long_wall_m);
   }
-  return true;
+  return long_wall;
 }
 
-int RefuteDoorsByMap(const OccupancyGrid& grid, double min_wall_m, NavGraph* graph) {
+int RefuteDoorsByMap(const OccupancyGrid& grid, double min_wall_m, double min_long_wall_m,
+                     NavGraph* graph) {
   int refuted = 0;
   for (const Node& n : graph->nodes()) {
     if (!n.IsDoor()) continue;
-    if (WallsContinue(grid, {n.door.ax_m, n.door.ay_m}, {n.door.bx_m, n.door.by_m}, min_wall_m)) {
+    if (WallsContinue(grid, {n.door.ax_m, n.door.ay_m}, {n.door.bx_m, n.door.by_m}, min_wall_m,
+                      min_long_wall_m)) {
       continue;
     }
     graph->mutable_node(n.id).kind = NodeKind::kFalseDoor;
@@ -162,14 +170,18 @@ std::vector<DoorCut> FindGridDoorways(const OccupancyGrid& grid,
            grid.width, grid.height, [&](int u, int v) { return grid.IsFree(u, v); }, options,
            res)) {
     const DoorCut cut{centre(h.begin, h.line), centre(h.end, h.line)};
-    if (WallsContinue(grid, cut.a, cut.b, options.min_wall_m)) cuts.push_back(cut);
+    if (WallsContinue(grid, cut.a, cut.b, options.min_wall_m, options.min_long_wall_m)) {
+      cuts.push_back(cut);
+    }
   }
   // Runs along y (columns): u = y, v = x.
   for (const Hit& h : FindRuns(
            grid.height, grid.width, [&](int u, int v) { return grid.IsFree(v, u); }, options,
            res)) {
     const DoorCut cut{centre(h.line, h.begin), centre(h.line, h.end)};
-    if (WallsContinue(grid, cut.a, cut.b, options.min_wall_m)) cuts.push_back(cut);
+    if (WallsContinue(grid, cut.a, cut.b, options.min_wall_m, options.min_long_wall_m)) {
+      cuts.push_back(cut);
+    }
   }
   return cuts;
 }

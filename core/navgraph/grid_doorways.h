@@ -30,6 +30,12 @@ struct GridDoorwayOptions {
   // angle to it (a door beside a room's corner), within two cells, metres. Tells doors from gaps
   // between pieces of furniture. Default 0.3; 0 disables the test.
   double min_wall_m = 0.3;
+  // And at least one end's wall runs on for this long in line with the
+  // opening (a door lies in a wall; a gap between two pieces of furniture,
+  // or between furniture and a wall corner, mostly does not), metres.
+  // Default 0.6 (0.45 / 0.6 / 0.8 measured on all IPA and ROSE2 maps:
+  // docs/navgraph.md); 0 disables it.
+  double min_long_wall_m = 0.6;
 };
 
 std::vector<DoorCut> FindGridDoorways(const OccupancyGrid& grid,
@@ -37,13 +43,16 @@ std::vector<DoorCut> FindGridDoorways(const OccupancyGrid& grid,
 
 // Whether obstacles continue for min_wall_m beyond both a and b, along the
 // line a-b or at a right angle to it (after at most 0.2 m of free space next to each end: laser
-// jamb points lie on the obstacle's surface).
+// jamb points lie on the obstacle's surface), and for min_long_wall_m along the line beyond at
+// least one of them (0: not required).
 bool WallsContinue(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
-                   double min_wall_m);
+                   double min_wall_m, double min_long_wall_m = 0.0);
 
 // Map cue on the graph's doors: a door whose jambs are not walls
-// (WallsContinue fails) becomes a kFalseDoor. Returns how many.
-int RefuteDoorsByMap(const OccupancyGrid& grid, double min_wall_m, NavGraph* graph);
+// (WallsContinue with min_wall_m, min_long_wall_m fails) becomes a
+// kFalseDoor. Returns how many.
+int RefuteDoorsByMap(const OccupancyGrid& grid, double min_wall_m, double min_long_wall_m,
+                     NavGraph* graph);
 
 }  // namespace seekmap::navgraph
 

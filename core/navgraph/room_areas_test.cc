@@ -108,8 +108,8 @@ TEST(GridDoorwaysTest, DoorsInWallsStayGapsBetweenFurnitureGo) {
   const NodeId d = g.AddNode(NodeKind::kDoor, 2.05, 1.0, 0);
   g.mutable_node(d).door = {a.x(), a.y(), b.x(), b.y()};
   NavGraph g2 = g;
-  EXPECT_EQ(RefuteDoorsByMap(walls, 0.3, &g), 0);
-  EXPECT_EQ(RefuteDoorsByMap(furniture, 0.3, &g2), 1);
+  EXPECT_EQ(RefuteDoorsByMap(walls, 0.3, 0.0, &g), 0);
+  EXPECT_EQ(RefuteDoorsByMap(furniture, 0.3, 0.0, &g2), 1);
   EXPECT_EQ(g2.node(d).kind, NodeKind::kFalseDoor);
 }
 
@@ -160,6 +160,27 @@ TEST(RoomAreasTest, WallCutsSplitOnlyLargePieces) {
   const RoomAreas whole = AssignRoomAreas(grid, g, p, o);
   EXPECT_TRUE(whole.extra_rooms.empty());
   EXPECT_EQ(whole.RoomAt(1.0, 1.0), whole.RoomAt(3.0, 1.0));
+}
+
+TEST(GridDoorwaysTest, ADoorLiesInALongWall) {
+  const OccupancyGrid walls = TwoRoomGrid();
+  // Two 0.4 m cabinets 0.8 m apart in an open room: their ends pass the
+  // 0.3 m test, but neither runs on for 0.6 m in line with the gap.
+  OccupancyGrid cabinets = walls;
+  for (int y = 1; y < 19; ++y) cabinets.free[y * 40 + 20] = 1;
+  for (int y : {2, 3, 4, 5, 14, 15, 16, 17}) {
+    for (int x : {19, 20}) cabinets.free[y * 40 + x] = 0;
+  }
+  const Eigen::Vector2d a(2.05, 0.6), b(2.05, 1.4);
+  EXPECT_TRUE(WallsContinue(cabinets, a, b, 0.3));
+  EXPECT_FALSE(WallsContinue(cabinets, a, b, 0.3, 0.6));
+  EXPECT_TRUE(WallsContinue(walls, a, b, 0.3, 0.6));
+  NavGraph g;
+  const NodeId d = g.AddNode(NodeKind::kDoor, 2.05, 1.0, 0);
+  g.mutable_node(d).door = {a.x(), a.y(), b.x(), b.y()};
+  NavGraph g2 = g;
+  EXPECT_EQ(RefuteDoorsByMap(walls, 0.3, 0.6, &g), 0);
+  EXPECT_EQ(RefuteDoorsByMap(cabinets, 0.3, 0.6, &g2), 1);
 }
 
 TEST(GridDoorwaysTest, CorridorsAndWideOpeningsAreNotDoorways) {

@@ -89,7 +89,8 @@ RoomSegmentation SegmentRooms(const OccupancyGrid& grid, NavGraph graph,
   RoomAreaOptions area_options = options.areas;
   if (options.map_cues) {
     // 1. Laser doors whose jambs are not walls.
-    out.map_refuted_doors = RefuteDoorsByMap(grid, options.doorways.min_wall_m, &graph);
+    out.map_refuted_doors = RefuteDoorsByMap(grid, options.doorways.min_wall_m,
+                                             options.doorways.min_long_wall_m, &graph);
     // 2. Cut sources, along the walls' rows and columns.
     const WallFrame frame(grid, options.wall_frame ? WallFrame::kDefaultMinAngleRad : M_PI);
     out.wall_angle_rad = frame.angle_rad();

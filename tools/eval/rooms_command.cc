@@ -219,7 +219,7 @@ std::string RoomsUsage() {
          "  --door-max-width M         widest opening the laser door detector accepts\n"
          "  --node-spacing M, --min-node-spacing M   graph node spacing (NavGraphOptions)\n"
          "  --doorway-min-width M, --doorway-max-width M, --doorway-depth M,\n"
-         "  --doorway-widen M, --min-wall M, --min-cue-room M2\n"
+         "  --doorway-widen M, --min-wall M, --min-long-wall M, --min-cue-room M2\n"
          "                             map-cue parameters (core/navgraph/grid_doorways.h)\n"
          "  --no-separation-test       keep laser doors one can walk around in the grid\n"
          "  --no-wall-frame            grid cues along the map's rows and columns even when\n"
@@ -268,7 +268,7 @@ int RunRooms(int argc, char** argv) {
     } else if (arg == "--doorway-max-width" || arg == "--doorway-min-width" ||
                arg == "--doorway-depth" || arg == "--doorway-widen" || arg == "--door-max-width" ||
                arg == "--node-spacing" || arg == "--min-node-spacing" || arg == "--min-wall" ||
-               arg == "--min-cue-room") {
+               arg == "--min-long-wall" || arg == "--min-cue-room") {
       double v = 0;
       if (!value(&text) || !ParseDouble(text, &v) || !(v >= 0.0)) {
         return UsageError(std::string(arg) + " needs a number >= 0");
@@ -280,6 +280,7 @@ int RunRooms(int argc, char** argv) {
       if (arg == "--door-max-width") options.graph.door.max_door_width_m = v;
       if (arg == "--node-spacing") options.graph.node_spacing_m = v;
       if (arg == "--min-wall") options.doorways.min_wall_m = v;
+      if (arg == "--min-long-wall") options.doorways.min_long_wall_m = v;
       if (arg == "--min-cue-room") options.min_cue_room_m2 = v;
       if (arg == "--min-node-spacing") options.graph.min_node_spacing_m = v;
     } else if (arg == "--no-wall-frame") {
