@@ -53,10 +53,11 @@ struct RoomSegmentationOptions {
   // the walls are turned 5 degrees or more against the grid's axes.
   bool wall_frame = true;
   // With map cues: FindWallGaps for step 3; > 0 wall_gap_rooms_m2 also
-  // splits rooms at them into pieces of at least that area (off: 0).
+  // splits rooms at them into pieces of at least that area (0: off).
+  // Default 8 square metres (docs/navgraph.md).
   bool wall_gaps = true;
   WallGapOptions wall_gap;
-  double wall_gap_rooms_m2 = 0.0;
+  double wall_gap_rooms_m2 = 8.0;
   // Area options; the cut sources append to a copy of its map_door_cuts.
   RoomAreaOptions areas;
 };

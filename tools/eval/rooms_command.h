@@ -39,8 +39,8 @@ struct SimulatedRoomsOptions {
   bool wall_gaps = true;
   navgraph::WallGapOptions wall_gap;
   // With wall gaps: > 0 also splits rooms at them into pieces of at least
-  // this many square metres (RoomAreaOptions::wall_cuts). Default 0 = off.
-  double wall_gap_rooms_m2 = 0.0;
+  // this many square metres (RoomAreaOptions::wall_cuts). Default 8; 0 = off.
+  double wall_gap_rooms_m2 = 8.0;
   double min_cue_room_m2 = navgraph::RoomAreaOptions().min_cue_room_m2;
 };
 

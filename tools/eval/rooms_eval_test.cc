@@ -65,23 +65,25 @@ TEST_P(RoomsEvalTest, ScoresAboveTheBound) {
   EXPECT_GE(scores->recall_mean, c.min_recall);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Ipa, RoomsEvalTest,
-    // Measured (seed 1, Release): lab_ipa 89.3 / 95.6 %,
-    // Freiburg52 94.2 / 99.98 %, lab_c furnished
-    // 93.3 / 94.0 %, lab_c seed only 89.4 / 99.95 %,
-    // lab_a 90.4 / 98.1 % (83.3 / 98.1 % with
-    // --min-long-wall 0).
-    testing::Values(Case{"lab_ipa", true, 0.87, 0.93}, Case{"Freiburg52_scan", true, 0.92, 0.98},
-                    Case{"lab_c_scan_furnitures", true, 0.90, 0.92},
-                    Case{"lab_c_scan", false, 0.87, 0.98}, Case{"lab_a_scan", true, 0.88, 0.96}),
-    [](const testing::TestParamInfo<Case>& info) {
-      return std::string(info.param.map) + (info.param.map_cues ? "_combined" : "_seed_only");
-    });
+INSTANTIATE_TEST_SUITE_P(Ipa, RoomsEvalTest,
+                         // Measured (seed 1, Release): lab_ipa 89.3 / 95.6 %,
+                         // Freiburg52 94.2 / 99.98 %, lab_c furnished
+                         // 93.3 / 94.0 %, lab_c seed only 89.4 / 99.95 %,
+                         // office_i furnished 99.0 / 93.2 % (99.3 / 88.5 % with
+                         // --min-long-wall 0).
+                         testing::Values(Case{"lab_ipa", true, 0.87, 0.93},
+                                         Case{"Freiburg52_scan", true, 0.92, 0.98},
+                                         Case{"lab_c_scan_furnitures", true, 0.90, 0.92},
+                                         Case{"lab_c_scan", false, 0.87, 0.98},
+                                         Case{"office_i_furnitures", true, 0.97, 0.91}),
+                         [](const testing::TestParamInfo<Case>& info) {
+                           return std::string(info.param.map) +
+                                  (info.param.map_cues ? "_combined" : "_seed_only");
+                         });
 
 // A real cluttered SLAM map with broken walls (ROSE2 dev set), scored as
 // `seekmap-eval rooms-score --format rose2` does. Measured (seed 1,
-// Release): map15 73.1 / 93.0 % with the wall-gap cue, 62.9 / 93.5 %
+// Release): map15 82.4 / 91.0 % with the wall-gap cue, 62.9 / 93.5 %
 // without it (--no-wall-gaps).
 TEST(RoomsEvalRose2Test, Map15ScoresAboveTheBound) {
   const std::string dir = DataRoot() + "/rooms/rose2_dev/full/map15";
@@ -104,8 +106,8 @@ TEST(RoomsEvalRose2Test, Map15ScoresAboveTheBound) {
   std::cout << "[rooms] rose2 map15 (graph + map cues): precision "
             << 100.0 * scores->precision_mean << " %, recall " << 100.0 * scores->recall_mean
             << " %, wall gap cuts " << result->wall_gap_cuts << "\n";
-  EXPECT_GE(scores->precision_mean, 0.70);
-  EXPECT_GE(scores->recall_mean, 0.91);
+  EXPECT_GE(scores->precision_mean, 0.79);
+  EXPECT_GE(scores->recall_mean, 0.89);
 }
 
 }  // namespace
