@@ -18,10 +18,10 @@
 namespace seekmap::navgraph {
 
 struct WallGapOptions {
-  // Defaults 3.0 m, 0.4, 2.0 m, 1 cell, 3 cells (chosen on the two ROSE2 dev
-  // maps and four IPA maps; the IPA results do not change with them).
+  // Defaults 3.0 m, 0.3, 2.0 m, 1 cell, 3 cells (chosen on the two ROSE2 dev
+  // maps and the IPA maps, docs/navgraph.md).
   double min_length_m = 3.0;
-  double min_fill = 0.4;
+  double min_fill = 0.3;
   double max_gap_m = 2.0;
   int band_cells = 1;
   // A wall cell has free space within this many cells on both sides of the

@@ -83,7 +83,7 @@ INSTANTIATE_TEST_SUITE_P(Ipa, RoomsEvalTest,
 
 // A real cluttered SLAM map with broken walls (ROSE2 dev set), scored as
 // `seekmap-eval rooms-score --format rose2` does. Measured (seed 1,
-// Release): map15 82.4 / 91.0 % with the wall-gap cue, 62.9 / 93.5 %
+// Release): map15 86.1 / 90.0 % with the wall-gap cue, 62.9 / 93.5 %
 // without it (--no-wall-gaps).
 TEST(RoomsEvalRose2Test, Map15ScoresAboveTheBound) {
   const std::string dir = DataRoot() + "/rooms/rose2_dev/full/map15";
