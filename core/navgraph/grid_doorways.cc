@@ -162,14 +162,11 @@ std::vector<DoorCut> FindGridDoorways(const OccupancyGrid& grid,
                                       const GridDoorwayOptions& options) {
   std::vector<DoorCut> cuts;
   const double res = grid.resolution_m;
-  auto centre = [&](int cx, int cy) {
-    return Eigen::Vector2d(grid.origin_x_m + (cx + 0.5) * res, grid.origin_y_m + (cy + 0.5) * res);
-  };
   // Runs along x (rows): u = x, v = y.
   for (const Hit& h : FindRuns(
            grid.width, grid.height, [&](int u, int v) { return grid.IsFree(u, v); }, options,
            res)) {
-    const DoorCut cut{centre(h.begin, h.line), centre(h.end, h.line)};
+    const DoorCut cut{grid.CellCentre(h.begin, h.line), grid.CellCentre(h.end, h.line)};
     if (WallsContinue(grid, cut.a, cut.b, options.min_wall_m, options.min_long_wall_m)) {
       cuts.push_back(cut);
     }
@@ -178,7 +175,7 @@ std::vector<DoorCut> FindGridDoorways(const OccupancyGrid& grid,
   for (const Hit& h : FindRuns(
            grid.height, grid.width, [&](int u, int v) { return grid.IsFree(v, u); }, options,
            res)) {
-    const DoorCut cut{centre(h.line, h.begin), centre(h.line, h.end)};
+    const DoorCut cut{grid.CellCentre(h.line, h.begin), grid.CellCentre(h.line, h.end)};
     if (WallsContinue(grid, cut.a, cut.b, options.min_wall_m, options.min_long_wall_m)) {
       cuts.push_back(cut);
     }

@@ -45,6 +45,10 @@ struct OccupancyGrid {
   bool IsFree(int cx, int cy) const { return InBounds(cx, cy) && free[cy * width + cx] != 0; }
   int CellX(double x_m) const;
   int CellY(double y_m) const;
+  // The centre of cell (cx, cy), map metres.
+  Eigen::Vector2d CellCentre(int cx, int cy) const {
+    return {origin_x_m + (cx + 0.5) * resolution_m, origin_y_m + (cy + 0.5) * resolution_m};
+  }
 };
 
 // A cut across an opening found in the map, map frame.

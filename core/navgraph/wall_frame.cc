@@ -77,8 +77,7 @@ WallFrame::WallFrame(const OccupancyGrid& grid, double min_angle_rad)
   // Nearest neighbour: each turned cell's centre taken back to the input.
   for (int cy = 0; cy < turned_.height; ++cy) {
     for (int cx = 0; cx < turned_.width; ++cx) {
-      const Eigen::Vector2d q(lo_x + (cx + 0.5) * res, lo_y + (cy + 0.5) * res);
-      const Eigen::Vector2d p = ToMap(q);
+      const Eigen::Vector2d p = ToMap(turned_.CellCentre(cx, cy));
       if (grid.IsFree(grid.CellX(p.x()), grid.CellY(p.y()))) {
         turned_.free[static_cast<size_t>(cy) * turned_.width + cx] = 1;
       }

@@ -90,18 +90,15 @@ std::vector<Run> FindGapRuns(int len_u, int len_v, FreeFn free, const WallGapOpt
 std::vector<DoorCut> FindWallGaps(const OccupancyGrid& grid, const WallGapOptions& options) {
   std::vector<DoorCut> cuts;
   const double res = grid.resolution_m;
-  auto centre = [&](int cx, int cy) {
-    return Eigen::Vector2d(grid.origin_x_m + (cx + 0.5) * res, grid.origin_y_m + (cy + 0.5) * res);
-  };
   for (const Run& r : FindGapRuns(
            grid.width, grid.height, [&](int u, int v) { return grid.IsFree(u, v); }, options,
            res)) {
-    cuts.push_back({centre(r.begin, r.line), centre(r.end, r.line)});
+    cuts.push_back({grid.CellCentre(r.begin, r.line), grid.CellCentre(r.end, r.line)});
   }
   for (const Run& r : FindGapRuns(
            grid.height, grid.width, [&](int u, int v) { return grid.IsFree(v, u); }, options,
            res)) {
-    cuts.push_back({centre(r.line, r.begin), centre(r.line, r.end)});
+    cuts.push_back({grid.CellCentre(r.line, r.begin), grid.CellCentre(r.line, r.end)});
   }
   return cuts;
 }
