@@ -9,6 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "core/common/names.h"
 #include "core/mapping/map_server.h"
+#include "core/navgraph/segment_rooms.h"
 #include "daemon/log.h"
 #include "opencv2/imgcodecs.hpp"
 
@@ -594,6 +595,11 @@ grpc::Status SeekmapApi::SaveMap(const v1::SaveMapRequest& req, v1::MapInfo* res
       if (products->generation == state->generation) {
         state->next_extra_room_id =
             std::max(state->next_extra_room_id, products->areas.next_extra_room_id);
+        // Their cells too: a restore gives the same rooms the same ids.
+        if (products->areas.width > 0) {
+          state->extra_room_areas = std::make_shared<const navgraph::RoomAreas>(
+              navgraph::ExtraRoomsOnly(products->areas));
+        }
       }
     }
     if (!state->slam_map && !state->localizer) {

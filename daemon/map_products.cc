@@ -76,8 +76,10 @@ MapProducts BuildMapProducts(MapProductsInputs inputs, const GridSource& grid, u
   // Extra-room ids continue the previous build's (same map) and never go
   // below the map's stored counter.
   const navgraph::RoomAreas none;
-  const navgraph::RoomAreas* previous_areas =
-      inputs.previous != nullptr ? &inputs.previous->areas : &none;
+  const navgraph::RoomAreas* previous_areas = inputs.previous != nullptr ? &inputs.previous->areas
+                                              : inputs.stored_areas != nullptr
+                                                  ? inputs.stored_areas.get()
+                                                  : &none;
   navgraph::RoomAreas floored;
   if (previous_areas->next_extra_room_id < inputs.next_extra_room_id) {
     floored = *previous_areas;
@@ -104,7 +106,7 @@ MapProducts BuildMapProducts(MapProductsInputs inputs, const GridSource& grid, u
   } else {
     out.graph = std::move(inputs.graph);
     out.rooms = std::move(inputs.rooms);
-    out.areas.next_extra_room_id = previous_areas->next_extra_room_id;
+    out.areas = navgraph::ExtraRoomsOnly(*previous_areas);
   }
   out.robot_room = out.RoomOf(inputs.robot_node, out.rooms.RoomOfNode(inputs.robot_node),
                               inputs.robot_pose.x, inputs.robot_pose.y);

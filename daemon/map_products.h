@@ -81,6 +81,10 @@ struct MapProductsInputs {
   // The previous products of the same generation (null: none): their extra
   // rooms keep their ids.
   std::shared_ptr<const MapProducts> previous;
+  // Without `previous`: the extra rooms of the stored map this state was
+  // restored from (MappingState::extra_room_areas; null: none). They keep
+  // their ids in the same way.
+  std::shared_ptr<const navgraph::RoomAreas> stored_areas;
   // Fresh extra-room ids start at least here (the map's stored counter).
   int32_t next_extra_room_id = navgraph::kFirstExtraRoomId;
 };
@@ -94,8 +98,10 @@ inline constexpr int kFreeBelowPercent = 20;
 // while localising. Empty = no grid.
 using GridSource = std::function<mapping::OccupancyGrid()>;
 
-// Takes the grid (no grid: the mapping thread's rooms, no areas, no cues)
-// and segments the rooms (see MapProducts). Run off the real-time loops.
+// Takes the grid (no grid: the mapping thread's rooms, no cues, and of the
+// areas only the previous or stored extra rooms, e.g. a restored map's until
+// its grid is rendered) and segments the rooms (see MapProducts). Run off
+// the real-time loops.
 MapProducts BuildMapProducts(MapProductsInputs inputs, const GridSource& grid, uint64_t version);
 
 // Room labels are stored at once, a map's state (with its extra-room

@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "core/navgraph/room_partition.h"
+#include "core/navgraph/segment_rooms.h"
 #include "gtest/gtest.h"
 
 namespace seekmap::daemon {
@@ -86,13 +87,50 @@ TEST(MapProductsTest, ExtraRoomIsListedFoundAndKeepsItsIdOverBuilds) {
   ASSERT_EQ(third.areas.extra_rooms.size(), 1u);
   EXPECT_EQ(third.areas.extra_rooms[0], RoomId(kFirstExtraRoomId + 5));
   EXPECT_EQ(third.areas.next_extra_room_id, kFirstExtraRoomId + 6);
-  // No grid: no areas, the counter carries on.
+  // No grid: of the areas only the previous extra rooms, the counter
+  // carries on.
   MapProductsInputs no_grid = LeftRoomInputs();
   no_grid.previous = std::make_shared<const MapProducts>(third);
   const MapProducts fourth = BuildMapProducts(no_grid, nullptr, 4);
-  EXPECT_TRUE(fourth.areas.extra_rooms.empty());
   EXPECT_EQ(fourth.areas.next_extra_room_id, kFirstExtraRoomId + 6);
-  EXPECT_EQ(fourth.RoomIds(), (std::vector<RoomId>{graph_room}));
+  EXPECT_EQ(fourth.RoomIds(), (std::vector<RoomId>{graph_room, RoomId(kFirstExtraRoomId + 5)}));
+  EXPECT_EQ(fourth.areas.RoomAt(1.0, 1.0), RoomId());
+  EXPECT_EQ(fourth.areas.RoomAt(3.5, 1.0), RoomId(kFirstExtraRoomId + 5));
+}
+
+TEST(MapProductsTest, StoredExtraRoomsKeepTheirIdsAfterARestore) {
+  const GridSource with_box = [] { return Flat(/*open=*/false, /*box=*/true); };
+  MapProductsInputs in = LeftRoomInputs();
+  in.next_extra_room_id = kFirstExtraRoomId + 3;
+  const MapProducts saved = BuildMapProducts(in, with_box, 1);
+  ASSERT_EQ(saved.areas.extra_rooms, (std::vector<RoomId>{RoomId(kFirstExtraRoomId + 3)}));
+  const RoomId extra = saved.areas.extra_rooms[0];
+  // What SaveMap stores: the extra room's cells and outline only.
+  auto stored = std::make_shared<const navgraph::RoomAreas>(navgraph::ExtraRoomsOnly(saved.areas));
+  EXPECT_EQ(stored->AreaCells(extra), saved.areas.AreaCells(extra));
+  EXPECT_EQ(stored->RoomAt(1.0, 1.0), RoomId());
+  ASSERT_EQ(stored->polygons.size(), 1u);
+  EXPECT_EQ(stored->polygons[0].room, extra);
+
+  // Restored (a new mapping state, no previous products), before the grid
+  // is rendered: the stored room is there with its outline.
+  MapProductsInputs restored = LeftRoomInputs();
+  restored.stored_areas = stored;
+  restored.next_extra_room_id = kFirstExtraRoomId + 4;
+  const MapProducts before_grid = BuildMapProducts(restored, nullptr, 1);
+  EXPECT_TRUE(before_grid.HasRoom(extra));
+  EXPECT_EQ(before_grid.areas.polygons.size(), 1u);
+  // With the grid (slightly different: the box is gone): the same id, not
+  // a fresh one.
+  const MapProducts after_grid = BuildMapProducts(
+      restored, [] { return Flat(/*open=*/false, /*box=*/false); }, 2);
+  EXPECT_EQ(after_grid.areas.extra_rooms, (std::vector<RoomId>{extra}));
+  EXPECT_EQ(after_grid.areas.RoomAt(3.75, 0.15), extra);
+  EXPECT_EQ(after_grid.areas.next_extra_room_id, kFirstExtraRoomId + 4);
+  // Without the stored areas the room would get a fresh id.
+  restored.stored_areas = nullptr;
+  EXPECT_EQ(BuildMapProducts(restored, with_box, 3).areas.extra_rooms,
+            (std::vector<RoomId>{RoomId(kFirstExtraRoomId + 4)}));
 }
 
 TEST(MapProductsTest, DoorsTheMapRefutesMergeRoomsKeepingTheOldestId) {

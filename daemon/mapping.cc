@@ -5,6 +5,7 @@
 #include <utility>
 #include <variant>
 
+#include "absl/container/flat_hash_set.h"
 #include "absl/strings/str_cat.h"
 #include "daemon/log.h"
 #include "seekmap/v1/mapping_state.pb.h"
@@ -85,6 +86,93 @@ absl::StatusOr<std::shared_ptr<const mapping::FrozenMap>> GetSlamMap(const v1::S
   return std::shared_ptr<const mapping::FrozenMap>(std::move(map));
 }
 
+void PutRoomAreas(const navgraph::RoomAreas& areas, v1::StoredRoomAreas* out) {
+  out->set_width(areas.width);
+  out->set_height(areas.height);
+  out->set_resolution_m(areas.resolution_m);
+  out->set_origin_x_m(areas.origin_x_m);
+  out->set_origin_y_m(areas.origin_y_m);
+  for (navgraph::RoomId r : areas.extra_rooms) out->add_room_ids(r.value);
+  for (size_t i = 0; i < areas.labels.size();) {
+    size_t j = i + 1;
+    while (j < areas.labels.size() && areas.labels[j] == areas.labels[i]) ++j;
+    out->add_label_runs(areas.labels[i]);
+    out->add_label_runs(static_cast<int32_t>(j - i));
+    i = j;
+  }
+  int32_t begin = 0;
+  for (const navgraph::RoomPolygon& polygon : areas.polygons) {
+    out->add_polygon_rooms(polygon.room.value);
+    out->add_polygon_begin(begin);
+    for (const Eigen::Vector2d& v : polygon.vertices_m) {
+      out->add_polygon_mm(ToMm(v.x()));
+      out->add_polygon_mm(ToMm(v.y()));
+    }
+    begin += static_cast<int32_t>(polygon.vertices_m.size());
+  }
+  out->add_polygon_begin(begin);
+}
+
+// Grids of more cells are refused as corrupt (a 2 km square at 5 cm).
+constexpr int64_t kMaxStoredAreaCells = int64_t{1} << 31;
+
+absl::StatusOr<std::shared_ptr<const navgraph::RoomAreas>> GetRoomAreas(
+    const v1::StoredRoomAreas& in, int32_t next_extra_room_id) {
+  auto corrupt = [](const std::string& what) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("stored map's room areas are corrupt: ", what));
+  };
+  const int64_t cells = static_cast<int64_t>(in.width()) * in.height();
+  if (in.width() <= 0 || in.height() <= 0 || cells > kMaxStoredAreaCells) {
+    return corrupt(absl::StrCat("grid of ", in.width(), " x ", in.height(), " cells"));
+  }
+  if (!(in.resolution_m() > 0) || !std::isfinite(in.resolution_m()) ||
+      !std::isfinite(in.origin_x_m()) || !std::isfinite(in.origin_y_m())) {
+    return corrupt("resolution or origin not finite and positive");
+  }
+  auto areas = std::make_shared<navgraph::RoomAreas>();
+  areas->width = in.width();
+  areas->height = in.height();
+  areas->resolution_m = in.resolution_m();
+  areas->origin_x_m = in.origin_x_m();
+  areas->origin_y_m = in.origin_y_m();
+  areas->next_extra_room_id = next_extra_room_id;
+  absl::flat_hash_set<int32_t> ids;
+  for (int32_t id : in.room_ids()) {
+    if (id < navgraph::kFirstExtraRoomId || id >= next_extra_room_id || !ids.insert(id).second) {
+      return corrupt(absl::StrCat("room id ", id, " out of range or repeated"));
+    }
+    areas->extra_rooms.push_back(navgraph::RoomId(id));
+  }
+  if (in.label_runs_size() % 2 != 0) return corrupt("odd number of label run entries");
+  areas->labels.reserve(static_cast<size_t>(cells));
+  for (int i = 0; i < in.label_runs_size(); i += 2) {
+    const int32_t label = in.label_runs(i), length = in.label_runs(i + 1);
+    if (label != 0 && !ids.contains(label)) return corrupt(absl::StrCat("unknown label ", label));
+    if (length <= 0 || static_cast<int64_t>(areas->labels.size()) + length > cells) {
+      return corrupt("label runs do not cover the grid");
+    }
+    areas->labels.insert(areas->labels.end(), static_cast<size_t>(length), label);
+  }
+  if (static_cast<int64_t>(areas->labels.size()) != cells) {
+    return corrupt("label runs do not cover the grid");
+  }
+  if (in.polygon_begin_size() != in.polygon_rooms_size() + 1 || in.polygon_begin(0) != 0 ||
+      2 * static_cast<int64_t>(in.polygon_begin(in.polygon_rooms_size())) != in.polygon_mm_size()) {
+    return corrupt("polygon index");
+  }
+  for (int k = 0; k < in.polygon_rooms_size(); ++k) {
+    const int32_t begin = in.polygon_begin(k), end = in.polygon_begin(k + 1);
+    if (!ids.contains(in.polygon_rooms(k)) || end < begin) return corrupt("polygon index");
+    navgraph::RoomPolygon& polygon = areas->polygons.emplace_back();
+    polygon.room = navgraph::RoomId(in.polygon_rooms(k));
+    for (int32_t v = begin; v < end; ++v) {
+      polygon.vertices_m.emplace_back(in.polygon_mm(2 * v) * 1e-3, in.polygon_mm(2 * v + 1) * 1e-3);
+    }
+  }
+  return std::shared_ptr<const navgraph::RoomAreas>(std::move(areas));
+}
+
 }  // namespace
 
 std::string SerializeMappingState(const MappingState& state) {
@@ -104,6 +192,8 @@ std::string SerializeMappingState(const MappingState& state) {
   }
   if (state.nav) proto.set_navgraph_state(state.nav->SerializeState());
   proto.set_next_extra_room_id(state.next_extra_room_id);
+  if (state.extra_room_areas)
+    PutRoomAreas(*state.extra_room_areas, proto.mutable_extra_room_areas());
   if (state.slam_map) PutSlamMap(*state.slam_map, proto.mutable_slam_map());
   return proto.SerializeAsString();
 }
@@ -133,6 +223,11 @@ absl::StatusOr<MappingState> ParseMappingState(uint32_t format_version, const st
     state.trajectory.push_back({p.x_m(), p.y_m(), p.theta_rad()});
   }
   state.next_extra_room_id = std::max(proto.next_extra_room_id(), navgraph::kFirstExtraRoomId);
+  if (proto.has_extra_room_areas()) {
+    auto areas = GetRoomAreas(proto.extra_room_areas(), state.next_extra_room_id);
+    if (!areas.ok()) return areas.status();
+    state.extra_room_areas = *std::move(areas);
+  }
   if (!proto.navgraph_state().empty()) {
     auto nav =
         navgraph::NavGraphBuilder::Restore(navgraph::NavGraphOptions{}, proto.navgraph_state());
@@ -178,6 +273,7 @@ Mapping::Mapping(MessageQueue* in, MappingState initial,
     MapProductsInputs inputs;
     inputs.generation = state_.generation;
     inputs.next_extra_room_id = state_.next_extra_room_id;
+    inputs.stored_areas = state_.extra_room_areas;
     inputs.graph = state_.nav->graph();
     inputs.rooms = rooms_;
     products_snapshot_.Publish(
@@ -332,6 +428,7 @@ void Mapping::MaybeScheduleProducts(std::chrono::steady_clock::time_point now) {
   }
   inputs.generation = state_.generation;
   inputs.next_extra_room_id = state_.next_extra_room_id;
+  inputs.stored_areas = state_.extra_room_areas;
   inputs.laser_scans = state_.laser_scans;
   inputs.graph = state_.nav->graph();
   inputs.rooms = rooms_;

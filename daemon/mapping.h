@@ -46,9 +46,16 @@ struct MappingState {
   std::shared_ptr<mapping::Localizer> localizer;
   // Fresh extra-room ids (MapProducts) start at least here: stored with the
   // map so that an id once given to a room the map cues made is never given
-  // to another after a restart or LoadMap (the new rooms get new ids; labels
-  // of the old ones stay listed, unmapped). Updated from the products.
+  // to another after a restart or LoadMap (rooms not matched with
+  // extra_room_areas get new ids; labels of the old ones stay listed,
+  // unmapped). Updated from the products.
   int32_t next_extra_room_id = navgraph::kFirstExtraRoomId;
+  // The extra rooms (navgraph::ExtraRoomsOnly of the products' areas) as
+  // last saved or restored; null = none known. The first products built
+  // from a restored state keep these rooms' ids (KeepExtraRoomIds), so a
+  // label on one still names it after a restart or LoadMap. SaveMap sets it
+  // from the latest products.
+  std::shared_ptr<const navgraph::RoomAreas> extra_room_areas;
   // Runtime only, never stored: which state this is (0 = not yet numbered,
   // e.g. just loaded); map products of the same generation continue each
   // other's extra-room ids.

@@ -1,6 +1,11 @@
 #include "daemon/mapping.h"
 
 #include <cmath>
+#include <functional>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "core/slam/testing/synthetic_room.h"
 #include "gtest/gtest.h"
@@ -87,6 +92,84 @@ TEST(MappingStateTest, SerialisationRoundTripsAndRejectsUnknownVersions) {
   EXPECT_EQ(ParseMappingState(99, blob).status().code(), absl::StatusCode::kFailedPrecondition);
   EXPECT_EQ(ParseMappingState(kMappingFormatVersion, "\xff\xff garbage").status().code(),
             absl::StatusCode::kFailedPrecondition);
+}
+
+TEST(MappingStateTest, ExtraRoomAreasRoundTripAndCorruptOnesAreRefused) {
+  auto areas = std::make_shared<navgraph::RoomAreas>();
+  areas->width = 4;
+  areas->height = 3;
+  areas->resolution_m = 0.05;
+  areas->origin_x_m = -1.25;
+  areas->origin_y_m = 2.5;
+  const int32_t a = navgraph::kFirstExtraRoomId, b = navgraph::kFirstExtraRoomId + 2;
+  areas->labels = {0, a, a, 0, b, b, a, a, 0, 0, 0, b};
+  areas->extra_rooms = {navgraph::RoomId(a), navgraph::RoomId(b)};
+  navgraph::RoomPolygon& pa = areas->polygons.emplace_back();
+  pa.room = navgraph::RoomId(a);
+  pa.vertices_m = {{-1.2, 2.5}, {-1.05, 2.5}, {-1.05, 2.6}};
+  navgraph::RoomPolygon& pb = areas->polygons.emplace_back();
+  pb.room = navgraph::RoomId(b);
+  pb.vertices_m = {{-1.25, 2.55}, {-1.15, 2.6}};
+  MappingState s;
+  s.next_extra_room_id = b + 1;
+  s.extra_room_areas = areas;
+  auto back = ParseMappingState(kMappingFormatVersion, SerializeMappingState(s));
+  ASSERT_TRUE(back.ok()) << back.status();
+  ASSERT_NE(back->extra_room_areas, nullptr);
+  const navgraph::RoomAreas& r = *back->extra_room_areas;
+  EXPECT_EQ(r.width, 4);
+  EXPECT_EQ(r.height, 3);
+  EXPECT_DOUBLE_EQ(r.origin_x_m, -1.25);
+  EXPECT_EQ(r.labels, areas->labels);
+  EXPECT_EQ(r.extra_rooms, areas->extra_rooms);
+  EXPECT_EQ(r.next_extra_room_id, b + 1);
+  ASSERT_EQ(r.polygons.size(), 2u);
+  EXPECT_EQ(r.polygons[1].room, navgraph::RoomId(b));
+  ASSERT_EQ(r.polygons[0].vertices_m.size(), 3u);
+  EXPECT_NEAR(r.polygons[0].vertices_m[2].y(), 2.6, 1e-9);
+  EXPECT_EQ(r.RoomAt(-1.25 + 0.07, 2.5 + 0.01), navgraph::RoomId(a));
+  // A Mapping restored from it serves the stored rooms before any grid.
+  {
+    MessageQueue q(4);
+    Mapping m(&q, *std::move(back));
+    EXPECT_TRUE(m.Products()->HasRoom(navgraph::RoomId(b)));
+    EXPECT_EQ(m.Products()->areas.polygons.size(), 2u);
+  }
+  // Maps saved without areas restore none.
+  s.extra_room_areas = nullptr;
+  auto none = ParseMappingState(kMappingFormatVersion, SerializeMappingState(s));
+  ASSERT_TRUE(none.ok());
+  EXPECT_EQ(none->extra_room_areas, nullptr);
+
+  // Corrupt areas refuse the whole map, with the reason.
+  s.extra_room_areas = areas;
+  v1::MappingState good;
+  ASSERT_TRUE(good.ParseFromString(SerializeMappingState(s)));
+  const std::vector<std::pair<std::string, std::function<void(v1::StoredRoomAreas*)>>> breaks = {
+      {"runs short", [](v1::StoredRoomAreas* p) { p->mutable_label_runs()->RemoveLast(); }},
+      {"run too long", [](v1::StoredRoomAreas* p) { p->set_label_runs(1, 50); }},
+      {"zero run", [](v1::StoredRoomAreas* p) { p->set_label_runs(1, 0); }},
+      {"unknown label", [](v1::StoredRoomAreas* p) { p->set_label_runs(2, 5); }},
+      {"graph room id", [](v1::StoredRoomAreas* p) { p->set_room_ids(0, 3); }},
+      {"id above counter", [b](v1::StoredRoomAreas* p) { p->set_room_ids(1, b + 1); }},
+      {"zero width", [](v1::StoredRoomAreas* p) { p->set_width(0); }},
+      {"huge grid",
+       [](v1::StoredRoomAreas* p) {
+         p->set_width(1 << 30);
+         p->set_height(1 << 30);
+       }},
+      {"bad resolution", [](v1::StoredRoomAreas* p) { p->set_resolution_m(-0.05); }},
+      {"polygon index", [](v1::StoredRoomAreas* p) { p->set_polygon_begin(2, 9); }},
+      {"polygon room", [](v1::StoredRoomAreas* p) { p->set_polygon_rooms(0, 77); }},
+  };
+  for (const auto& [what, corrupt] : breaks) {
+    v1::MappingState bad = good;
+    corrupt(bad.mutable_extra_room_areas());
+    auto refused = ParseMappingState(kMappingFormatVersion, bad.SerializeAsString());
+    EXPECT_EQ(refused.status().code(), absl::StatusCode::kFailedPrecondition) << what;
+    EXPECT_NE(refused.status().message().find("room areas are corrupt"), std::string::npos)
+        << what << ": " << refused.status();
+  }
 }
 
 // The synthetic room mapped from exact poses on an ellipse.

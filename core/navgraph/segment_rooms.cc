@@ -82,6 +82,30 @@ void KeepExtraRoomIds(const RoomAreas& previous, RoomAreas* areas) {
   areas->next_extra_room_id = next_id;
 }
 
+RoomAreas ExtraRoomsOnly(const RoomAreas& areas) {
+  RoomAreas out;
+  out.width = areas.width;
+  out.height = areas.height;
+  out.resolution_m = areas.resolution_m;
+  out.origin_x_m = areas.origin_x_m;
+  out.origin_y_m = areas.origin_y_m;
+  out.extra_rooms = areas.extra_rooms;
+  out.next_extra_room_id = areas.next_extra_room_id;
+  const absl::flat_hash_set<int32_t> extra = [&] {
+    absl::flat_hash_set<int32_t> s;
+    for (RoomId r : areas.extra_rooms) s.insert(r.value);
+    return s;
+  }();
+  out.labels.resize(areas.labels.size(), 0);
+  for (size_t i = 0; i < areas.labels.size(); ++i) {
+    if (extra.contains(areas.labels[i])) out.labels[i] = areas.labels[i];
+  }
+  for (const RoomPolygon& polygon : areas.polygons) {
+    if (extra.contains(polygon.room.value)) out.polygons.push_back(polygon);
+  }
+  return out;
+}
+
 RoomSegmentation SegmentRooms(const OccupancyGrid& grid, NavGraph graph,
                               const RoomPartition& previous, const RoomSegmentationOptions& options,
                               const RoomAreas* previous_areas) {

@@ -91,6 +91,11 @@ RoomSegmentation SegmentRooms(const OccupancyGrid& grid, NavGraph graph,
 // areas->next_extra_room_id.
 void KeepExtraRoomIds(const RoomAreas& previous, RoomAreas* areas);
 
+// What KeepExtraRoomIds reads of `areas`: the extra rooms' cells (all other
+// labels 0), their polygons, the list and the counter. What a stored map
+// keeps of its areas (the graph restores its own rooms).
+RoomAreas ExtraRoomsOnly(const RoomAreas& areas);
+
 }  // namespace seekmap::navgraph
 
 #endif  // SEEKMAP_CORE_NAVGRAPH_SEGMENT_ROOMS_H_

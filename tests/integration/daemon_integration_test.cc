@@ -679,6 +679,22 @@ TEST(DaemonSimulatorTest, RoomsAppearAsTheRobotExploresAndSurviveARestart) {
   EXPECT_THAT(exported.yaml(), HasSubstr("image: default.pgm"));
   EXPECT_THAT(exported.yaml(), HasSubstr("resolution: 0.05"));
 
+  // A room the map cues made (no nodes) gets a label too: it must name the
+  // same room after the restart, though the graph cannot restore it.
+  extra_rooms.erase(labelled.room_id());  // not the study
+  ASSERT_FALSE(extra_rooms.empty()) << "the flat's tour made no extra room to test";
+  const uint64_t alcove_id = *extra_rooms.begin();
+  label.Clear();
+  label.set_room_id(alcove_id);
+  label.set_name("alcove");
+  ASSERT_TRUE(rooms->LabelRoom(ctx().get(), label, &labelled).ok());
+  const auto alcove_of = [&](const v1::ListRoomsResponse& list) {
+    for (const auto& r : list.rooms()) {
+      if (r.label() == "alcove") return r;
+    }
+    return v1::Room();
+  };
+
   // Saved maps keep the graph: restart and compare.
   v1::MapInfo saved;
   ASSERT_TRUE(maps->SaveMap(ctx().get(), {}, &saved).ok());
@@ -700,6 +716,11 @@ TEST(DaemonSimulatorTest, RoomsAppearAsTheRobotExploresAndSurviveARestart) {
     if (r.label() == "study") study_mapped = r.mapped();
   }
   EXPECT_TRUE(study_mapped);
+  // The cue room is there at once (stored with the map) ...
+  v1::Room alcove = alcove_of(relisted);
+  EXPECT_EQ(alcove.room_id(), alcove_id);
+  EXPECT_TRUE(alcove.mapped());
+  EXPECT_GE(alcove.polygon_size(), 3);
   // The saved map carries the SLAM map: the restarted daemon localises in
   // it (no scans yet with --no-sim, so not localised) and serves it.
   auto robot2 = v1::RobotService::NewStub((*again)->Channel());
@@ -715,6 +736,13 @@ TEST(DaemonSimulatorTest, RoomsAppearAsTheRobotExploresAndSurviveARestart) {
   }
   EXPECT_NEAR(static_cast<double>(restored_map.width()), map.width(), 2.0);
   EXPECT_NEAR(static_cast<double>(restored_map.height()), map.height(), 2.0);
+  // ... and once the saved grid is segmented again, under the same id.
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  ASSERT_TRUE(rooms2->ListRooms(ctx().get(), {}, &relisted).ok());
+  alcove = alcove_of(relisted);
+  EXPECT_EQ(alcove.room_id(), alcove_id);
+  EXPECT_TRUE(alcove.mapped());
+  EXPECT_GT(alcove.area_m2(), 0.5);
 
   // With the simulator again the robot starts where it started mapping but
   // the daemon does not know that: it finds itself by the global search,
