@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <map>
+#include <optional>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -155,6 +157,7 @@ ObjectPipelineOptions ObjectPipelineOptions::Seed() {
   o.descriptors = "6d";
   o.rfch = vision::RfchOptions();
   o.detector = vision::DetectorOptions();
+  o.shape_rerank = false;
   return o;
 }
 
@@ -240,6 +243,22 @@ absl::StatusOr<TaughtObject> TeachObject(const std::string& name, const std::str
       ToProto(*model, train_scale, stored.add_rfch());
     }
   }
+  {
+    // The shape at detection scale (training scale 1), as RFCH sees it.
+    const cv::Mat bgr = Resized(*image, base, base < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+    const cv::Mat mask = Resized(taught.segmentation.mask, base, cv::INTER_NEAREST);
+    absl::StatusOr<vision::ShapeModel> shape = vision::TrainShapeModel(bgr, mask);
+    if (shape.ok()) {
+      v1::StoredShapeModel* out = stored.mutable_shape();
+      out->set_width(shape->width);
+      out->set_height(shape->height);
+      for (const vision::ShapeModel::Point& p : shape->points) {
+        out->add_points(p.dx);
+        out->add_points(p.dy);
+        out->add_points(p.bin);
+      }
+    }  // else: too few edges; its hypotheses are not re-ranked.
+  }
   // SIFT at the taught resolution: verification runs on full-resolution views.
   absl::StatusOr<vision::SiftModel> sift = vision::BuildSiftModel(*image, taught.segmentation.mask);
   if (sift.ok()) {
@@ -278,6 +297,27 @@ absl::StatusOr<LoadedObject> ParseObjectModel(uint64_t object_id, const std::str
     if (added) out.rfch.emplace_back();
     out.rfch[it->second].push_back(*std::move(model));
   }
+  if (stored.has_shape()) {
+    const v1::StoredShapeModel& in = stored.shape();
+    if (in.width() <= 0 || in.height() <= 0 || in.points_size() % 3 != 0 ||
+        in.points_size() < 3 * 8) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("object '", name, "': stored shape model is corrupt"));
+    }
+    vision::ShapeModel shape;
+    shape.width = in.width();
+    shape.height = in.height();
+    for (int i = 0; i < in.points_size(); i += 3) {
+      const int32_t dx = in.points(i), dy = in.points(i + 1), bin = in.points(i + 2);
+      if (std::abs(dx) > 4096 || std::abs(dy) > 4096 || bin < 0 || bin > 7) {
+        return absl::FailedPreconditionError(
+            absl::StrCat("object '", name, "': stored shape model is corrupt"));
+      }
+      shape.points.push_back(
+          {static_cast<int16_t>(dx), static_cast<int16_t>(dy), static_cast<uint8_t>(bin)});
+    }
+    out.shape = std::move(shape);
+  }
   if (!stored.sift_model().empty()) {
     absl::StatusOr<vision::SiftModel> sift = vision::ParseSiftModel(stored.sift_model());
     if (!sift.ok()) {
@@ -311,6 +351,8 @@ absl::StatusOr<std::vector<ObjectDetectionResult>> DetectObjects(
     absl::StatusOr<std::vector<vision::MultiSetDetection>> found =
         detector.Detect(scene, ids, options.detect_threads);
     if (!found.ok()) return found.status();
+    // Edge orientations of the scene, once for all objects re-ranked.
+    std::optional<vision::ShapeScene> shape_scene;
     for (size_t i = 0; i < group.size(); ++i) {
       const LoadedObject* o = group[i];
       ObjectDetectionResult r;
@@ -325,6 +367,11 @@ absl::StatusOr<std::vector<ObjectDetectionResult>> DetectObjects(
         return h;
       };
       r.strongest = back(best);
+      if (options.shape_rerank && o->shape && !best_votes.votes.empty() && best.score > 0) {
+        if (!shape_scene) shape_scene.emplace(scene);
+        r.strongest =
+            back(vision::RerankByShape(best_votes, *shape_scene, *o->shape, options.rerank).window);
+      }
       for (const vision::Hypothesis& h : vision::Hypotheses(best_votes, best_threshold)) {
         if (r.hypotheses.size() >= max_hypotheses) break;
         r.hypotheses.push_back(back(h));

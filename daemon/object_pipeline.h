@@ -9,6 +9,7 @@
 #include "absl/status/statusor.h"
 #include "core/vision/rfch.h"
 #include "core/vision/rfch_detector.h"
+#include "core/vision/shape_score.h"
 #include "core/vision/sift_verifier.h"
 #include "core/vision/teaching.h"
 #include "opencv2/core.hpp"
@@ -44,6 +45,10 @@ struct ObjectPipelineOptions {
   std::vector<double> train_scales = {1.0};
   vision::TeachingOptions teaching;
   vision::SiftVerifierOptions sift;
+  // The strongest hypothesis is re-ranked by edge shape (objects with a
+  // shape model; docs/vision-eval.md); off in Seed().
+  bool shape_rerank = true;
+  vision::ShapeRerankOptions rerank;
   // Longest side of a thumbnail, pixels.
   int thumbnail_px = 128;
   // Threads one DetectObjects call may use.
@@ -84,6 +89,7 @@ struct LoadedObject {
   // Models grouped by training scale; within a group one per descriptor set.
   std::vector<std::vector<vision::ObjectModel>> rfch;
   std::optional<vision::SiftModel> sift;
+  std::optional<vision::ShapeModel> shape;
   int detection_width_px = 320;
 };
 

@@ -7,7 +7,8 @@ add_library(seekmap_vision STATIC
   multi_set_detector.cc
   parallel_for.cc
   rfch.cc
-  rfch_detector.cc)
+  rfch_detector.cc
+  shape_score.cc)
 target_include_directories(seekmap_vision PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seekmap_vision
   PUBLIC seekmap::opencv_imgproc absl::status absl::statusor
@@ -16,6 +17,7 @@ target_link_libraries(seekmap_vision
 if(SEEKMAP_BUILD_TESTS)
   seekmap_add_test(NAME vision_test
     SOURCES descriptors_test.cc kmeans_test.cc multi_set_detector_test.cc rfch_detector_test.cc
+            shape_score_test.cc
     LIBS seekmap_vision)
 endif()
 

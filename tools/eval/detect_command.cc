@@ -22,6 +22,7 @@
 #include "core/vision/multi_set_detector.h"
 #include "core/vision/rfch.h"
 #include "core/vision/rfch_detector.h"
+#include "core/vision/shape_score.h"
 #include "opencv2/core.hpp"
 #include "opencv2/imgcodecs.hpp"
 #include "opencv2/imgproc.hpp"
@@ -114,6 +115,11 @@ class RfchSceneDetector : public SceneDetector {
         groups.back().push_back(*std::move(model));
       }
     }
+    if (config_.shape_weight > 0) {
+      absl::StatusOr<vision::ShapeModel> shape = vision::TrainShapeModel(bgr, mask);
+      if (!shape.ok()) return shape.status();
+      shapes_[name] = *std::move(shape);
+    }
     return detector_.AddObject(name, std::move(groups));
   }
 
@@ -123,13 +129,22 @@ class RfchSceneDetector : public SceneDetector {
         detector_.Detect(scene, {name}, config_.threads);
     if (!d.ok()) return d.status();
     const vision::Hypothesis& h = (*d)[0].strongest;
-    return std::array<double, 3>{h.x, h.y, h.score};
+    if (config_.shape_weight <= 0 || (*d)[0].votes.votes.empty() || h.score <= 0) {
+      return std::array<double, 3>{h.x, h.y, h.score};
+    }
+    vision::ShapeRerankOptions rerank;
+    rerank.weight = config_.shape_weight;
+    rerank.candidates = config_.shape_candidates;
+    const vision::RerankedHypothesis r =
+        vision::RerankByShape((*d)[0].votes, vision::ShapeScene(scene), shapes_.at(name), rerank);
+    return std::array<double, 3>{r.window.x, r.window.y, r.combined};
   }
 
  private:
   DetectConfig config_;
   std::vector<vision::DescriptorSet> descriptors_;
   vision::MultiSetDetector detector_;
+  std::map<std::string, vision::ShapeModel> shapes_;
 };
 
 absl::StatusOr<std::unique_ptr<SceneDetector>> MakeDetector(const DetectConfig& config) {
@@ -246,6 +261,7 @@ absl::Status ApplyMethodDefaults(const std::vector<std::string>& given, DetectCo
     if (!set("--alpha")) c->alpha = 2.0;
     if (!set("--scene-ratio")) c->scene_ratio = 2;
     if (!set("--photo-descriptors")) c->black_background = false;
+    if (!set("--shape-weight")) c->shape_weight = 3.0;
   } else if (c->descriptors.empty()) {
     c->descriptors = "6d";
   }
@@ -262,7 +278,8 @@ std::string DetectOptionsUsage() {
          "                     6d+9d sets combined, window = half the object's shorter\n"
          "                     side, cluster radius alpha 2, scene contrast weights\n"
          "                     (--scene-ratio 2), model\n"
-         "                     descriptors on the photo), colorhist (label histogram of [R,G] "
+         "                     descriptors on the photo, edge-shape re-ranking\n"
+         "                     --shape-weight 3), colorhist (label histogram of [R,G] "
          "clusters,\n"
          "                     d_max 0), backproject | sift | template (baselines)\n"
          "  --descriptors D    colorhist 2d 4d 5d-grad 5d-lap 6d 10d 5d-i 9d (default 6d), or\n"
@@ -279,6 +296,9 @@ std::string DetectOptionsUsage() {
          "  --photo-descriptors 0|1  model descriptors on the photo, not the masked image\n"
          "  --train-scales a,b,..  one model per training-image scale (default 1)\n"
          "  --threads T        threads over models (default 1)\n"
+         "  --shape-weight W   re-rank the vote maxima by vote / best + W x edge-shape\n"
+         "                     score (0 = off, the default but for rfch+: 3)\n"
+         "  --shape-candidates K  vote maxima re-ranked (default 32)\n"
          "  --seed S           k-means seed (default 0)\n";
 }
 
@@ -300,7 +320,9 @@ bool ParseDetectOption(int argc, char** argv, int* i, DetectConfig* c,
                                    "--photo-descriptors",
                                    "--train-scales",
                                    "--threads",
-                                   "--seed"};
+                                   "--seed",
+                                   "--shape-weight",
+                                   "--shape-candidates"};
   if (std::find(std::begin(kOptions), std::end(kOptions), arg) == std::end(kOptions)) return false;
   if (*i + 1 >= argc) {
     *error = arg + " needs a value";
@@ -359,6 +381,12 @@ bool ParseDetectOption(int argc, char** argv, int* i, DetectConfig* c,
     }
   } else if (arg == "--threads") {
     need_int(1, &c->threads);
+  } else if (arg == "--shape-weight") {
+    if (!ParseDouble(v, &d) || d < 0) *error = "--shape-weight needs a number >= 0";
+    c->shape_weight = d;
+  } else if (arg == "--shape-candidates") {
+    need_int(1, &c->shape_candidates);
+
   } else if (arg == "--seed") {
     need_int(0, &n);
     c->seed = static_cast<uint64_t>(n);

@@ -61,6 +61,11 @@ struct DetectConfig {
   std::vector<double> train_scales = {1.0};
   int threads = 1;
   uint64_t seed = 0;
+  // RFCH re-ranking by edge shape (vision/shape_score.h): the strongest
+  // shape_candidates local maxima of the votes, each scored vote / best
+  // vote + shape_weight x shape score (0 = off).
+  double shape_weight = 0;
+  int shape_candidates = 32;
 };
 
 // Applies the defaults of config->method to the fields the user did not

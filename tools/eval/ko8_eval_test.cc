@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "gtest/gtest.h"
 #include "tools/eval/ko8_command.h"
@@ -19,18 +20,28 @@ std::string Ko8Dir() {
   return root + "/objects/ko8_single";
 }
 
-Ko8Report RunSubset(const std::string& method) {
+// `shape_weight` < 0: the method's default.
+Ko8Report RunSubset(const std::string& method, const std::string& protocol = "plain",
+                    double shape_weight = -1) {
   Ko8Options options;
   options.data_dir = Ko8Dir();
+  options.protocol = protocol;
   options.max_scenes_per_object = 10;
   options.detect.method = method;
   options.detect.threads = 2;
-  EXPECT_TRUE(ApplyMethodDefaults({}, &options.detect).ok());
+  if (protocol == "mosaic") options.detect.width = 640;  // the 1280 px mosaic halved
+  std::vector<std::string> given;
+  if (shape_weight >= 0) {
+    options.detect.shape_weight = shape_weight;
+    given.push_back("--shape-weight");
+  }
+  EXPECT_TRUE(ApplyMethodDefaults(given, &options.detect).ok());
   absl::StatusOr<Ko8Report> report = RunKo8(options, nullptr, nullptr);
   EXPECT_TRUE(report.ok()) << report.status();
   if (report.ok()) {
-    std::printf("KO8 plain, 10 scenes per object, %s: %d/%d = %.1f%%\n", method.c_str(),
-                report->hits, report->scenes, 100.0 * report->Rate());
+    std::printf("KO8 %s, 10 scenes per object, %s, shape weight %.1f: %d/%d = %.1f%%\n",
+                protocol.c_str(), method.c_str(), options.detect.shape_weight, report->hits,
+                report->scenes, 100.0 * report->Rate());
   }
   return report.ok() ? *report : Ko8Report();
 }
@@ -57,9 +68,10 @@ TEST_F(Ko8EvalTest, ParsesBothBoxFormats) {
   EXPECT_FALSE(ParseKo8Box("1 2 3").ok());
 }
 
-// Measured on this subset (80 scenes) when the bounds were set (Release,
-// 2026-12-13): rfch 38/80 = 47.5%, rfch+ 46/80 = 57.5% (docs/vision-eval.md).
-// Bounds about 5 points below.
+// Measured on these subsets (80 scenes each; Release, docs/vision-eval.md):
+// plain rfch 38/80 = 47.5%, rfch+ 61/80 = 76.2% (46/80 = 57.5% before the
+// edge-shape re-ranking); mosaic rfch+ 55/80 = 68.8%, 45/80 = 56.2% without
+// the re-ranking. Bounds about 5 points below.
 TEST_F(Ko8EvalTest, SeedFaithfulRfchPlainSubset) {
   const Ko8Report r = RunSubset("rfch");
   ASSERT_EQ(r.scenes, 80);
@@ -69,7 +81,16 @@ TEST_F(Ko8EvalTest, SeedFaithfulRfchPlainSubset) {
 TEST_F(Ko8EvalTest, ImprovedRfchPlainSubset) {
   const Ko8Report r = RunSubset("rfch+");
   ASSERT_EQ(r.scenes, 80);
-  EXPECT_GE(r.Rate(), 0.52) << r.hits << " of " << r.scenes;
+  EXPECT_GE(r.Rate(), 0.70) << r.hits << " of " << r.scenes;
+}
+
+// The headline protocol; the edge-shape re-ranking must earn its place.
+TEST_F(Ko8EvalTest, ImprovedRfchMosaicSubsetAndTheShapeReranking) {
+  const Ko8Report with = RunSubset("rfch+", "mosaic");
+  const Ko8Report without = RunSubset("rfch+", "mosaic", 0.0);
+  ASSERT_EQ(with.scenes, 80);
+  EXPECT_GE(with.Rate(), 0.63) << with.hits << " of " << with.scenes;
+  EXPECT_GT(with.hits, without.hits + 4);
 }
 
 }  // namespace
