@@ -33,7 +33,7 @@ struct ShapeOptions {
   int max_points = 160;
   int min_spacing_px = 3;
   // Scene orientations are spread over (2 spread_px + 1)^2 pixels.
-  int spread_px = 2;
+  int spread_px = 1;
   // Scales searched around each hypothesis, relative to the training image.
   std::vector<double> scales = {0.8, 0.9, 1.0, 1.12, 1.25};
   // Positions searched: within search_px of the hypothesis (0: the model's

@@ -116,7 +116,7 @@ class RfchSceneDetector : public SceneDetector {
       }
     }
     if (config_.shape_weight > 0) {
-      absl::StatusOr<vision::ShapeModel> shape = vision::TrainShapeModel(bgr, mask);
+      absl::StatusOr<vision::ShapeModel> shape = vision::TrainShapeModel(bgr, mask, ShapeOpts());
       if (!shape.ok()) return shape.status();
       shapes_[name] = *std::move(shape);
     }
@@ -135,12 +135,17 @@ class RfchSceneDetector : public SceneDetector {
     vision::ShapeRerankOptions rerank;
     rerank.weight = config_.shape_weight;
     rerank.candidates = config_.shape_candidates;
-    const vision::RerankedHypothesis r =
-        vision::RerankByShape((*d)[0].votes, vision::ShapeScene(scene), shapes_.at(name), rerank);
+    const vision::RerankedHypothesis r = vision::RerankByShape(
+        (*d)[0].votes, vision::ShapeScene(scene, ShapeOpts()), shapes_.at(name), rerank);
     return std::array<double, 3>{r.window.x, r.window.y, r.combined};
   }
 
  private:
+  vision::ShapeOptions ShapeOpts() const {
+    vision::ShapeOptions o;
+    o.spread_px = config_.shape_spread_px;
+    return o;
+  }
   DetectConfig config_;
   std::vector<vision::DescriptorSet> descriptors_;
   vision::MultiSetDetector detector_;
@@ -299,6 +304,7 @@ std::string DetectOptionsUsage() {
          "  --shape-weight W   re-rank the vote maxima by vote / best + W x edge-shape\n"
          "                     score (0 = off, the default but for rfch+: 3)\n"
          "  --shape-candidates K  vote maxima re-ranked (default 32)\n"
+         "  --shape-spread P   scene edge orientations spread over +-P px (default 1)\n"
          "  --seed S           k-means seed (default 0)\n";
 }
 
@@ -322,7 +328,8 @@ bool ParseDetectOption(int argc, char** argv, int* i, DetectConfig* c,
                                    "--threads",
                                    "--seed",
                                    "--shape-weight",
-                                   "--shape-candidates"};
+                                   "--shape-candidates",
+                                   "--shape-spread"};
   if (std::find(std::begin(kOptions), std::end(kOptions), arg) == std::end(kOptions)) return false;
   if (*i + 1 >= argc) {
     *error = arg + " needs a value";
@@ -386,6 +393,8 @@ bool ParseDetectOption(int argc, char** argv, int* i, DetectConfig* c,
     c->shape_weight = d;
   } else if (arg == "--shape-candidates") {
     need_int(1, &c->shape_candidates);
+  } else if (arg == "--shape-spread") {
+    need_int(0, &c->shape_spread_px);
 
   } else if (arg == "--seed") {
     need_int(0, &n);

@@ -66,6 +66,7 @@ struct DetectConfig {
   // vote + shape_weight x shape score (0 = off).
   double shape_weight = 0;
   int shape_candidates = 32;
+  int shape_spread_px = 1;
 };
 
 // Applies the defaults of config->method to the fields the user did not
