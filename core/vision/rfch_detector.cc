@@ -314,23 +314,29 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   // (x_end + 1) + x] = the first run of the row ending at or after x,
   // starts_from[...] = the first beginning at or after x (the row's end
   // index when there is none).
-  struct Run {
-    int begin, end;
+  //
+  // Runs are stored as a structure of arrays so that pass 1 below reads the
+  // data of kBlock consecutive runs with vector loads; the arrays are kept
+  // at least kBlock entries longer than num_runs for those reads.
+  struct RunArrays {
+    std::vector<int32_t> begin, end, label;
+    std::vector<int32_t> f_offset;   // n * f_stride - (end + 1)
+    std::vector<int32_t> cell_slot;  // cell column * slot_stride
+    void Resize(size_t size) {
+      for (std::vector<int32_t>* v : {&begin, &end, &label, &f_offset, &cell_slot}) v->resize(size);
+    }
   };
-  struct RunData {
-    int32_t label;
-    int32_t f_offset;   // n * f_stride - (end + 1)
-    int32_t cell_slot;  // cell column * slot_stride
-  };
-  // Pair records (run << 7 | dy), runs + 8 (surplus block entries) < 2^24.
-  if (max_dy >= 128 || static_cast<int64_t>(x_end) * y_end + 8 >= (int64_t{1} << 24)) {
-    std::fprintf(stderr, "ComputeVotes: d_max or the scene too large for the pair records\n");
+  constexpr int kBlock = 8;
+  // Pass 1 packs a label with its row's interval width: label + (width <<
+  // kLabelBits); labels < 4096 (KMeansOptions), widths <= 2 d_max + 1.
+  constexpr int kLabelBits = 12;
+  if (n > (1 << kLabelBits) || max_dx > 1024) {
+    std::fprintf(stderr, "ComputeVotes: too many clusters or d_max too large\n");
     std::abort();
   }
-  std::vector<Run> runs;
-  std::vector<RunData> run_data;
-  runs.reserve(static_cast<size_t>(x_end) * y_end / 4);
-  run_data.reserve(runs.capacity());
+  RunArrays runs;
+  int32_t num_runs = 0;
+  runs.Resize(static_cast<size_t>(x_end) * y_end / 4 + x_end + kBlock);
   const size_t row_len = static_cast<size_t>(x_end) + 1;
   const int ring_rows = step + max_dy;
   std::vector<int32_t> ends_from(row_len * ring_rows), starts_from(row_len * ring_rows);
@@ -339,6 +345,10 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
     const int16_t* row = labels.labels.data() + static_cast<size_t>(y) * labels.width;
     int32_t* ef = ends_from.data() + (y % ring_rows) * row_len;
     int32_t* sf = starts_from.data() + (y % ring_rows) * row_len;
+    // A row adds at most x_end runs.
+    if (runs.begin.size() < static_cast<size_t>(num_runs) + x_end + kBlock) {
+      runs.Resize(2 * runs.begin.size() + x_end + kBlock);
+    }
     for (int cx = 0; cx < ncx; ++cx) {
       const int cell_end = (cx + 1) * step;
       for (int x = cx * step; x < cell_end;) {
@@ -346,10 +356,14 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
         int e = x + 1;
         const int run_end = std::min(cell_end, x + max_run);
         while (e < run_end && row[e] == a) ++e;
-        const int32_t index = static_cast<int32_t>(runs.size());
+        const int32_t index = num_runs;
         if (a >= 0) {
-          runs.push_back({x, e - 1});
-          run_data.push_back({a, (e - x) * f_stride - e, cx * slot_stride});
+          runs.begin[index] = x;
+          runs.end[index] = e - 1;
+          runs.label[index] = a;
+          runs.f_offset[index] = (e - x) * f_stride - e;
+          runs.cell_slot[index] = cx * slot_stride;
+          ++num_runs;
         }
         for (int i = x; i < e; ++i) {
           ef[i] = index;
@@ -358,7 +372,7 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
         x = e;
       }
     }
-    ef[x_end] = sf[x_end] = static_cast<int32_t>(runs.size());
+    ef[x_end] = sf[x_end] = num_runs;
   };
   const double t1 = stats != nullptr ? ThreadCpuSeconds() : 0;
   int64_t run_pairs = 0;
@@ -374,21 +388,30 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
     }
   }
   struct RowPass {
-    int32_t f_lo, f_hi, base;
+    int32_t f_lo;                // table index of lo relative to f1 and f_offset
+    int32_t width;               // (hi - lo + 1) << kLabelBits
+    int32_t base;                // plus a candidate's cell_slot: its offset's scratch row
     const int32_t* ends_from;    // of row y + dy
     const int32_t* starts_from;  // of row y + dy
   };
   std::vector<RowPass> row_pass(max_dy + 1);
-  // At most max_run + 2 max_dx + 1 candidates per row (runs are >= 1 px).
-  std::vector<int32_t> pending(static_cast<size_t>(max_dy + 1) * (max_run + 2 * max_dx + 2) + 8);
-  // Some pairs join cells too far apart for any window (they are dropped).
-  const bool reach_limited = reach < (max_dx + step - 1) / step;
+  // Pass 1 output, per candidate pair: the table index of lo (relative to
+  // f1), the scratch slot without the bin, and the label plus the width of
+  // [lo, hi]. At most max_run + 2 max_dx + 1 candidates per row (runs are
+  // >= 1 px); rows are written in whole blocks, hence the surplus.
+  const size_t max_pending = static_cast<size_t>(max_dy + 1) * (max_run + 2 * max_dx + 2) + kBlock;
+  std::vector<int32_t> pend_lo(max_pending), pend_slot(max_pending), pend_label(max_pending);
   for (int cy = 0; cy < ncy; ++cy) {
     // The rows this cell row reaches (the ring holds exactly those).
     const int rows_needed = std::min({y_end, (cy + 1) * step + max_dy, (cy + reach + 1) * step});
     for (; rows_built < rows_needed; ++rows_built) build_row(rows_built);
     for (int cx = 0; cx < ncx; ++cx) {
       int32_t num_touched = 0;
+      // Pairs join cells at most `reach` apart (farther ones are in no
+      // window and are dropped); runs do not cross cell borders, so
+      // clamping the candidate interval to these cells drops exactly those.
+      const int x_min = std::max(0, (cx - reach) * step);
+      const int x_max = std::min(x_end, (cx + reach + 1) * step);
       for (int y = cy * step; y < (cy + 1) * step; ++y) {
         const int32_t* ef = ends_from.data() + (y % ring_rows) * row_len;
         const int32_t r1_end = ef[(cx + 1) * step];
@@ -397,44 +420,56 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
         const int dy_end = std::min({max_dy + 1, y_end - y, (cy + reach + 1) * step - y});
         for (int dy = 0; dy < dy_end; ++dy) {
           row_pass[dy].f_lo = dx_lo[dy] + 1;
-          row_pass[dy].f_hi = dx_hi[dy] + 2;
+          row_pass[dy].width = (dx_hi[dy] - dx_lo[dy] + 1) << kLabelBits;
           row_pass[dy].base = rel_index(-cx, (y + dy) / step - cy) * slot_stride;
           row_pass[dy].ends_from = ends_from.data() + ((y + dy) % ring_rows) * row_len;
           row_pass[dy].starts_from = starts_from.data() + ((y + dy) % ring_rows) * row_len;
         }
         for (int32_t r1 = ef[cx * step]; r1 < r1_end; ++r1) {
-          const Run run1 = runs[r1];
-          const int32_t* arow = count_bins.data() + static_cast<size_t>(run_data[r1].label) * n;
-          // F_{n1,.} shifted by run1.end: count = f1[f_lo + off] - f1[f_hi + off].
-          const int32_t* f1 =
-              f_table.data() + (run1.end - run1.begin + 1) * f_slice + f_origin + run1.end;
-          // Pass 1: the candidates of every row, as (run << 7 | dy), each
-          // row's written as a fixed block of 8 (no data-dependent branch;
-          // the surplus is overwritten or ignored).
+          const int begin1 = runs.begin[r1], end1 = runs.end[r1];
+          const int32_t* arow = count_bins.data() + static_cast<size_t>(runs.label[r1]) * n;
+          // F_{n1,.} shifted by run1's end: count = f1[lo] - f1[lo + hi - lo + 1],
+          // lo = f_lo + f_offset.
+          const int32_t* f1 = f_table.data() + (end1 - begin1 + 1) * f_slice + f_origin + end1;
+          // Pass 1: per row, the candidates' pass 2 operands from their
+          // consecutive run data, in whole blocks of kBlock (vector loads and
+          // stores; the surplus is overwritten or ignored): one block without
+          // a data-dependent branch, rarely more. Pass 2 then needs no per-row
+          // or per-run lookups besides the bin.
           int32_t num_pending = 0;
           for (int dy = 0; dy < dy_end; ++dy) {
             // Candidates: the runs of row y + dy meeting [begin + lo, end + hi].
             const RowPass& pass = row_pass[dy];
-            const int32_t r2_begin = pass.ends_from[std::clamp(run1.begin + dx_lo[dy], 0, x_end)];
-            const int32_t r2_end = pass.starts_from[std::min(run1.end + dx_hi[dy] + 1, x_end)];
+            const int32_t r2_begin = pass.ends_from[std::max(begin1 + dx_lo[dy], x_min)];
+            const int32_t r2_end = pass.starts_from[std::min(end1 + dx_hi[dy] + 1, x_max)];
             const int32_t count = r2_end - r2_begin;
-            int32_t* out = pending.data() + num_pending;
-            for (int i = 0; i < 8; ++i) out[i] = ((r2_begin + i) << 7) | dy;
-            for (int i = 8; i < count; ++i) out[i] = ((r2_begin + i) << 7) | dy;
+            const int32_t* __restrict f_offset = runs.f_offset.data() + r2_begin;
+            const int32_t* __restrict cell_slot = runs.cell_slot.data() + r2_begin;
+            const int32_t* __restrict label = runs.label.data() + r2_begin;
+            int32_t* __restrict lo = pend_lo.data() + num_pending;
+            int32_t* __restrict slot = pend_slot.data() + num_pending;
+            int32_t* __restrict lab = pend_label.data() + num_pending;
+            const int32_t f_lo = pass.f_lo, width = pass.width, base = pass.base;
+            for (int i = 0; i < kBlock; ++i) {
+              lo[i] = f_lo + f_offset[i];
+              slot[i] = base + cell_slot[i];
+              lab[i] = label[i] + width;
+            }
+            for (int b = kBlock; b < count; b += kBlock) {
+              for (int i = b; i < b + kBlock; ++i) {
+                lo[i] = f_lo + f_offset[i];
+                slot[i] = base + cell_slot[i];
+                lab[i] = label[i] + width;
+              }
+            }
             num_pending += count;
           }
           run_pairs += num_pending;
           // Pass 2: one flat loop over the run's pairs.
           for (int32_t i = 0; i < num_pending; ++i) {
-            const int32_t p = pending[i];
-            const RowPass& pass = row_pass[p & 127];
-            const RunData& d = run_data[p >> 7];
-            if (reach_limited) {
-              const int rx = (d.cell_slot >> slot_shift) - cx;
-              if (rx > reach || rx < -reach) continue;
-            }
-            const int32_t count = f1[pass.f_lo + d.f_offset] - f1[pass.f_hi + d.f_offset];
-            const int32_t slot = pass.base + d.cell_slot + arow[d.label];
+            const int32_t lo = pend_lo[i], label_width = pend_label[i];
+            const int32_t count = f1[lo] - f1[lo + (label_width >> kLabelBits)];
+            const int32_t slot = pend_slot[i] + arow[label_width & ((1 << kLabelBits) - 1)];
             int32_t& cnt = scratch[slot];
             // Branch-free append of a newly touched slot.
             touched[num_touched] = slot;
@@ -532,7 +567,7 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
     stats->setup_seconds = t1 - t0;
     stats->histogram_seconds = t2 - t1;
     stats->matching_seconds = ThreadCpuSeconds() - t2;
-    stats->runs = static_cast<int64_t>(runs.size());
+    stats->runs = num_runs;
     stats->run_pairs = run_pairs;
     stats->block_entries = static_cast<int64_t>(entries.size());
   }

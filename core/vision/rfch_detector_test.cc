@@ -122,6 +122,11 @@ TEST(RfchDetectorTest, FastVotesEqualNaiveVotesOnRunsSparseModelsAndBackground) 
       {30, 3, 12, 4, 64, 48, Similarity::kIntersection, SceneWeighting::kNone, 0.5, 0.5, 0.9},
       {20, 0, 40, 20, 120, 100, Similarity::kIntersection, SceneWeighting::kNone, 0.3, 0.0, 0.5},
       {20, 10, 40, 20, 120, 100, Similarity::kIntersection, SceneWeighting::kNone, 0.97, 0.3, 0.0},
+      // Only 1 px runs and no background (a run per pixel) with d_max 30:
+      // up to 61 candidates per row, i.e. several blocks of them.
+      {80, 30, 40, 10, 97, 83, Similarity::kIntersection, SceneWeighting::kNone, 0.0, 1.0, 0.2},
+      {30, 30, 20, 10, 91, 67, Similarity::kChiSquare, SceneWeighting::kNone, 0.0, 1.0,
+       0.0},  // reach 1 < ceil(30 / 10): candidate intervals cut at the reach
   };
   uint64_t seed = 101;
   for (const RunCase& c : cases) {
