@@ -248,7 +248,6 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   // cell's block (-rx, 0).
   std::vector<std::pair<int32_t, int32_t>> entries;
   std::vector<int32_t> block_begin(static_cast<size_t>(ncx) * ncy * num_rel + 1, 0);
-  std::vector<int32_t> rel_count(num_rel);
 
   // Per row distance dy the offsets' dx form one interval [dx_lo, dx_hi]
   // (PairOffsets: a half disc; d_max 0: dy = 0, dx in [0, 0]).
@@ -297,14 +296,16 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   // Per-cell dense scratch, one row of slot_stride per relative offset incl.
   // the non-canonical same-row ones to the left (rx < 0, ry = 0), stored at
   // index rel_index(rx, 0) < rel_index(0, 0). Slot nbins is a trash bin for
-  // pairs that are not counted (see count_bins). touched: the scratch
-  // indices made non-zero since the last flush, each once (every add >= 1).
+  // pairs that are not counted (see count_bins). marks: a bit per scratch
+  // slot added to since the last flush. Setting a bit, unlike appending to a
+  // list of touched slots, does not make the next store's address depend on
+  // the count just loaded, and the flush visits the slots in order, which
+  // sorts the blocks' entries by bin without a counting sort.
   int slot_shift = 0;
   while ((1 << slot_shift) < nbins + 1) ++slot_shift;
   const int slot_stride = 1 << slot_shift, trash = nbins;
   std::vector<int32_t> scratch(static_cast<size_t>(num_rel) * slot_stride, 0);
-  // (+ 1: the branch-free append writes one past the last entry.)
-  std::vector<int32_t> touched(static_cast<size_t>(num_rel) * slot_stride + 1);
+  std::vector<uint64_t> marks((static_cast<size_t>(num_rel) * slot_stride + 63) / 64, 0);
 
   // Runs: maximal horizontal stretches of one non-background label inside
   // one cell row segment (cut at cell borders, every max_run px and at
@@ -406,7 +407,6 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
     const int rows_needed = std::min({y_end, (cy + 1) * step + max_dy, (cy + reach + 1) * step});
     for (; rows_built < rows_needed; ++rows_built) build_row(rows_built);
     for (int cx = 0; cx < ncx; ++cx) {
-      int32_t num_touched = 0;
       // Pairs join cells at most `reach` apart (farther ones are in no
       // window and are dropped); runs do not cross cell borders, so
       // clamping the candidate interval to these cells drops exactly those.
@@ -470,35 +470,31 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
             const int32_t lo = pend_lo[i], label_width = pend_label[i];
             const int32_t count = f1[lo] - f1[lo + (label_width >> kLabelBits)];
             const int32_t slot = pend_slot[i] + arow[label_width & ((1 << kLabelBits) - 1)];
-            int32_t& cnt = scratch[slot];
-            // Branch-free append of a newly touched slot.
-            touched[num_touched] = slot;
-            num_touched += cnt == 0;
-            cnt += count;
+            scratch[slot] += count;
+            marks[slot >> 6] |= uint64_t{1} << (slot & 63);
           }
         }
       }
-      // Flush, sorted by offset index (counting sort).
-      std::fill(rel_count.begin(), rel_count.end(), 0);
-      for (int32_t i = 0; i < num_touched; ++i) {
-        const int32_t slot = touched[i];
-        rel_count[slot >> slot_shift] += (slot & (slot_stride - 1)) != trash;
-      }
+      // Flush in slot order, i.e. by offset index, then bin.
       const size_t cell_block = (static_cast<size_t>(cy) * ncx + cx) * num_rel;
-      int32_t start = static_cast<int32_t>(entries.size());
-      for (int ri = 0; ri < num_rel; ++ri) {
-        block_begin[cell_block + ri] = start;
-        const int32_t count = rel_count[ri];
-        rel_count[ri] = start;  // next free entry of ri
-        start += count;
+      int next_rel = 0;
+      for (size_t w = 0; w < marks.size(); ++w) {
+        uint64_t bits = marks[w];
+        if (bits == 0) continue;
+        marks[w] = 0;
+        do {
+          const int32_t slot = static_cast<int32_t>(w * 64) + __builtin_ctzll(bits);
+          bits &= bits - 1;
+          const int rel = slot >> slot_shift, bin = slot & (slot_stride - 1);
+          while (next_rel <= rel) {
+            block_begin[cell_block + next_rel++] = static_cast<int32_t>(entries.size());
+          }
+          if (bin != trash) entries.push_back({bin, scratch[slot]});
+          scratch[slot] = 0;
+        } while (bits != 0);
       }
-      block_begin[cell_block + num_rel] = start;
-      entries.resize(start);
-      for (int32_t i = 0; i < num_touched; ++i) {
-        const int32_t slot = touched[i];
-        const int bin = slot & (slot_stride - 1);
-        if (bin != trash) entries[rel_count[slot >> slot_shift]++] = {bin, scratch[slot]};
-        scratch[slot] = 0;
+      while (next_rel <= num_rel) {
+        block_begin[cell_block + next_rel++] = static_cast<int32_t>(entries.size());
       }
     }
   }
