@@ -18,6 +18,7 @@
 #include "benchmark/benchmark.h"
 #include "core/common/heap_policy.h"
 #include "core/vision/rfch_detector.h"
+#include "core/vision/shape_score.h"
 #include "opencv2/core/utility.hpp"
 #include "opencv2/imgcodecs.hpp"
 #include "opencv2/imgproc.hpp"
@@ -208,6 +209,52 @@ void BM_VotesNaive320(benchmark::State& state) {
 }
 BENCHMARK(BM_VotesNaive320)->Unit(benchmark::kMillisecond);
 
+// The edge-shape re-ranking of rfch+ and seekmapd (shape_score.h), one
+// object at 320x240: the scene's orientation maps (once per scene, shared
+// by all objects) and the re-ranking of one vote matrix (per object).
+const ShapeModel& Shape0() {
+  static const ShapeModel shape = [] {
+    cv::Mat train, mask;
+    if (UseKo8()) {
+      train = Half(cv::imread(Ko8Dir() + "/train/cup/cup.jpg"), cv::INTER_AREA);
+      mask = Half(cv::imread(Ko8Dir() + "/train/cup/cup_mask.png", cv::IMREAD_GRAYSCALE),
+                  cv::INTER_NEAREST);
+    } else {
+      train = Scene(320, 240, 100);
+      mask = cv::Mat::zeros(train.size(), CV_8UC1);
+      mask(cv::Rect(320 / 3, 320 / 4, 320 / 3, 320 / 4)).setTo(255);
+    }
+    absl::StatusOr<ShapeModel> m = TrainShapeModel(train, mask);
+    if (!m.ok()) std::abort();
+    return *std::move(m);
+  }();
+  return shape;
+}
+
+double g_shape_scene_seconds = 0, g_rerank_seconds = 0;
+
+void BM_ShapeScene320(benchmark::State& state) {
+  const double start = ThreadCpuSeconds();
+  for (auto _ : state) {
+    ShapeScene scene(TestScene(320));
+    benchmark::DoNotOptimize(&scene);
+  }
+  g_shape_scene_seconds = (ThreadCpuSeconds() - start) / state.iterations();
+}
+BENCHMARK(BM_ShapeScene320)->Unit(benchmark::kMillisecond);
+
+void BM_ShapeRerank320(benchmark::State& state) {
+  const VoteMatrix votes = ComputeVotes(Labels(), Model(0), DetectorOptions());
+  const ShapeScene scene(TestScene(320));
+  const double start = ThreadCpuSeconds();
+  for (auto _ : state) {
+    RerankedHypothesis h = RerankByShape(votes, scene, Shape0(), ShapeRerankOptions());
+    benchmark::DoNotOptimize(&h);
+  }
+  g_rerank_seconds = (ThreadCpuSeconds() - start) / state.iterations();
+}
+BENCHMARK(BM_ShapeRerank320)->Unit(benchmark::kMillisecond);
+
 // A scene without object pixels: empty blocks, so (for intersection, which
 // matches only non-zero bins) the fixed per-call cost.
 void BM_VotesMatchOnly320(benchmark::State& state) {
@@ -293,6 +340,14 @@ int main(int argc, char** argv) {
               total,
           100 * g_fast_seconds * g_stats.matching_seconds / votes / total, 1e3 * total);
     }
+  }
+  using seekmap::vision::g_rerank_seconds;
+  using seekmap::vision::g_shape_scene_seconds;
+  if (g_shape_scene_seconds > 0 && g_rerank_seconds > 0) {
+    std::printf(
+        "edge-shape re-ranking 320x240, thread CPU time: scene maps %.3f ms (once per scene), "
+        "re-ranking %.3f ms per object\n",
+        1e3 * g_shape_scene_seconds, 1e3 * g_rerank_seconds);
   }
   return 0;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <climits>
 #include <cmath>
 #include <limits>
 #include <utility>
@@ -132,9 +133,11 @@ ShapeScene::ShapeScene(const cv::Mat& bgr, const ShapeOptions& options) : option
     }
   }
   tolerant_.resize(kBins);
+  match_.resize(kBins);
   for (int b = 0; b < kBins; ++b) {
     const uint8_t t = TolerantBits(b);
-    cv::Mat present(spread_.size(), CV_8U);
+    cv::Mat& present = match_[b];
+    present.create(spread_.size(), CV_8U);
     for (int y = 0; y < spread_.rows; ++y) {
       const uint8_t* in = spread_.ptr<uint8_t>(y);
       uint8_t* out = present.ptr<uint8_t>(y);
@@ -146,7 +149,19 @@ ShapeScene::ShapeScene(const cv::Mat& bgr, const ShapeOptions& options) : option
 
 double ShapeScene::Score(const ShapeModel& model, double x, double y, double* best_x,
                          double* best_y) const {
-  if (model.points.empty() || spread_.empty()) return -1.0;
+  std::vector<cv::Point> best;
+  const double score = ScoreAround(model, {cv::Point2d(x, y)}, &best)[0];
+  if (best_x != nullptr) *best_x = best[0].x;
+  if (best_y != nullptr) *best_y = best[0].y;
+  return score;
+}
+
+std::vector<double> ShapeScene::ScoreAround(const ShapeModel& model,
+                                            const std::vector<cv::Point2d>& centres,
+                                            std::vector<cv::Point>* best_at) const {
+  std::vector<double> best(centres.size(), -1.0);
+  if (best_at != nullptr) best_at->assign(centres.size(), cv::Point(0, 0));
+  if (model.points.empty() || spread_.empty() || centres.empty()) return best;
   const int w = spread_.cols, h = spread_.rows;
   std::array<int, kBins> per_bin{};
   for (const ShapeModel::Point& p : model.points) ++per_bin[p.bin];
@@ -154,62 +169,80 @@ double ShapeScene::Score(const ShapeModel& model, double x, double y, double* be
   const int radius = options_.search_px > 0 ? options_.search_px
                                             : std::max(2, std::min(model.width, model.height) / 2);
   const int step = std::max(1, options_.step_px);
-  double best = -1.0;
-  std::vector<int> offsets;  // per point: dy * w + dx at this scale
-  std::vector<int> dxs, dys;
-  std::vector<uint8_t> wanted;
-  wanted.reserve(model.points.size());
-  for (const ShapeModel::Point& p : model.points) wanted.push_back(TolerantBits(p.bin));
+  // Placements: centre + (ox, oy), |o| <= radius in steps; their union
+  // box [rx0, rx1) x [ry0, ry1) (may reach outside the scene: points
+  // outside never match), and the rows some placement needs.
+  std::vector<cv::Point> origin(centres.size());
+  int rx0 = INT32_MAX, rx1 = INT32_MIN, ry0 = INT32_MAX, ry1 = INT32_MIN;
+  for (size_t k = 0; k < centres.size(); ++k) {
+    origin[k] = cv::Point(static_cast<int>(std::lround(centres[k].x)),
+                          static_cast<int>(std::lround(centres[k].y)));
+    rx0 = std::min(rx0, origin[k].x - radius);
+    rx1 = std::max(rx1, origin[k].x + radius + 1);
+    ry0 = std::min(ry0, origin[k].y - radius);
+    ry1 = std::max(ry1, origin[k].y + radius + 1);
+  }
+  const int rw = rx1 - rx0, rh = ry1 - ry0;
+  std::vector<uint8_t> row_needed(rh, 0);
+  for (const cv::Point& o : origin) {
+    for (int oy = -radius; oy <= radius; oy += step) row_needed[o.y + oy - ry0] = 1;
+  }
+  // Match counts of every placement in the box, one scale at a time: per
+  // model point its bin's match map, shifted by the point's offset, added
+  // row by row (contiguous, vectorised) instead of one gather per point
+  // and placement.
+  std::vector<uint16_t> counts(static_cast<size_t>(rw) * rh);
   for (const double scale : options_.scales) {
-    dxs.clear();
-    dys.clear();
-    int min_dx = 0, max_dx = 0, min_dy = 0, max_dy = 0;
+    std::fill(counts.begin(), counts.end(), 0);
     for (const ShapeModel::Point& p : model.points) {
-      dxs.push_back(static_cast<int>(std::lround(p.dx * scale)));
-      dys.push_back(static_cast<int>(std::lround(p.dy * scale)));
-      min_dx = std::min(min_dx, dxs.back());
-      max_dx = std::max(max_dx, dxs.back());
-      min_dy = std::min(min_dy, dys.back());
-      max_dy = std::max(max_dy, dys.back());
+      const int dx = static_cast<int>(std::lround(p.dx * scale));
+      const int dy = static_cast<int>(std::lround(p.dy * scale));
+      // Columns of the box whose point lands inside the scene.
+      const int c0 = std::max(rx0, -dx), c1 = std::min(rx1, w - dx);
+      if (c0 >= c1) continue;
+      const cv::Mat& match = match_[p.bin];
+      for (int r = 0; r < rh; ++r) {
+        const int sy = ry0 + r + dy;
+        if (row_needed[r] == 0 || sy < 0 || sy >= h) continue;
+        const uint8_t* src = match.ptr<uint8_t>(sy) + (c0 + dx);
+        uint16_t* dst = counts.data() + static_cast<size_t>(r) * rw + (c0 - rx0);
+        const int len = c1 - c0;
+        for (int i = 0; i < len; ++i) dst[i] = static_cast<uint16_t>(dst[i] + src[i]);
+      }
     }
     const int half_w = std::max(1, static_cast<int>(std::lround(0.5 * model.width * scale)));
     const int half_h = std::max(1, static_cast<int>(std::lround(0.5 * model.height * scale)));
-    for (int oy = -radius; oy <= radius; oy += step) {
-      const int cy = static_cast<int>(std::lround(y)) + oy;
-      for (int ox = -radius; ox <= radius; ox += step) {
-        const int cx = static_cast<int>(std::lround(x)) + ox;
-        // The model's box at this placement, clipped to the scene: the
-        // local density of each orientation (the chance of a match).
-        const int x0 = std::clamp(cx - half_w, 0, w), x1 = std::clamp(cx + half_w + 1, 0, w);
-        const int y0 = std::clamp(cy - half_h, 0, h), y1 = std::clamp(cy + half_h + 1, 0, h);
-        const int area = (x1 - x0) * (y1 - y0);
-        if (area <= 0) continue;
-        double expected = 0;
-        for (int b = 0; b < kBins; ++b) {
-          if (per_bin[b] == 0) continue;
-          const cv::Mat& t = tolerant_[b];
-          const int count = t.at<int32_t>(y1, x1) - t.at<int32_t>(y0, x1) - t.at<int32_t>(y1, x0) +
-                            t.at<int32_t>(y0, x0);
-          expected += per_bin[b] * static_cast<double>(count) / area;
-        }
-        expected /= n;
-        int matched = 0;
-        const bool inside =
-            cx + min_dx >= 0 && cx + max_dx < w && cy + min_dy >= 0 && cy + max_dy < h;
-        for (size_t i = 0; i < dxs.size(); ++i) {
-          const int px = cx + dxs[i], py = cy + dys[i];
-          if (!inside && (px < 0 || px >= w || py < 0 || py >= h)) continue;
-          if ((spread_.ptr<uint8_t>(py)[px] & wanted[i]) != 0) ++matched;
-        }
-        const double m = matched / n;
-        // The excess over chance (not normalised by 1 - e: where clutter
-        // has every orientation everywhere, e -> 1 and the ratio would
-        // blow up noise).
-        const double score = m - expected;
-        if (score > best) {
-          best = score;
-          if (best_x != nullptr) *best_x = cx;
-          if (best_y != nullptr) *best_y = cy;
+    for (size_t k = 0; k < origin.size(); ++k) {
+      for (int oy = -radius; oy <= radius; oy += step) {
+        const int cy = origin[k].y + oy;
+        for (int ox = -radius; ox <= radius; ox += step) {
+          const int cx = origin[k].x + ox;
+          // score = m - e <= m (e >= 0): no better than the best so far.
+          const double m = counts[static_cast<size_t>(cy - ry0) * rw + (cx - rx0)] / n;
+          if (m <= best[k]) continue;
+          // The model's box at this placement, clipped to the scene: the
+          // local density of each orientation (the chance of a match).
+          const int x0 = std::clamp(cx - half_w, 0, w), x1 = std::clamp(cx + half_w + 1, 0, w);
+          const int y0 = std::clamp(cy - half_h, 0, h), y1 = std::clamp(cy + half_h + 1, 0, h);
+          const int area = (x1 - x0) * (y1 - y0);
+          if (area <= 0) continue;
+          double expected = 0;
+          for (int b = 0; b < kBins; ++b) {
+            if (per_bin[b] == 0) continue;
+            const cv::Mat& t = tolerant_[b];
+            const int count = t.at<int32_t>(y1, x1) - t.at<int32_t>(y0, x1) -
+                              t.at<int32_t>(y1, x0) + t.at<int32_t>(y0, x0);
+            expected += per_bin[b] * static_cast<double>(count) / area;
+          }
+          expected /= n;
+          // The excess over chance (not normalised by 1 - e: where clutter
+          // has every orientation everywhere, e -> 1 and the ratio would
+          // blow up noise).
+          const double score = m - expected;
+          if (score > best[k]) {
+            best[k] = score;
+            if (best_at != nullptr) (*best_at)[k] = cv::Point(cx, cy);
+          }
         }
       }
     }
@@ -246,14 +279,21 @@ RerankedHypothesis RerankByShape(const VoteMatrix& v, const ShapeScene& scene,
     return a.first != b.first ? a.first > b.first : a.second < b.second;
   });
   if (static_cast<int>(maxima.size()) > options.candidates) maxima.resize(options.candidates);
-  out.combined = -std::numeric_limits<double>::infinity();
+  std::vector<Hypothesis> windows;
+  std::vector<cv::Point2d> centres;
   for (const auto& [vote, index] : maxima) {
-    Hypothesis h;
+    Hypothesis& h = windows.emplace_back();
     h.x = (index % v.cols) * v.step_px + v.window_px / 2.0;
     h.y = (index / v.cols) * v.step_px + v.window_height_px / 2.0;
     h.score = vote;
-    const double shape = scene.Score(model, h.x, h.y);
-    const double combined = vote / best_vote + options.weight * shape;
+    centres.emplace_back(h.x, h.y);
+  }
+  const std::vector<double> shapes = scene.ScoreAround(model, centres);
+  out.combined = -std::numeric_limits<double>::infinity();
+  for (size_t k = 0; k < windows.size(); ++k) {
+    const Hypothesis& h = windows[k];
+    const double shape = shapes[k];
+    const double combined = h.score / best_vote + options.weight * shape;
     if (combined > out.combined) {
       out.window = h;
       out.shape = shape;

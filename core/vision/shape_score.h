@@ -67,11 +67,18 @@ class ShapeScene {
   // best centre. -1 when the model has no points.
   double Score(const ShapeModel& model, double x, double y, double* best_x = nullptr,
                double* best_y = nullptr) const;
+  // Score around each of `centres` (best placements into best_at if not
+  // null), computed together: per scale the match counts of every
+  // placement in the centres' union box at once.
+  std::vector<double> ScoreAround(const ShapeModel& model, const std::vector<cv::Point2d>& centres,
+                                  std::vector<cv::Point>* best_at = nullptr) const;
 
  private:
   ShapeOptions options_;
   cv::Mat spread_;  // CV_8U, bit b = orientation bin b within spread_px
-  // tolerant_[b]: CV_32S integral image of (spread_ & (bin b or b +- 1)) != 0.
+  // match_[b]: CV_8U, 1 where (spread_ & (bin b or b +- 1)) != 0;
+  // tolerant_[b]: its CV_32S integral image.
+  std::vector<cv::Mat> match_;
   std::vector<cv::Mat> tolerant_;
 };
 

@@ -69,8 +69,8 @@ TEST_F(Ko8EvalTest, ParsesBothBoxFormats) {
 }
 
 // Measured on these subsets (80 scenes each; Release, docs/vision-eval.md):
-// plain rfch 38/80 = 47.5%, rfch+ 61/80 = 76.2% (46/80 = 57.5% before the
-// edge-shape re-ranking); mosaic rfch+ 55/80 = 68.8%, 45/80 = 56.2% without
+// plain rfch 38/80 = 47.5%, rfch+ 62/80 = 77.5% (46/80 = 57.5% before the
+// edge-shape re-ranking); mosaic rfch+ 56/80 = 70.0%, 45/80 = 56.2% without
 // the re-ranking. Bounds about 5 points below.
 TEST_F(Ko8EvalTest, SeedFaithfulRfchPlainSubset) {
   const Ko8Report r = RunSubset("rfch");
