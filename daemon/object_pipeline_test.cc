@@ -29,15 +29,27 @@ void Object(cv::Mat* image, cv::Mat* mask) {
   (*mask)(box).setTo(255);
 }
 
-TEST(ObjectPipelineTest, TaughtModelsCarryTheirShapeAndCorruptShapesAreRefused) {
+// The box taught from image + mask and loaded back as the store would.
+struct Taught {
   cv::Mat image, mask;
-  Object(&image, &mask);
-  absl::StatusOr<TaughtObject> taught =
-      TeachObject("box", Png(image), "", Png(mask), false, ObjectPipelineOptions());
-  ASSERT_TRUE(taught.ok()) << taught.status();
-  absl::StatusOr<LoadedObject> loaded =
-      ParseObjectModel(1, "box", kObjectModelFormatVersion, taught->model);
-  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  absl::StatusOr<TaughtObject> taught;
+  absl::StatusOr<LoadedObject> loaded;
+};
+
+Taught TeachBox() {
+  Taught t;
+  Object(&t.image, &t.mask);
+  t.taught = TeachObject("box", Png(t.image), "", Png(t.mask), false, ObjectPipelineOptions());
+  t.loaded = t.taught.ok() ? ParseObjectModel(1, "box", kObjectModelFormatVersion, t.taught->model)
+                           : absl::StatusOr<LoadedObject>(t.taught.status());
+  return t;
+}
+
+TEST(ObjectPipelineTest, TaughtModelsCarryTheirShapeAndCorruptShapesAreRefused) {
+  Taught t = TeachBox();
+  ASSERT_TRUE(t.loaded.ok()) << t.loaded.status();
+  const absl::StatusOr<TaughtObject>& taught = t.taught;
+  const absl::StatusOr<LoadedObject>& loaded = t.loaded;
   ASSERT_TRUE(loaded->shape.has_value());
   EXPECT_GE(loaded->shape->points.size(), 40u);
   // At detection scale (320 of 640): the box's 120 x 90 px halved.
@@ -71,14 +83,10 @@ TEST(ObjectPipelineTest, TaughtModelsCarryTheirShapeAndCorruptShapesAreRefused) 
 }
 
 TEST(ObjectPipelineTest, DetectionWithTheShapeRerankingFindsTheObject) {
-  cv::Mat image, mask;
-  Object(&image, &mask);
-  absl::StatusOr<TaughtObject> taught =
-      TeachObject("box", Png(image), "", Png(mask), false, ObjectPipelineOptions());
-  ASSERT_TRUE(taught.ok()) << taught.status();
-  absl::StatusOr<LoadedObject> loaded =
-      ParseObjectModel(1, "box", kObjectModelFormatVersion, taught->model);
-  ASSERT_TRUE(loaded.ok());
+  Taught t = TeachBox();
+  ASSERT_TRUE(t.loaded.ok()) << t.loaded.status();
+  const absl::StatusOr<LoadedObject>& loaded = t.loaded;
+  const cv::Mat& image = t.image;
   // The object moved to the lower left, a grey-on-grey outline of the same
   // size (no colour) at the upper right.
   cv::Mat scene(480, 640, CV_8UC3, cv::Scalar::all(120));
