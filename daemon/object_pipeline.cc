@@ -299,8 +299,9 @@ absl::StatusOr<LoadedObject> ParseObjectModel(uint64_t object_id, const std::str
   }
   if (stored.has_shape()) {
     const v1::StoredShapeModel& in = stored.shape();
+    // Point counts fit the re-ranking's 16-bit match counts many times over.
     if (in.width() <= 0 || in.height() <= 0 || in.points_size() % 3 != 0 ||
-        in.points_size() < 3 * 8) {
+        in.points_size() < 3 * 8 || in.points_size() > 3 * 4096) {
       return absl::FailedPreconditionError(
           absl::StrCat("object '", name, "': stored shape model is corrupt"));
     }

@@ -72,7 +72,9 @@ TEST(ObjectPipelineTest, TaughtModelsCarryTheirShapeAndCorruptShapesAreRefused) 
   odd.mutable_shape()->add_points(1);
   v1::StoredObjectModel no_box = stored;
   no_box.mutable_shape()->set_width(0);
-  for (const v1::StoredObjectModel* bad : {&bad_bin, &odd, &no_box}) {
+  v1::StoredObjectModel too_many = stored;
+  for (int i = 0; i < 3 * 4096; ++i) too_many.mutable_shape()->add_points(0);
+  for (const v1::StoredObjectModel* bad : {&bad_bin, &odd, &no_box, &too_many}) {
     absl::StatusOr<LoadedObject> refused =
         ParseObjectModel(1, "box", kObjectModelFormatVersion, bad->SerializeAsString());
     EXPECT_EQ(refused.status().code(), absl::StatusCode::kFailedPrecondition);

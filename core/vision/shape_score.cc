@@ -87,7 +87,7 @@ absl::StatusOr<ShapeModel> TrainShapeModel(const cv::Mat& bgr, const cv::Mat& ma
   cv::Mat taken(bgr.size(), CV_8U, cv::Scalar(0));
   const int r = std::max(0, options.min_spacing_px - 1);
   for (const Candidate& c : candidates) {
-    if (static_cast<int>(model.points.size()) >= options.max_points) break;
+    if (static_cast<int>(model.points.size()) >= std::min(options.max_points, 65535)) break;
     if (taken.at<uint8_t>(c.y, c.x) != 0) continue;
     model.points.push_back({static_cast<int16_t>(std::lround(c.x - cx)),
                             static_cast<int16_t>(std::lround(c.y - cy)),

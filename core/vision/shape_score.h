@@ -42,6 +42,7 @@ struct ShapeOptions {
   int step_px = 2;
 };
 
+// At most 65535 points (ScoreAround counts matches in 16 bits).
 struct ShapeModel {
   struct Point {
     int16_t dx, dy;  // from the mask's bounding-box centre, pixels
