@@ -13,14 +13,19 @@
 #include "core/navgraph/wall_frame.h"
 
 namespace seekmap::navgraph {
+namespace {
+
+absl::flat_hash_set<int32_t> IdSet(const std::vector<RoomId>& rooms) {
+  absl::flat_hash_set<int32_t> s;
+  for (RoomId r : rooms) s.insert(r.value);
+  return s;
+}
+
+}  // namespace
 
 void KeepExtraRoomIds(const RoomAreas& previous, RoomAreas* areas) {
   int32_t next_id = std::max(previous.next_extra_room_id, kFirstExtraRoomId);
-  const absl::flat_hash_set<int32_t> old_extra = [&] {
-    absl::flat_hash_set<int32_t> s;
-    for (RoomId r : previous.extra_rooms) s.insert(r.value);
-    return s;
-  }();
+  const absl::flat_hash_set<int32_t> old_extra = IdSet(previous.extra_rooms);
   // Index of each new extra room, its cells and its overlap per old id.
   absl::flat_hash_map<int32_t, size_t> index;
   for (size_t k = 0; k < areas->extra_rooms.size(); ++k) index[areas->extra_rooms[k].value] = k;
@@ -91,11 +96,7 @@ RoomAreas ExtraRoomsOnly(const RoomAreas& areas) {
   out.origin_y_m = areas.origin_y_m;
   out.extra_rooms = areas.extra_rooms;
   out.next_extra_room_id = areas.next_extra_room_id;
-  const absl::flat_hash_set<int32_t> extra = [&] {
-    absl::flat_hash_set<int32_t> s;
-    for (RoomId r : areas.extra_rooms) s.insert(r.value);
-    return s;
-  }();
+  const absl::flat_hash_set<int32_t> extra = IdSet(areas.extra_rooms);
   out.labels.resize(areas.labels.size(), 0);
   for (size_t i = 0; i < areas.labels.size(); ++i) {
     if (extra.contains(areas.labels[i])) out.labels[i] = areas.labels[i];
