@@ -370,6 +370,7 @@ absl::StatusOr<ObjectModel> TrainObjectModel(const std::string& name, const cv::
   if (!black_desc.ok()) return black_desc.status();
   Quantiser(model.clusters).Quantise(black_desc->data.data(), w, h, &labels);
   const DetectorOptions detector = EffectiveOptions(model, DetectorOptions());
+  if (absl::Status s = CheckVoteScratch(model, detector); !s.ok()) return s;
   const Hypothesis best = Strongest(ComputeVotes(labels, model, detector));
   model.self_vote = std::max(0.0, best.score);
   model.threshold = options.threshold_fraction * model.self_vote;

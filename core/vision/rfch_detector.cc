@@ -9,6 +9,9 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace seekmap::vision {
 namespace {
@@ -92,6 +95,16 @@ float MatchPresent(const std::vector<float>& model, const float* weights, int32_
   }
   return s;
 }
+
+// ComputeVotes' scratch: relative cell offsets times the slots per offset
+// (a power of two >= N^2).
+int64_t VoteScratchSlots(int num_labels, int d_max_px, int step_px) {
+  const int64_t reach = (d_max_px + step_px - 1) / step_px;
+  int64_t stride = 1;
+  while (stride < static_cast<int64_t>(num_labels) * num_labels) stride *= 2;
+  return (reach + 1) * (2 * reach + 1) * stride;
+}
+constexpr int64_t kMaxVoteScratchSlots = int64_t{1} << 28;
 
 // Longest run (pixels): bounds the pair-count table.
 constexpr int kMaxRunPx = 16;
@@ -177,6 +190,17 @@ DetectorOptions EffectiveOptions(const ObjectModel& model, const DetectorOptions
   return out;
 }
 
+absl::Status CheckVoteScratch(const ObjectModel& model, const DetectorOptions& options) {
+  if (VoteScratchSlots(model.clusters.size(), model.d_max_px, options.step_px) >
+      kMaxVoteScratchSlots) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "object '", model.name, "': ", model.clusters.size(), " clusters with d_max ",
+        model.d_max_px, " px and a window step of ", options.step_px,
+        " px need more than 2^28 vote counters; use fewer clusters or a smaller d_max"));
+  }
+  return absl::OkStatus();
+}
+
 VoteMatrix ComputeVotesNaive(const LabelImage& labels, const ObjectModel& model,
                              const DetectorOptions& options) {
   VoteMatrix m = EmptyMatrix(labels, options);
@@ -234,10 +258,11 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   const double t0 = stats != nullptr ? ThreadCpuSeconds() : 0;
 
   // Canonical cell offsets r = (rx, ry): ry in [0, R], rx in [-R, R], with
-  // ry > 0 or rx >= 0, R = min(k - 1, ceil(d_max / step)). Index
-  // ry * (2R + 1) + rx + R. Pairs between cells farther apart than k - 1 are
-  // never inside one window and are skipped.
-  const int reach = std::min(std::max(kx, ky) - 1, (model.d_max_px + step - 1) / step);
+  // ry > 0 or rx >= 0, R = ceil(d_max / step): every pixel pair lies in
+  // two cells at most R apart. Index ry * (2R + 1) + rx + R. (When R > k - 1
+  // the blocks of cells farther apart than k - 1 are in no window; counting
+  // them anyway spares the pair loop a clamp.)
+  const int reach = (model.d_max_px + step - 1) / step;
   const int span = 2 * reach + 1;
   const int num_rel = (reach + 1) * span;
   auto rel_index = [&](int rx, int ry) { return ry * span + rx + reach; };
@@ -295,17 +320,26 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
 
   // Per-cell dense scratch, one row of slot_stride per relative offset incl.
   // the non-canonical same-row ones to the left (rx < 0, ry = 0), stored at
-  // index rel_index(rx, 0) < rel_index(0, 0). Slot nbins is a trash bin for
-  // pairs that are not counted (see count_bins). marks: a bit per scratch
-  // slot added to since the last flush. Setting a bit, unlike appending to a
-  // list of touched slots, does not make the next store's address depend on
-  // the count just loaded, and the flush visits the slots in order, which
-  // sorts the blocks' entries by bin without a counting sort.
+  // index rel_index(rx, 0) < rel_index(0, 0). Within a row the slot is the
+  // ordered label pair a * n + b (a of the run in this cell): both parts
+  // are then plain sums of per-run values, with no pair-bin lookup per run
+  // pair; the flush maps them to the unordered bins (count_bins), where
+  // pairs that are not counted go to the trash bin nbins. touched: the
+  // slots in order of their first addition since the last flush (appended
+  // always, kept when the slot was 0), so the flush visits only those.
   int slot_shift = 0;
-  while ((1 << slot_shift) < nbins + 1) ++slot_shift;
+  while ((1 << slot_shift) < n * n) ++slot_shift;
   const int slot_stride = 1 << slot_shift, trash = nbins;
+  // Slots are int32 indices (CheckVoteScratch).
+  if (VoteScratchSlots(n, model.d_max_px, step) > kMaxVoteScratchSlots) {
+    std::fprintf(stderr, "ComputeVotes: too many clusters for d_max / step (%d, %d / %d)\n", n,
+                 model.d_max_px, step);
+    std::abort();
+  }
   std::vector<int32_t> scratch(static_cast<size_t>(num_rel) * slot_stride, 0);
-  std::vector<uint64_t> marks((static_cast<size_t>(num_rel) * slot_stride + 63) / 64, 0);
+  std::vector<int32_t> touched(static_cast<size_t>(num_rel) * slot_stride + 1);
+  int32_t num_touched = 0;
+  std::vector<int32_t> rel_fill(num_rel + 1);
 
   // Runs: maximal horizontal stretches of one non-background label inside
   // one cell row segment (cut at cell borders, every max_run px and at
@@ -321,31 +355,27 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   // at least kBlock entries longer than num_runs for those reads.
   struct RunArrays {
     std::vector<int32_t> begin, end, label;
-    std::vector<int32_t> f_offset;   // n * f_stride - (end + 1)
-    std::vector<int32_t> cell_slot;  // cell column * slot_stride
+    std::vector<int32_t> f_offset;    // n * f_stride - (end + 1)
+    std::vector<int32_t> cell_label;  // cell column * slot_stride + label
     void Resize(size_t size) {
-      for (std::vector<int32_t>* v : {&begin, &end, &label, &f_offset, &cell_slot}) v->resize(size);
+      for (std::vector<int32_t>* v : {&begin, &end, &label, &f_offset, &cell_label})
+        v->resize(size);
     }
   };
   constexpr int kBlock = 8;
-  // Pass 1 packs a label with its row's interval width: label + (width <<
-  // kLabelBits); labels < 4096 (KMeansOptions), widths <= 2 d_max + 1.
-  constexpr int kLabelBits = 12;
-  if (n > (1 << kLabelBits) || max_dx > 1024) {
-    std::fprintf(stderr, "ComputeVotes: too many clusters or d_max too large\n");
-    std::abort();
-  }
   RunArrays runs;
   int32_t num_runs = 0;
   runs.Resize(static_cast<size_t>(x_end) * y_end / 4 + x_end + kBlock);
-  const size_t row_len = static_cast<size_t>(x_end) + 1;
+  // Each row's entries run from x = -max_dx to x_end + max_dx, so that the
+  // candidate look-ups below need no clamp at the image's sides.
+  const size_t row_len = static_cast<size_t>(x_end) + 1 + 2 * max_dx;
   const int ring_rows = step + max_dy;
   std::vector<int32_t> ends_from(row_len * ring_rows), starts_from(row_len * ring_rows);
   int rows_built = 0;
   auto build_row = [&](int y) {
     const int16_t* row = labels.labels.data() + static_cast<size_t>(y) * labels.width;
-    int32_t* ef = ends_from.data() + (y % ring_rows) * row_len;
-    int32_t* sf = starts_from.data() + (y % ring_rows) * row_len;
+    int32_t* ef = ends_from.data() + (y % ring_rows) * row_len + max_dx;
+    int32_t* sf = starts_from.data() + (y % ring_rows) * row_len + max_dx;
     // A row adds at most x_end runs.
     if (runs.begin.size() < static_cast<size_t>(num_runs) + x_end + kBlock) {
       runs.Resize(2 * runs.begin.size() + x_end + kBlock);
@@ -363,7 +393,7 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
           runs.end[index] = e - 1;
           runs.label[index] = a;
           runs.f_offset[index] = (e - x) * f_stride - e;
-          runs.cell_slot[index] = cx * slot_stride;
+          runs.cell_label[index] = cx * slot_stride + a;
           ++num_runs;
         }
         for (int i = x; i < e; ++i) {
@@ -373,7 +403,8 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
         x = e;
       }
     }
-    ef[x_end] = sf[x_end] = num_runs;
+    for (int x = -max_dx; x < 0; ++x) ef[x] = ef[0];
+    for (int x = x_end; x <= x_end + max_dx; ++x) ef[x] = sf[x] = num_runs;
   };
   const double t1 = stats != nullptr ? ThreadCpuSeconds() : 0;
   int64_t run_pairs = 0;
@@ -389,45 +420,51 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
     }
   }
   struct RowPass {
-    int32_t f_lo;                // table index of lo relative to f1 and f_offset
-    int32_t width;               // (hi - lo + 1) << kLabelBits
-    int32_t base;                // plus a candidate's cell_slot: its offset's scratch row
-    const int32_t* ends_from;    // of row y + dy
-    const int32_t* starts_from;  // of row y + dy
+    int32_t f_lo;              // table index of lo relative to f1 and f_offset
+    int32_t width;             // hi - lo + 1
+    int32_t base;              // plus a candidate's cell_label: its offset's scratch row
+                               // for cell column 0 (minus cx * slot_stride for cx)
+    const int32_t* ends_lo;    // ends_from of row y + dy, shifted by lo: index begin
+    const int32_t* starts_hi;  // starts_from of row y + dy, shifted by hi + 1: index end
   };
-  std::vector<RowPass> row_pass(max_dy + 1);
+  // Per row of a cell row and row distance; the same for every cell column.
+  std::vector<RowPass> row_pass(static_cast<size_t>(step) * (max_dy + 1));
   // Pass 1 output, per candidate pair: the table index of lo (relative to
   // f1), the scratch slot without the bin, and the label plus the width of
   // [lo, hi]. At most max_run + 2 max_dx + 1 candidates per row (runs are
   // >= 1 px); rows are written in whole blocks, hence the surplus.
   const size_t max_pending = static_cast<size_t>(max_dy + 1) * (max_run + 2 * max_dx + 2) + kBlock;
-  std::vector<int32_t> pend_lo(max_pending), pend_slot(max_pending), pend_label(max_pending);
+  std::vector<int32_t> pend_lo(max_pending), pend_slot(max_pending), pend_hi(max_pending);
   for (int cy = 0; cy < ncy; ++cy) {
     // The rows this cell row reaches (the ring holds exactly those).
     const int rows_needed = std::min({y_end, (cy + 1) * step + max_dy, (cy + reach + 1) * step});
     for (; rows_built < rows_needed; ++rows_built) build_row(rows_built);
+    // Per dy the table offsets of [lo, hi], the scratch row of its cell row
+    // (for cell column 0) and the run index of row y + dy.
+    for (int y = cy * step; y < (cy + 1) * step; ++y) {
+      const int dy_end = std::min({max_dy + 1, y_end - y, (cy + reach + 1) * step - y});
+      RowPass* pass = row_pass.data() + static_cast<size_t>(y - cy * step) * (max_dy + 1);
+      for (int dy = 0; dy < dy_end; ++dy) {
+        pass[dy].f_lo = dx_lo[dy] + 1;
+        pass[dy].width = dx_hi[dy] - dx_lo[dy] + 1;
+        pass[dy].base = rel_index(0, (y + dy) / step - cy) * slot_stride;
+        const size_t row = ((y + dy) % ring_rows) * row_len + max_dx;
+        pass[dy].ends_lo = ends_from.data() + row + dx_lo[dy];
+        pass[dy].starts_hi = starts_from.data() + row + dx_hi[dy] + 1;
+      }
+    }
     for (int cx = 0; cx < ncx; ++cx) {
-      // Pairs join cells at most `reach` apart (farther ones are in no
-      // window and are dropped); runs do not cross cell borders, so
-      // clamping the candidate interval to these cells drops exactly those.
-      const int x_min = std::max(0, (cx - reach) * step);
-      const int x_max = std::min(x_end, (cx + reach + 1) * step);
       for (int y = cy * step; y < (cy + 1) * step; ++y) {
-        const int32_t* ef = ends_from.data() + (y % ring_rows) * row_len;
+        const int32_t* ef = ends_from.data() + (y % ring_rows) * row_len + max_dx;
         const int32_t r1_end = ef[(cx + 1) * step];
-        // Row distances reaching a counted cell row, and per dy the table
-        // offsets of [lo, hi] and the scratch row of its cell row.
+        // Row distances reaching a counted cell row.
         const int dy_end = std::min({max_dy + 1, y_end - y, (cy + reach + 1) * step - y});
-        for (int dy = 0; dy < dy_end; ++dy) {
-          row_pass[dy].f_lo = dx_lo[dy] + 1;
-          row_pass[dy].width = (dx_hi[dy] - dx_lo[dy] + 1) << kLabelBits;
-          row_pass[dy].base = rel_index(-cx, (y + dy) / step - cy) * slot_stride;
-          row_pass[dy].ends_from = ends_from.data() + ((y + dy) % ring_rows) * row_len;
-          row_pass[dy].starts_from = starts_from.data() + ((y + dy) % ring_rows) * row_len;
-        }
+        const RowPass* row_pass_y =
+            row_pass.data() + static_cast<size_t>(y - cy * step) * (max_dy + 1);
         for (int32_t r1 = ef[cx * step]; r1 < r1_end; ++r1) {
           const int begin1 = runs.begin[r1], end1 = runs.end[r1];
-          const int32_t* arow = count_bins.data() + static_cast<size_t>(runs.label[r1]) * n;
+          // The scratch row of r1's label and cell column.
+          const int32_t arow = runs.label[r1] * n - cx * slot_stride;
           // F_{n1,.} shifted by run1's end: count = f1[lo] - f1[lo + hi - lo + 1],
           // lo = f_lo + f_offset.
           const int32_t* f1 = f_table.data() + (end1 - begin1 + 1) * f_slice + f_origin + end1;
@@ -439,27 +476,26 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
           int32_t num_pending = 0;
           for (int dy = 0; dy < dy_end; ++dy) {
             // Candidates: the runs of row y + dy meeting [begin + lo, end + hi].
-            const RowPass& pass = row_pass[dy];
-            const int32_t r2_begin = pass.ends_from[std::max(begin1 + dx_lo[dy], x_min)];
-            const int32_t r2_end = pass.starts_from[std::min(end1 + dx_hi[dy] + 1, x_max)];
+            const RowPass& pass = row_pass_y[dy];
+            const int32_t r2_begin = pass.ends_lo[begin1];
+            const int32_t r2_end = pass.starts_hi[end1];
             const int32_t count = r2_end - r2_begin;
             const int32_t* __restrict f_offset = runs.f_offset.data() + r2_begin;
-            const int32_t* __restrict cell_slot = runs.cell_slot.data() + r2_begin;
-            const int32_t* __restrict label = runs.label.data() + r2_begin;
+            const int32_t* __restrict cell_label = runs.cell_label.data() + r2_begin;
             int32_t* __restrict lo = pend_lo.data() + num_pending;
             int32_t* __restrict slot = pend_slot.data() + num_pending;
-            int32_t* __restrict lab = pend_label.data() + num_pending;
-            const int32_t f_lo = pass.f_lo, width = pass.width, base = pass.base;
+            int32_t* __restrict hi = pend_hi.data() + num_pending;
+            const int32_t f_lo = pass.f_lo, width = pass.width, base = pass.base + arow;
             for (int i = 0; i < kBlock; ++i) {
               lo[i] = f_lo + f_offset[i];
-              slot[i] = base + cell_slot[i];
-              lab[i] = label[i] + width;
+              hi[i] = f_lo + width + f_offset[i];
+              slot[i] = base + cell_label[i];
             }
             for (int b = kBlock; b < count; b += kBlock) {
               for (int i = b; i < b + kBlock; ++i) {
                 lo[i] = f_lo + f_offset[i];
-                slot[i] = base + cell_slot[i];
-                lab[i] = label[i] + width;
+                hi[i] = f_lo + width + f_offset[i];
+                slot[i] = base + cell_label[i];
               }
             }
             num_pending += count;
@@ -467,35 +503,38 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
           run_pairs += num_pending;
           // Pass 2: one flat loop over the run's pairs.
           for (int32_t i = 0; i < num_pending; ++i) {
-            const int32_t lo = pend_lo[i], label_width = pend_label[i];
-            const int32_t count = f1[lo] - f1[lo + (label_width >> kLabelBits)];
-            const int32_t slot = pend_slot[i] + arow[label_width & ((1 << kLabelBits) - 1)];
-            scratch[slot] += count;
-            marks[slot >> 6] |= uint64_t{1} << (slot & 63);
+            const int32_t count = f1[pend_lo[i]] - f1[pend_hi[i]];
+            const int32_t slot = pend_slot[i];
+            const int32_t old = scratch[slot];
+            scratch[slot] = old + count;
+            touched[num_touched] = slot;
+            num_touched += old == 0 ? 1 : 0;
           }
         }
       }
-      // Flush in slot order, i.e. by offset index, then bin.
+      // Flush: the touched slots' counts as (bin, count) entries, by block.
       const size_t cell_block = (static_cast<size_t>(cy) * ncx + cx) * num_rel;
-      int next_rel = 0;
-      for (size_t w = 0; w < marks.size(); ++w) {
-        uint64_t bits = marks[w];
-        if (bits == 0) continue;
-        marks[w] = 0;
-        do {
-          const int32_t slot = static_cast<int32_t>(w * 64) + __builtin_ctzll(bits);
-          bits &= bits - 1;
-          const int rel = slot >> slot_shift, bin = slot & (slot_stride - 1);
-          while (next_rel <= rel) {
-            block_begin[cell_block + next_rel++] = static_cast<int32_t>(entries.size());
-          }
-          if (bin != trash) entries.push_back({bin, scratch[slot]});
-          scratch[slot] = 0;
-        } while (bits != 0);
+      // Counting sort of the touched slots by offset index (the blocks);
+      // within a block the entries keep their first-touch order.
+      std::fill(rel_fill.begin(), rel_fill.end(), 0);
+      for (int32_t i = 0; i < num_touched; ++i) {
+        const int32_t slot = touched[i];
+        rel_fill[(slot >> slot_shift) + 1] += count_bins[slot & (slot_stride - 1)] != trash ? 1 : 0;
       }
-      while (next_rel <= num_rel) {
-        block_begin[cell_block + next_rel++] = static_cast<int32_t>(entries.size());
+      const int32_t first = static_cast<int32_t>(entries.size());
+      for (int rel = 0; rel < num_rel; ++rel) {
+        rel_fill[rel + 1] += rel_fill[rel];
+        block_begin[cell_block + rel] = first + rel_fill[rel];
       }
+      entries.resize(first + rel_fill[num_rel]);
+      for (int32_t i = 0; i < num_touched; ++i) {
+        const int32_t slot = touched[i];
+        const int32_t bin = count_bins[slot & (slot_stride - 1)];
+        if (bin != trash) entries[first + rel_fill[slot >> slot_shift]++] = {bin, scratch[slot]};
+        scratch[slot] = 0;
+      }
+      num_touched = 0;
+      block_begin[cell_block + num_rel] = static_cast<int32_t>(entries.size());
     }
   }
   const double t2 = stats != nullptr ? ThreadCpuSeconds() : 0;
@@ -621,6 +660,9 @@ absl::Status RfchDetector::AddObject(ObjectModel model) {
   std::string error;
   if (!options_.IsValid(&error) || !EffectiveOptions(model, options_).IsValid(&error)) {
     return absl::InvalidArgumentError("DetectorOptions: " + error);
+  }
+  if (absl::Status s = CheckVoteScratch(model, EffectiveOptions(model, options_)); !s.ok()) {
+    return s;
   }
   if (by_name_.count(model.name) != 0) {
     return absl::InvalidArgumentError(absl::StrCat("object '", model.name, "' added twice"));

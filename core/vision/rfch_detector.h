@@ -93,6 +93,12 @@ struct Hypothesis {
 // The options a model is searched with (resolves window_object_fraction).
 DetectorOptions EffectiveOptions(const ObjectModel& model, const DetectorOptions& options);
 
+// ComputeVotes counts into one scratch slot per ordered label pair and
+// relative cell offset (ceil(d_max / step) cells in each direction); more
+// than 2^28 slots (e.g. 4096 clusters with d_max > step) is refused:
+// InvalidArgument naming the three values. `options` as for ComputeVotes.
+absl::Status CheckVoteScratch(const ObjectModel& model, const DetectorOptions& options);
+
 // Where ComputeVotes spends its time (thread CPU seconds) and how much work
 // the scene gave it; for benchmarks.
 struct VoteStats {
@@ -136,7 +142,8 @@ class RfchDetector {
   RfchDetector(const RfchDetector&) = delete;
   RfchDetector& operator=(const RfchDetector&) = delete;
 
-  // InvalidArgument for invalid options or a duplicate name.
+  // InvalidArgument for invalid options, a duplicate name or a model the
+  // options cannot search (CheckVoteScratch).
   absl::Status AddObject(ObjectModel model);
   const ObjectModel* Find(const std::string& name) const;
 

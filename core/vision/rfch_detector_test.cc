@@ -155,6 +155,28 @@ TEST(RfchDetectorTest, FastVotesEqualNaiveVotesOnRunsSparseModelsAndBackground) 
   for (const float x : v.votes) EXPECT_EQ(x, 0.0f);
 }
 
+// The scratch holds a counter per ordered label pair and cell offset: a
+// model with 4096 clusters and d_max beyond the step would need 2^29.5 of
+// them and is refused with the reason, by the detector as by the check.
+TEST(RfchDetectorTest, ModelsTooLargeForTheVoteScratchAreRefused) {
+  const ObjectModel ok = RandomModel(80, 10, 3);
+  EXPECT_TRUE(CheckVoteScratch(ok, DetectorOptions()).ok());
+  ObjectModel big = ok;
+  big.name = "big";
+  big.d_max_px = 64;
+  big.clusters.centres.assign(4096, 0.0f);
+  big.clusters.radius_sq.assign(4096, 1.0f);
+  const absl::Status s = CheckVoteScratch(big, DetectorOptions());
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("4096 clusters with d_max 64"), std::string::npos) << s;
+  big.d_max_px = 20;  // reach 1: 6 x 2^24 counters
+  EXPECT_TRUE(CheckVoteScratch(big, DetectorOptions()).ok());
+  big.d_max_px = 64;
+  RfchDetector detector{DetectorOptions()};
+  EXPECT_EQ(detector.AddObject(big).code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_TRUE(detector.AddObject(ok).ok());
+}
+
 TEST(RfchDetectorTest, EmptyMatrixWhenTheSceneIsSmallerThanTheWindow) {
   const ObjectModel model = RandomModel(10, 10, 1);
   const LabelImage labels = RandomLabels(30, 30, 10, 0.2, 2);
