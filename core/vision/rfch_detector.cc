@@ -6,12 +6,12 @@
 #include <cstdlib>
 #include <ctime>
 #include <limits>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
 
 namespace seekmap::vision {
 namespace {
@@ -108,6 +108,48 @@ constexpr int64_t kMaxVoteScratchSlots = int64_t{1} << 28;
 
 // Longest run (pixels): bounds the pair-count table.
 constexpr int kMaxRunPx = 16;
+
+// ComputeVotes' pair-count tables for runs of at most max_run px and rows
+// whose dx intervals have the given widths (see there), built once per
+// parameter set and shared (read-only) by all calls and threads.
+std::shared_ptr<const std::vector<int32_t>> PairCountTables(int max_run, int max_dx,
+                                                            const std::vector<int>& widths) {
+  using Key = std::pair<std::pair<int, int>, std::vector<int>>;
+  static std::mutex* mutex = new std::mutex;
+  static auto* cache = new std::map<Key, std::shared_ptr<const std::vector<int32_t>>>;
+  Key key{{max_run, max_dx}, widths};
+  {
+    std::lock_guard<std::mutex> lock(*mutex);
+    auto it = cache->find(key);
+    if (it != cache->end()) return it->second;
+  }
+  const int f_origin = 2 * max_dx + max_run + 1;
+  const int f_stride = f_origin + max_run + 2 * max_dx + 2;
+  const size_t f_slice = static_cast<size_t>(max_run + 1) * f_stride;  // one n1
+  std::vector<int32_t> f_table((max_run + 1) * f_slice, 0);
+  for (int n1 = 1; n1 <= max_run; ++n1) {
+    for (int n2 = 1; n2 <= max_run; ++n2) {
+      const int32_t* prev =
+          f_table.data() + (n1 - 1) * f_slice + static_cast<size_t>(n2) * f_stride;
+      int32_t* f = f_table.data() + n1 * f_slice + static_cast<size_t>(n2) * f_stride;
+      for (int i = 0; i < f_stride; ++i) f[i] = prev[i] + std::clamp(n1 - (i - f_origin), 0, n2);
+    }
+  }
+  const size_t g_size = (max_run + 1) * f_slice;  // one width
+  auto g_table = std::make_shared<std::vector<int32_t>>(widths.size() * g_size, 0);
+  for (size_t wi = 0; wi < widths.size(); ++wi) {
+    const int w = std::min(widths[wi], f_stride);
+    for (size_t row = 0; row < static_cast<size_t>(max_run + 1) * (max_run + 1); ++row) {
+      const int32_t* f = f_table.data() + row * f_stride;
+      int32_t* g = g_table->data() + wi * g_size + row * f_stride;
+      // m + w beyond the table (left 0) never occurs.
+      for (int i = 0; i + w < f_stride; ++i) g[i] = f[i] - f[i + w];
+    }
+  }
+  std::lock_guard<std::mutex> lock(*mutex);
+  if (cache->size() >= 16) cache->clear();  // a handful of parameter sets in practice
+  return cache->emplace(std::move(key), std::move(g_table)).first->second;
+}
 
 double ThreadCpuSeconds() {
   timespec t;
@@ -308,15 +350,21 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   const int f_origin = 2 * max_dx + max_run + 1;
   const int f_stride = f_origin + max_run + 2 * max_dx + 2;
   const size_t f_slice = static_cast<size_t>(max_run + 1) * f_stride;  // one n1
-  std::vector<int32_t> f_table((max_run + 1) * f_slice, 0);
-  for (int n1 = 1; n1 <= max_run; ++n1) {
-    for (int n2 = 1; n2 <= max_run; ++n2) {
-      const int32_t* prev =
-          f_table.data() + (n1 - 1) * f_slice + static_cast<size_t>(n2) * f_stride;
-      int32_t* f = f_table.data() + n1 * f_slice + static_cast<size_t>(n2) * f_stride;
-      for (int i = 0; i < f_stride; ++i) f[i] = prev[i] + std::clamp(n1 - (i - f_origin), 0, n2);
-    }
+  // The counts themselves, G_w(m) = F(m) - F(m + w), one table per interval
+  // width w of the rows (width_index[dy] its index): one look-up per run
+  // pair. They depend on the parameters only and are shared between calls.
+  std::vector<int> width_index(max_dy + 1);
+  std::vector<int> widths;
+  for (int dy = 0; dy <= max_dy; ++dy) {
+    const int w = dx_hi[dy] - dx_lo[dy] + 1;
+    const auto it = std::find(widths.begin(), widths.end(), w);
+    width_index[dy] = static_cast<int>(it - widths.begin());
+    if (it == widths.end()) widths.push_back(w);
   }
+  const size_t g_size = (max_run + 1) * f_slice;  // one width
+  const std::shared_ptr<const std::vector<int32_t>> g_tables =
+      PairCountTables(max_run, max_dx, widths);
+  const int32_t* g_table = g_tables->data();
 
   // Per-cell dense scratch, one row of slot_stride per relative offset incl.
   // the non-canonical same-row ones to the left (rx < 0, ry = 0), stored at
@@ -420,7 +468,7 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
     }
   }
   struct RowPass {
-    int32_t f_lo;              // table index of lo relative to f1 and f_offset
+    int32_t g_lo;              // g_table offset of the row's width, plus lo + 1
     int32_t width;             // hi - lo + 1
     int32_t base;              // plus a candidate's cell_label: its offset's scratch row
                                // for cell column 0 (minus cx * slot_stride for cx)
@@ -434,7 +482,7 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   // [lo, hi]. At most max_run + 2 max_dx + 1 candidates per row (runs are
   // >= 1 px); rows are written in whole blocks, hence the surplus.
   const size_t max_pending = static_cast<size_t>(max_dy + 1) * (max_run + 2 * max_dx + 2) + kBlock;
-  std::vector<int32_t> pend_lo(max_pending), pend_slot(max_pending), pend_hi(max_pending);
+  std::vector<int32_t> pend_lo(max_pending), pend_slot(max_pending);
   for (int cy = 0; cy < ncy; ++cy) {
     // The rows this cell row reaches (the ring holds exactly those).
     const int rows_needed = std::min({y_end, (cy + 1) * step + max_dy, (cy + reach + 1) * step});
@@ -445,7 +493,7 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
       const int dy_end = std::min({max_dy + 1, y_end - y, (cy + reach + 1) * step - y});
       RowPass* pass = row_pass.data() + static_cast<size_t>(y - cy * step) * (max_dy + 1);
       for (int dy = 0; dy < dy_end; ++dy) {
-        pass[dy].f_lo = dx_lo[dy] + 1;
+        pass[dy].g_lo = static_cast<int32_t>(width_index[dy] * g_size) + dx_lo[dy] + 1;
         pass[dy].width = dx_hi[dy] - dx_lo[dy] + 1;
         pass[dy].base = rel_index(0, (y + dy) / step - cy) * slot_stride;
         const size_t row = ((y + dy) % ring_rows) * row_len + max_dx;
@@ -467,7 +515,7 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
           const int32_t arow = runs.label[r1] * n - cx * slot_stride;
           // F_{n1,.} shifted by run1's end: count = f1[lo] - f1[lo + hi - lo + 1],
           // lo = f_lo + f_offset.
-          const int32_t* f1 = f_table.data() + (end1 - begin1 + 1) * f_slice + f_origin + end1;
+          const int32_t g1 = static_cast<int32_t>((end1 - begin1 + 1) * f_slice) + f_origin + end1;
           // Pass 1: per row, the candidates' pass 2 operands from their
           // consecutive run data, in whole blocks of kBlock (vector loads and
           // stores; the surplus is overwritten or ignored): one block without
@@ -484,17 +532,14 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
             const int32_t* __restrict cell_label = runs.cell_label.data() + r2_begin;
             int32_t* __restrict lo = pend_lo.data() + num_pending;
             int32_t* __restrict slot = pend_slot.data() + num_pending;
-            int32_t* __restrict hi = pend_hi.data() + num_pending;
-            const int32_t f_lo = pass.f_lo, width = pass.width, base = pass.base + arow;
+            const int32_t g_lo = g1 + pass.g_lo, base = pass.base + arow;
             for (int i = 0; i < kBlock; ++i) {
-              lo[i] = f_lo + f_offset[i];
-              hi[i] = f_lo + width + f_offset[i];
+              lo[i] = g_lo + f_offset[i];
               slot[i] = base + cell_label[i];
             }
             for (int b = kBlock; b < count; b += kBlock) {
               for (int i = b; i < b + kBlock; ++i) {
-                lo[i] = f_lo + f_offset[i];
-                hi[i] = f_lo + width + f_offset[i];
+                lo[i] = g_lo + f_offset[i];
                 slot[i] = base + cell_label[i];
               }
             }
@@ -503,7 +548,7 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
           run_pairs += num_pending;
           // Pass 2: one flat loop over the run's pairs.
           for (int32_t i = 0; i < num_pending; ++i) {
-            const int32_t count = f1[pend_lo[i]] - f1[pend_hi[i]];
+            const int32_t count = g_table[pend_lo[i]];
             const int32_t slot = pend_slot[i];
             const int32_t old = scratch[slot];
             scratch[slot] = old + count;
