@@ -336,7 +336,7 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
     max_dx = std::max({max_dx, dx_hi[dy], -dx_lo[dy]});
   }
 
-  // Pair counts between two runs in O(1) with two table lookups. Runs are
+  // Pair counts between two runs in O(1) with one table look-up. Runs are
   // at most max_run pixels long (cut at cell borders and every max_run px).
   // For runs a (x1 = a.begin + u, u < n1) and b (x2 = b.begin + v, v < n2),
   // reflecting u and v gives #{x2 - x1 >= t} = F_{n1,n2}(t + a.end + 1 -
@@ -345,7 +345,9 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   // F(hi + a.end + 2 - (b.end + 1)). Tabulated (recurrence over n1:
   // F_{n1,n2}(m) = F_{n1-1,n2}(m) + clamp(n1 - m, 0, n2)) at
   // f_table[(n1 * (max_run + 1) + n2) * f_stride + m + f_origin] for every m
-  // that occurs: -(2 max_dx + max_run) <= m <= max_run + 2 max_dx + 1.
+  // that occurs: -(2 max_dx + max_run) <= m <= max_run + 2 max_dx + 1, and
+  // the count F(m) - F(m + hi - lo + 1) at g_table[width_index(hi - lo + 1)
+  // * g_size + the same index].
   const int max_run = std::min(step, kMaxRunPx);
   const int f_origin = 2 * max_dx + max_run + 1;
   const int f_stride = f_origin + max_run + 2 * max_dx + 2;
@@ -403,7 +405,7 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   // at least kBlock entries longer than num_runs for those reads.
   struct RunArrays {
     std::vector<int32_t> begin, end, label;
-    std::vector<int32_t> f_offset;    // n * f_stride - (end + 1)
+    std::vector<int32_t> f_offset;    // n * f_stride - (end + 1): G index part
     std::vector<int32_t> cell_label;  // cell column * slot_stride + label
     void Resize(size_t size) {
       for (std::vector<int32_t>* v : {&begin, &end, &label, &f_offset, &cell_label})
@@ -469,7 +471,6 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   }
   struct RowPass {
     int32_t g_lo;              // g_table offset of the row's width, plus lo + 1
-    int32_t width;             // hi - lo + 1
     int32_t base;              // plus a candidate's cell_label: its offset's scratch row
                                // for cell column 0 (minus cx * slot_stride for cx)
     const int32_t* ends_lo;    // ends_from of row y + dy, shifted by lo: index begin
@@ -477,9 +478,8 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   };
   // Per row of a cell row and row distance; the same for every cell column.
   std::vector<RowPass> row_pass(static_cast<size_t>(step) * (max_dy + 1));
-  // Pass 1 output, per candidate pair: the table index of lo (relative to
-  // f1), the scratch slot without the bin, and the label plus the width of
-  // [lo, hi]. At most max_run + 2 max_dx + 1 candidates per row (runs are
+  // Pass 1 output, per candidate pair: the index of its count in g_table
+  // and its scratch slot. At most max_run + 2 max_dx + 1 candidates per row (runs are
   // >= 1 px); rows are written in whole blocks, hence the surplus.
   const size_t max_pending = static_cast<size_t>(max_dy + 1) * (max_run + 2 * max_dx + 2) + kBlock;
   std::vector<int32_t> pend_lo(max_pending), pend_slot(max_pending);
@@ -494,7 +494,6 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
       RowPass* pass = row_pass.data() + static_cast<size_t>(y - cy * step) * (max_dy + 1);
       for (int dy = 0; dy < dy_end; ++dy) {
         pass[dy].g_lo = static_cast<int32_t>(width_index[dy] * g_size) + dx_lo[dy] + 1;
-        pass[dy].width = dx_hi[dy] - dx_lo[dy] + 1;
         pass[dy].base = rel_index(0, (y + dy) / step - cy) * slot_stride;
         const size_t row = ((y + dy) % ring_rows) * row_len + max_dx;
         pass[dy].ends_lo = ends_from.data() + row + dx_lo[dy];
@@ -513,14 +512,14 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
           const int begin1 = runs.begin[r1], end1 = runs.end[r1];
           // The scratch row of r1's label and cell column.
           const int32_t arow = runs.label[r1] * n - cx * slot_stride;
-          // F_{n1,.} shifted by run1's end: count = f1[lo] - f1[lo + hi - lo + 1],
-          // lo = f_lo + f_offset.
+          // The G index of a candidate: g1 + the row's g_lo + the candidate's
+          // f_offset (n2 * f_stride - (end2 + 1)).
           const int32_t g1 = static_cast<int32_t>((end1 - begin1 + 1) * f_slice) + f_origin + end1;
           // Pass 1: per row, the candidates' pass 2 operands from their
           // consecutive run data, in whole blocks of kBlock (vector loads and
           // stores; the surplus is overwritten or ignored): one block without
-          // a data-dependent branch, rarely more. Pass 2 then needs no per-row
-          // or per-run lookups besides the bin.
+          // a data-dependent branch, rarely more. Pass 2 then needs one
+          // table look-up per pair.
           int32_t num_pending = 0;
           for (int dy = 0; dy < dy_end; ++dy) {
             // Candidates: the runs of row y + dy meeting [begin + lo, end + hi].
