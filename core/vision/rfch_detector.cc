@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -12,6 +13,10 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace seekmap::vision {
 namespace {
@@ -418,12 +423,18 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   runs.Resize(static_cast<size_t>(x_end) * y_end / 4 + x_end + kBlock);
   // Each row's entries run from x = -max_dx to x_end + max_dx, so that the
   // candidate look-ups below need no clamp at the image's sides.
-  const size_t row_len = static_cast<size_t>(x_end) + 1 + 2 * max_dx;
+  // The right padding also takes the surplus of the fixed-width fills below.
+  const size_t row_len = static_cast<size_t>(x_end) + 1 + max_dx + std::max(max_dx, kMaxRunPx);
   const int ring_rows = step + max_dy;
   std::vector<int32_t> ends_from(row_len * ring_rows), starts_from(row_len * ring_rows);
   int rows_built = 0;
+  // A copy of the row with kMaxRunPx sentinels (no label) after x_end, so
+  // that a run's end is found with one 16-label comparison.
+  std::vector<int16_t> row_copy(static_cast<size_t>(x_end) + kMaxRunPx, INT16_MIN);
   auto build_row = [&](int y) {
-    const int16_t* row = labels.labels.data() + static_cast<size_t>(y) * labels.width;
+    std::copy_n(labels.labels.data() + static_cast<size_t>(y) * labels.width, x_end,
+                row_copy.data());
+    const int16_t* row = row_copy.data();
     int32_t* ef = ends_from.data() + (y % ring_rows) * row_len + max_dx;
     int32_t* sf = starts_from.data() + (y % ring_rows) * row_len + max_dx;
     // A row adds at most x_end runs.
@@ -434,9 +445,20 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
       const int cell_end = (cx + 1) * step;
       for (int x = cx * step; x < cell_end;) {
         const int a = row[x];
-        int e = x + 1;
         const int run_end = std::min(cell_end, x + max_run);
+#if defined(__SSE2__)
+        static_assert(kMaxRunPx == 16, "one 16-label comparison");
+        const __m128i va = _mm_set1_epi16(static_cast<int16_t>(a));
+        const __m128i* p = reinterpret_cast<const __m128i*>(row + x);
+        const uint32_t differs = ~static_cast<uint32_t>(_mm_movemask_epi8(_mm_packs_epi16(
+                                     _mm_cmpeq_epi16(_mm_loadu_si128(p), va),
+                                     _mm_cmpeq_epi16(_mm_loadu_si128(p + 1), va)))) &
+                                 0xffffu;
+        const int e = std::min(run_end, x + (differs != 0 ? __builtin_ctz(differs) : kMaxRunPx));
+#else
+        int e = x + 1;
         while (e < run_end && row[e] == a) ++e;
+#endif
         const int32_t index = num_runs;
         if (a >= 0) {
           runs.begin[index] = x;
@@ -446,10 +468,15 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
           runs.cell_label[index] = cx * slot_stride + a;
           ++num_runs;
         }
-        for (int i = x; i < e; ++i) {
-          ef[i] = index;
-          sf[i] = index + (a >= 0 && i > x ? 1 : 0);
+        // A run is at most kMaxRunPx long: fill that many entries (vector
+        // stores, no loop on the run's length); the next run overwrites
+        // the surplus, the padding takes it at the row's end.
+        const int32_t after = index + (a >= 0 ? 1 : 0);
+        for (int i = 0; i < kMaxRunPx; ++i) {
+          ef[x + i] = index;
+          sf[x + i] = after;
         }
+        sf[x] = index;
         x = e;
       }
     }
