@@ -9,7 +9,8 @@ add_library(seekmap_navgraph STATIC
   room_partition.cc
   segment_rooms.cc
   wall_frame.cc
-  wall_gaps.cc)
+  wall_gaps.cc
+  wall_layout.cc)
 target_include_directories(seekmap_navgraph PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seekmap_navgraph
   PUBLIC seekmap_sensors Eigen3::Eigen absl::status absl::statusor absl::flat_hash_map
@@ -25,5 +26,6 @@ if(SEEKMAP_BUILD_TESTS)
       segment_rooms_test.cc
       wall_frame_test.cc
       wall_gaps_test.cc
+      wall_layout_test.cc
     LIBS seekmap_navgraph)
 endif()

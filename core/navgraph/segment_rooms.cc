@@ -136,6 +136,16 @@ RoomSegmentation SegmentRooms(const OccupancyGrid& grid, NavGraph graph,
         area_options.min_wall_room_m2 = options.wall_gap_rooms_m2;
       }
     }
+    if (options.layout_rooms_m2 > 0.0) {
+      out.layout_cuts = frame.ToMap(FindWallLayout(frame.grid(), options.layout).cuts);
+      area_options.wall_cuts.insert(area_options.wall_cuts.end(), out.layout_cuts.begin(),
+                                    out.layout_cuts.end());
+      // One piece size for both kinds of wall cut: the smaller one asked for.
+      area_options.min_wall_room_m2 =
+          options.wall_gaps && options.wall_gap_rooms_m2 > 0.0
+              ? std::min(options.wall_gap_rooms_m2, options.layout_rooms_m2)
+              : options.layout_rooms_m2;
+    }
     // 3. Laser doors one can walk around with all cuts in place.
     if (options.refute_unseparating_doors) {
       out.map_refuted_doors += RefuteDoorsNotSeparating(grid, separation_options, &graph);

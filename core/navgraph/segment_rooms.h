@@ -9,7 +9,8 @@
 //      its walls are axis-aligned, when they are not): FindGridDoorways,
 //      appended to the area options' map_door_cuts; FindWallGaps (gaps of
 //      broken walls), cuts for step 3 only, and with wall_gap_rooms_m2 > 0
-//      also RoomAreaOptions::wall_cuts;
+//      also RoomAreaOptions::wall_cuts; FindWallLayout (the walls' layout),
+//      whose rooms' common edges with layout_rooms_m2 > 0 are wall_cuts too;
 //   3. RefuteDoorsNotSeparating with all cuts and the wall gaps in place;
 //   4. PartitionRooms(graph, previous): graph rooms, stable ids;
 //   5. AssignRoomAreas: areas, and extra rooms (cut off by the cues, or free
@@ -40,6 +41,7 @@
 #include "core/navgraph/room_areas.h"
 #include "core/navgraph/room_partition.h"
 #include "core/navgraph/wall_gaps.h"
+#include "core/navgraph/wall_layout.h"
 
 namespace seekmap::navgraph {
 
@@ -58,6 +60,11 @@ struct RoomSegmentationOptions {
   bool wall_gaps = true;
   WallGapOptions wall_gap;
   double wall_gap_rooms_m2 = 8.0;
+  // With map cues: FindWallLayout, whose rooms' common edges also split
+  // rooms (RoomAreaOptions::wall_cuts) into pieces of at least
+  // layout_rooms_m2 (0: off). Default 8 square metres (docs/navgraph.md).
+  WallLayoutOptions layout;
+  double layout_rooms_m2 = 8.0;
   // Area options; the cut sources append to a copy of its map_door_cuts.
   RoomAreaOptions areas;
 };
@@ -75,6 +82,8 @@ struct RoomSegmentation {
   // (DominantWallAngle; radians).
   std::vector<DoorCut> wall_gaps;
   double wall_angle_rad = 0.0;
+  // Cuts from FindWallLayout (map frame).
+  std::vector<DoorCut> layout_cuts;
   // All cuts used for the areas (options.areas.map_door_cuts + sources).
   std::vector<DoorCut> map_door_cuts;
 };

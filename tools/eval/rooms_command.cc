@@ -113,6 +113,8 @@ absl::StatusOr<SimulatedRoomsResult> RunSimulatedRooms(const SimulatedRoomsOptio
   segmentation_options.wall_gaps = options.wall_gaps;
   segmentation_options.wall_gap = options.wall_gap;
   segmentation_options.wall_gap_rooms_m2 = options.wall_gap_rooms_m2;
+  segmentation_options.layout = options.layout;
+  segmentation_options.layout_rooms_m2 = options.layout_rooms_m2;
   // One-shot: no previous areas, so the extra rooms keep the ids right after
   // the graph rooms' (the label image's values).
   navgraph::RoomSegmentation segmentation = navgraph::SegmentRooms(
@@ -124,6 +126,7 @@ absl::StatusOr<SimulatedRoomsResult> RunSimulatedRooms(const SimulatedRoomsOptio
   result.map_refuted_doors = segmentation.map_refuted_doors;
   result.map_doorways = segmentation.map_doorways;
   result.wall_gap_cuts = static_cast<int>(segmentation.wall_gaps.size());
+  result.layout_cuts = static_cast<int>(segmentation.layout_cuts.size());
   result.wall_gaps = segmentation.wall_gaps;
   result.wall_angle_rad = segmentation.wall_angle_rad;
 
@@ -229,6 +232,11 @@ std::string RoomsUsage() {
          "                             (default 8; 0: off)\n"
          "  --wall-min-length M, --wall-min-fill F, --wall-max-gap M, --wall-band N,\n"
          "  --wall-side N              wall-gap parameters (core/navgraph/wall_gaps.h)\n"
+         "  --layout-rooms M2          split rooms where the walls' layout separates them\n"
+         "                             into pieces >= M2 (default 8; 0: off)\n"
+         "  --layout-min-length M, --layout-max-gap M, --layout-min-fill F,\n"
+         "  --layout-merge M, --layout-min-cover F\n"
+         "                             wall-layout parameters (core/navgraph/wall_layout.h)\n"
          "\n"
          "Prints rooms, doors, nodes, tour length and time. Exit status: 0 ok, 1 the map\n"
          "cannot be read or the label image not written, 2 usage.\n";
@@ -288,7 +296,10 @@ int RunRooms(int argc, char** argv) {
     } else if (arg == "--no-wall-gaps") {
       options.wall_gaps = false;
     } else if (arg == "--wall-min-length" || arg == "--wall-min-fill" || arg == "--wall-max-gap" ||
-               arg == "--wall-band" || arg == "--wall-side" || arg == "--wall-gap-rooms") {
+               arg == "--wall-band" || arg == "--wall-side" || arg == "--wall-gap-rooms" ||
+               arg == "--layout-rooms" || arg == "--layout-min-length" ||
+               arg == "--layout-max-gap" || arg == "--layout-min-fill" || arg == "--layout-merge" ||
+               arg == "--layout-min-cover") {
       double v = 0;
       if (!value(&text) || !ParseDouble(text, &v) || !(v >= 0.0)) {
         return UsageError(std::string(arg) + " needs a number >= 0");
@@ -299,6 +310,12 @@ int RunRooms(int argc, char** argv) {
       if (arg == "--wall-band") options.wall_gap.band_cells = static_cast<int>(v);
       if (arg == "--wall-side") options.wall_gap.side_cells = static_cast<int>(v);
       if (arg == "--wall-gap-rooms") options.wall_gap_rooms_m2 = v;
+      if (arg == "--layout-rooms") options.layout_rooms_m2 = v;
+      if (arg == "--layout-min-length") options.layout.min_length_m = v;
+      if (arg == "--layout-max-gap") options.layout.max_gap_m = v;
+      if (arg == "--layout-min-fill") options.layout.min_fill = v;
+      if (arg == "--layout-merge") options.layout.merge_m = v;
+      if (arg == "--layout-min-cover") options.layout.min_cover = v;
     } else if (arg == "--no-separation-test") {
       options.refute_unseparating_doors = false;
     } else if (arg == "--no-map-cues") {
@@ -343,6 +360,7 @@ int RunRooms(int argc, char** argv) {
               result->doors, result->false_doors, result->map_refuted_doors, result->map_doorways);
   std::printf("wall gaps:    %d cuts (walls at %.1f deg to the map axes)\n", result->wall_gap_cuts,
               result->wall_angle_rad * 180.0 / M_PI);
+  std::printf("wall layout:  %d cuts\n", result->layout_cuts);
   std::printf("nodes:        %d (edges %d)\n", result->nodes, result->edges);
   std::printf("tour:         %.1f m, %.1f simulated s, finished %s, coverage %.1f %%\n",
               result->tour_length_m, result->sim_time_s, result->tour_finished ? "yes" : "no",

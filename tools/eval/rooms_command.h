@@ -13,6 +13,7 @@
 #include "core/navgraph/nav_graph_builder.h"
 #include "core/navgraph/room_areas.h"
 #include "core/navgraph/wall_gaps.h"
+#include "core/navgraph/wall_layout.h"
 #include "opencv2/core/mat.hpp"
 
 namespace seekmap::eval {
@@ -41,6 +42,8 @@ struct SimulatedRoomsOptions {
   // With wall gaps: > 0 also splits rooms at them into pieces of at least
   // this many square metres (RoomAreaOptions::wall_cuts). Default 8; 0 = off.
   double wall_gap_rooms_m2 = 8.0;
+  navgraph::WallLayoutOptions layout;
+  double layout_rooms_m2 = 8.0;
   double min_cue_room_m2 = navgraph::RoomAreaOptions().min_cue_room_m2;
 };
 
@@ -55,6 +58,7 @@ struct SimulatedRoomsResult {
   int false_doors = 0;
   int map_doorways = 0;
   int wall_gap_cuts = 0;
+  int layout_cuts = 0;          // FindWallLayout's (wall_layout.h)
   double wall_angle_rad = 0.0;  // navgraph::DominantWallAngle of the grid
   int map_refuted_doors = 0;    // laser doors whose jambs are not walls
   int nodes = 0;

@@ -81,12 +81,23 @@ INSTANTIATE_TEST_SUITE_P(Ipa, RoomsEvalTest,
                                   (info.param.map_cues ? "_combined" : "_seed_only");
                          });
 
-// A real cluttered SLAM map with broken walls (ROSE2 dev set), scored as
+// Real cluttered SLAM maps with broken walls (ROSE2 dev set), scored as
 // `seekmap-eval rooms-score --format rose2` does. Measured (seed 1,
-// Release): map15 86.1 / 90.0 % with the wall-gap cue, 62.9 / 93.5 %
-// without it (--no-wall-gaps).
-TEST(RoomsEvalRose2Test, Map15ScoresAboveTheBound) {
-  const std::string dir = DataRoot() + "/rooms/rose2_dev/full/map15";
+// Release), precision / recall mean %: map15 88.7 / 89.7 with the wall
+// layout, 86.1 / 90.0 without it (--layout-rooms 0), 62.9 / 93.5 without the
+// wall gaps either; freiburg_building79 96.9 / 82.5 with the layout, 95.9 /
+// 82.5 without it. Both precision bounds fail without the layout.
+struct Rose2Case {
+  const char* map;
+  double min_precision;
+  double min_recall;
+};
+
+class RoomsEvalRose2Test : public testing::TestWithParam<Rose2Case> {};
+
+TEST_P(RoomsEvalRose2Test, ScoresAboveTheBound) {
+  const Rose2Case& c = GetParam();
+  const std::string dir = DataRoot() + "/rooms/rose2_dev/full/" + c.map;
   if (!std::filesystem::exists(dir + "/input_binary.png")) {
     GTEST_SKIP() << "SKIPPED: ROSE2 room data not found at " << dir << " (set SEEKMAP_DATA)";
   }
@@ -103,12 +114,19 @@ TEST(RoomsEvalRose2Test, Map15ScoresAboveTheBound) {
   metric.max_dropped_segment_area_px = 0;  // as rooms-score --format rose2
   absl::StatusOr<rooms::SegmentationScores> scores = rooms::ScoreSegmentation(*labels, *gt, metric);
   ASSERT_TRUE(scores.ok()) << scores.status();
-  std::cout << "[rooms] rose2 map15 (graph + map cues): precision "
+  std::cout << "[rooms] rose2 " << c.map << " (graph + map cues): precision "
             << 100.0 * scores->precision_mean << " %, recall " << 100.0 * scores->recall_mean
             << " %, wall gap cuts " << result->wall_gap_cuts << "\n";
-  EXPECT_GE(scores->precision_mean, 0.79);
-  EXPECT_GE(scores->recall_mean, 0.89);
+  EXPECT_GE(scores->precision_mean, c.min_precision);
+  EXPECT_GE(scores->recall_mean, c.min_recall);
 }
+
+INSTANTIATE_TEST_SUITE_P(Rose2, RoomsEvalRose2Test,
+                         testing::Values(Rose2Case{"map15", 0.87, 0.89},
+                                         Rose2Case{"freiburg_building79", 0.963, 0.81}),
+                         [](const testing::TestParamInfo<Rose2Case>& info) {
+                           return std::string(info.param.map);
+                         });
 
 }  // namespace
 }  // namespace seekmap::eval
