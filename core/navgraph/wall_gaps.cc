@@ -4,6 +4,8 @@
 #include <cmath>
 #include <vector>
 
+#include "core/navgraph/line_scan.h"
+
 namespace seekmap::navgraph {
 namespace {
 
@@ -39,48 +41,21 @@ std::vector<Run> FindGapRuns(int len_u, int len_v, FreeFn free, const WallGapOpt
       for (int dv = -b; dv <= b && !any; ++dv) any = !free(u, v + dv);
       occ[u] = (any && side_free(u, v + b, 1) && side_free(u, v - b, -1)) ? 1 : 0;
     }
-    int u = 0;
-    while (u < len_u) {
-      if (!occ[u]) {
-        ++u;
-        continue;
-      }
-      // A line from occupied cell u: extend over gaps of at most max_gap.
-      const int start = u;
-      int last = u, filled = 0;
-      int k = u;
-      while (k < len_u) {
-        if (occ[k]) {
-          int e = k;
-          while (e + 1 < len_u && occ[e + 1]) ++e;
-          filled += e - k + 1;
-          last = e;
-          k = e + 1;
-          continue;
-        }
-        int g = k;
-        while (g < len_u && !occ[g]) ++g;
-        if (g >= len_u || g - k > max_gap) break;
-        k = g;
-      }
-      const int length = last - start + 1;
-      if (length >= min_len && filled >= o.min_fill * length) {
-        for (int dv = -b; dv <= b; ++dv) {
-          int x = start;
-          while (x <= last) {
-            if (!free(x, v + dv)) {
-              ++x;
-              continue;
-            }
-            int e = x;
-            while (e + 1 <= last && free(e + 1, v + dv)) ++e;
-            runs.push_back({v + dv, x, e});
-            x = e + 1;
+    ScanLines(occ, max_gap, min_len, o.min_fill, [&](int start, int last) {
+      for (int dv = -b; dv <= b; ++dv) {
+        int x = start;
+        while (x <= last) {
+          if (!free(x, v + dv)) {
+            ++x;
+            continue;
           }
+          int e = x;
+          while (e + 1 <= last && free(e + 1, v + dv)) ++e;
+          runs.push_back({v + dv, x, e});
+          x = e + 1;
         }
       }
-      u = last + 1;
-    }
+    });
   }
   return runs;
 }

@@ -2,64 +2,17 @@
 
 #include <vector>
 
+#include "core/navgraph/grid_test_util.h"
 #include "gtest/gtest.h"
 
 namespace seekmap::navgraph {
 namespace {
 
+using testing::Block;
+using testing::Components;
+
 // 8 x 4 m at 0.05 m, outer walls two cells thick.
-OccupancyGrid EmptyGrid() {
-  OccupancyGrid g;
-  g.width = 160;
-  g.height = 80;
-  g.resolution_m = 0.05;
-  g.free.assign(static_cast<size_t>(g.width) * g.height, 1);
-  for (int y = 0; y < g.height; ++y) {
-    for (int x = 0; x < g.width; ++x) {
-      if (x < 2 || y < 2 || x >= g.width - 2 || y >= g.height - 2) g.free[y * g.width + x] = 0;
-    }
-  }
-  return g;
-}
-
-void Block(OccupancyGrid* g, int x0, int y0, int x1, int y1) {
-  for (int y = y0; y <= y1; ++y) {
-    for (int x = x0; x <= x1; ++x) g->free[y * g->width + x] = 0;
-  }
-}
-
-// Free components with the cuts' cells blocked, 4-connected.
-int Components(OccupancyGrid g, const std::vector<DoorCut>& cuts) {
-  for (const DoorCut& c : cuts) {
-    const Eigen::Vector2d d = c.b - c.a;
-    const int steps = static_cast<int>(d.norm() / (g.resolution_m / 3)) + 1;
-    for (int s = 0; s <= steps; ++s) {
-      const Eigen::Vector2d q = c.a + d * (static_cast<double>(s) / steps);
-      const int cx = g.CellX(q.x()), cy = g.CellY(q.y());
-      if (g.InBounds(cx, cy)) g.free[cy * g.width + cx] = 0;
-    }
-  }
-  std::vector<int> seen(g.free.size(), 0), stack;
-  int count = 0;
-  for (size_t s = 0; s < g.free.size(); ++s) {
-    if (!g.free[s] || seen[s]) continue;
-    ++count;
-    seen[s] = 1;
-    stack.assign(1, static_cast<int>(s));
-    while (!stack.empty()) {
-      const int i = stack.back();
-      stack.pop_back();
-      const int x = i % g.width, y = i / g.width;
-      const int nb[4][2] = {{x + 1, y}, {x - 1, y}, {x, y + 1}, {x, y - 1}};
-      for (const auto& n : nb) {
-        if (!g.IsFree(n[0], n[1]) || seen[n[1] * g.width + n[0]]) continue;
-        seen[n[1] * g.width + n[0]] = 1;
-        stack.push_back(n[1] * g.width + n[0]);
-      }
-    }
-  }
-  return count;
-}
+OccupancyGrid EmptyGrid() { return testing::WalledGrid(160, 80); }
 
 TEST(WallGapsTest, BrokenWallIsClosed) {
   OccupancyGrid g = EmptyGrid();

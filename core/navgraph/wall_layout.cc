@@ -7,6 +7,8 @@
 #include <numeric>
 #include <utility>
 
+#include "core/navgraph/line_scan.h"
+
 namespace seekmap::navgraph {
 namespace {
 
@@ -19,9 +21,7 @@ struct Line {
   int Length() const { return end - begin + 1; }
 };
 
-// face(u, v): u along the line, v the line index. A line runs from a face
-// cell to a face cell with no break longer than max_gap, is at least
-// min_len long and at least min_fill face.
+// face(u, v): u along the line, v the line index; lines as ScanLines.
 template <typename FaceFn>
 std::vector<Line> FindLines(int len_u, int len_v, FaceFn face, int max_gap, int min_len,
                             double min_fill) {
@@ -29,29 +29,9 @@ std::vector<Line> FindLines(int len_u, int len_v, FaceFn face, int max_gap, int 
   std::vector<uint8_t> f(len_u);
   for (int v = 0; v < len_v; ++v) {
     for (int u = 0; u < len_u; ++u) f[u] = face(u, v) ? 1 : 0;
-    int u = 0;
-    while (u < len_u) {
-      if (!f[u]) {
-        ++u;
-        continue;
-      }
-      const int start = u;
-      int last = u, filled = 0, k = u;
-      while (k < len_u) {
-        if (f[k]) {
-          ++filled;
-          last = k++;
-          continue;
-        }
-        int g = k;
-        while (g < len_u && !f[g]) ++g;
-        if (g >= len_u || g - k > max_gap) break;
-        k = g;
-      }
-      const int length = last - start + 1;
-      if (length >= min_len && filled >= min_fill * length) out.push_back({v, start, last});
-      u = last + 1;
-    }
+    ScanLines(f, max_gap, min_len, min_fill, [&](int start, int last) {
+      out.push_back({v, start, last});
+    });
   }
   return out;
 }

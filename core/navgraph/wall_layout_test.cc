@@ -1,64 +1,23 @@
 #include "core/navgraph/wall_layout.h"
 
+#include <algorithm>
 #include <vector>
 
+#include "core/navgraph/grid_test_util.h"
 #include "gtest/gtest.h"
 
 namespace seekmap::navgraph {
 namespace {
 
-// w x h cells at 0.05 m, outer walls two cells thick, the rest free.
-OccupancyGrid Box(int w, int h) {
-  OccupancyGrid g;
-  g.width = w;
-  g.height = h;
-  g.resolution_m = 0.05;
-  g.free.assign(static_cast<size_t>(w) * h, 1);
-  for (int y = 0; y < h; ++y) {
-    for (int x = 0; x < w; ++x) {
-      if (x < 2 || y < 2 || x >= w - 2 || y >= h - 2) g.free[y * w + x] = 0;
-    }
-  }
-  return g;
-}
+using testing::Block;
+using testing::Components;
 
-void Block(OccupancyGrid* g, int x0, int y0, int x1, int y1) {
-  for (int y = y0; y <= y1; ++y) {
-    for (int x = x0; x <= x1; ++x) g->free[y * g->width + x] = 0;
-  }
-}
+OccupancyGrid Box(int w, int h) { return testing::WalledGrid(w, h); }
 
-// Free components with the cuts' cells blocked, 4-connected.
-int Components(OccupancyGrid g, const std::vector<DoorCut>& cuts) {
-  for (const DoorCut& c : cuts) {
-    const Eigen::Vector2d d = c.b - c.a;
-    const int steps = static_cast<int>(d.norm() / (g.resolution_m / 3)) + 1;
-    for (int s = 0; s <= steps; ++s) {
-      const Eigen::Vector2d q = c.a + d * (static_cast<double>(s) / steps);
-      const int cx = g.CellX(q.x()), cy = g.CellY(q.y());
-      if (g.InBounds(cx, cy)) g.free[cy * g.width + cx] = 0;
-    }
-  }
-  std::vector<int> seen(g.free.size(), 0), stack;
-  int count = 0;
-  for (size_t s = 0; s < g.free.size(); ++s) {
-    if (!g.free[s] || seen[s]) continue;
-    ++count;
-    seen[s] = 1;
-    stack.assign(1, static_cast<int>(s));
-    while (!stack.empty()) {
-      const int i = stack.back();
-      stack.pop_back();
-      const int x = i % g.width, y = i / g.width;
-      const int nb[4][2] = {{x + 1, y}, {x - 1, y}, {x, y + 1}, {x, y - 1}};
-      for (const auto& n : nb) {
-        if (!g.IsFree(n[0], n[1]) || seen[n[1] * g.width + n[0]]) continue;
-        seen[n[1] * g.width + n[0]] = 1;
-        stack.push_back(n[1] * g.width + n[0]);
-      }
-    }
-  }
-  return count;
+int LayoutRooms(const WallLayout& layout) {
+  int rooms = 0;
+  for (int32_t r : layout.room) rooms = std::max(rooms, r + 1);
+  return rooms;
 }
 
 // Two 6 x 7 m rooms side by side; the wall between them (two cells thick,
@@ -71,9 +30,7 @@ TEST(WallLayoutTest, ADoorInALongWallSeparatesTwoRooms) {
   for (int y = 100; y < 112; ++y) g.free[y * g.width + 121] = g.free[y * g.width + 122] = 1;
   ASSERT_EQ(Components(g, {}), 1);
   const WallLayout layout = FindWallLayout(g);
-  int rooms = 0;
-  for (int32_t r : layout.room) rooms = std::max(rooms, r + 1);
-  EXPECT_EQ(rooms, 2);
+  EXPECT_EQ(LayoutRooms(layout), 2);
   ASSERT_FALSE(layout.cuts.empty());
   EXPECT_EQ(Components(g, layout.cuts), 2);
 }
@@ -88,9 +45,7 @@ TEST(WallLayoutTest, FurnitureDoesNotSplitARoom) {
   Block(&g, 150, 20, 156, 26);  // chairs
   Block(&g, 160, 100, 166, 106);
   const WallLayout layout = FindWallLayout(g);
-  int rooms = 0;
-  for (int32_t r : layout.room) rooms = std::max(rooms, r + 1);
-  EXPECT_EQ(rooms, 1);
+  EXPECT_EQ(LayoutRooms(layout), 1);
   EXPECT_TRUE(layout.cuts.empty());
 }
 
@@ -101,9 +56,7 @@ TEST(WallLayoutTest, AWideOpeningWithShortStubsIsNoWall) {
   Block(&g, 121, 0, 122, 40);     // 2 m stub from the top wall
   Block(&g, 121, 103, 122, 143);  // 2 m stub from the bottom wall
   const WallLayout layout = FindWallLayout(g);
-  int rooms = 0;
-  for (int32_t r : layout.room) rooms = std::max(rooms, r + 1);
-  EXPECT_EQ(rooms, 1);
+  EXPECT_EQ(LayoutRooms(layout), 1);
   EXPECT_TRUE(layout.cuts.empty());
 }
 
