@@ -101,13 +101,18 @@ float MatchPresent(const std::vector<float>& model, const float* weights, int32_
   return s;
 }
 
-// ComputeVotes' scratch: relative cell offsets times the slots per offset
-// (a power of two >= N^2).
+// log2 of ComputeVotes' slots per relative cell offset: the smallest power
+// of two >= N^2 (one slot per ordered label pair).
+int SlotShift(int num_labels) {
+  int shift = 0;
+  while ((int64_t{1} << shift) < static_cast<int64_t>(num_labels) * num_labels) ++shift;
+  return shift;
+}
+
+// ComputeVotes' scratch: relative cell offsets times the slots per offset.
 int64_t VoteScratchSlots(int num_labels, int d_max_px, int step_px) {
   const int64_t reach = (d_max_px + step_px - 1) / step_px;
-  int64_t stride = 1;
-  while (stride < static_cast<int64_t>(num_labels) * num_labels) stride *= 2;
-  return (reach + 1) * (2 * reach + 1) * stride;
+  return (reach + 1) * (2 * reach + 1) * (int64_t{1} << SlotShift(num_labels));
 }
 constexpr int64_t kMaxVoteScratchSlots = int64_t{1} << 28;
 
@@ -382,8 +387,7 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   // pairs that are not counted go to the trash bin nbins. touched: the
   // slots in order of their first addition since the last flush (appended
   // always, kept when the slot was 0), so the flush visits only those.
-  int slot_shift = 0;
-  while ((1 << slot_shift) < n * n) ++slot_shift;
+  const int slot_shift = SlotShift(n);
   const int slot_stride = 1 << slot_shift, trash = nbins;
   // Slots are int32 indices (CheckVoteScratch).
   if (VoteScratchSlots(n, model.d_max_px, step) > kMaxVoteScratchSlots) {
