@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <map>
+#include <utility>
 #include <vector>
 
 #include "absl/container/flat_hash_map.h"
+#include "core/navgraph/check.h"
 #include "opencv2/core.hpp"
 #include "opencv2/imgproc.hpp"
 
@@ -14,6 +17,20 @@ namespace {
 
 constexpr int kDx4[4] = {1, -1, 0, 0};
 constexpr int kDy4[4] = {0, 0, 1, -1};
+
+// Per cell (row = grid row), the Euclidean distance in cells from a free
+// cell to the nearest cell that is not free, the grid's border counting as
+// not free; 0 on cells that are not free.
+cv::Mat Clearance(const OccupancyGrid& grid) {
+  cv::Mat free(grid.height + 2, grid.width + 2, CV_8U, cv::Scalar(0));
+  for (int y = 0; y < grid.height; ++y) {
+    uint8_t* row = free.ptr<uint8_t>(y + 1);
+    for (int x = 0; x < grid.width; ++x) row[x + 1] = grid.free[y * grid.width + x] ? 255 : 0;
+  }
+  cv::Mat dist;
+  cv::distanceTransform(free, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  return dist(cv::Rect(1, 1, grid.width, grid.height)).clone();
+}
 
 // Marks the free cells from `centre` along +-`dir` up to the first occupied
 // cell (or max_len) in `cut`.
@@ -181,6 +198,39 @@ int RefuteDoorsNotSeparating(const OccupancyGrid& grid, const RoomAreaOptions& o
   return refuted;
 }
 
+void ComputeRoomPolygons(const OccupancyGrid& grid, double tolerance_m, RoomAreas* areas) {
+  const int w = grid.width, h = grid.height;
+  areas->polygons.clear();
+  if (w == 0 || h == 0) return;
+  absl::flat_hash_map<int32_t, int> seen;
+  std::vector<int32_t> ids;
+  for (int32_t v : areas->labels) {
+    if (v > 0 && seen.emplace(v, 0).second) ids.push_back(v);
+  }
+  std::sort(ids.begin(), ids.end());
+  cv::Mat mask(h, w, CV_8U);
+  const double eps_px = tolerance_m / grid.resolution_m;
+  for (int32_t id : ids) {
+    for (int y = 0; y < h; ++y) {
+      uint8_t* row = mask.ptr<uint8_t>(y);
+      for (int x = 0; x < w; ++x) row[x] = areas->labels[y * w + x] == id ? 255 : 0;
+    }
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+    for (const std::vector<cv::Point>& contour : contours) {
+      std::vector<cv::Point> simple;
+      cv::approxPolyDP(contour, simple, eps_px, true);
+      RoomPolygon polygon;
+      polygon.room = RoomId(id);
+      for (const cv::Point& p : simple) {
+        polygon.vertices_m.emplace_back(grid.origin_x_m + (p.x + 0.5) * grid.resolution_m,
+                                        grid.origin_y_m + (p.y + 0.5) * grid.resolution_m);
+      }
+      areas->polygons.push_back(std::move(polygon));
+    }
+  }
+}
+
 RoomAreas AssignRoomAreas(const OccupancyGrid& grid, const NavGraph& graph,
                           const RoomPartition& partition, const RoomAreaOptions& options) {
   const int w = grid.width, h = grid.height;
@@ -317,6 +367,7 @@ RoomAreas AssignRoomAreas(const OccupancyGrid& grid, const NavGraph& graph,
     for (const Room& r : partition.rooms) next_id = std::max(next_id, r.id.value + 1);
     for (RoomId r : out.extra_rooms) next_id = std::max(next_id, r.value + 1);
     std::vector<int> component;
+    cv::Mat clearance;  // computed on first need
     for (size_t s = 0; s < n; ++s) {
       if (!grid.free[s] || out.labels[s] != 0) continue;
       component.assign(1, static_cast<int>(s));
@@ -331,42 +382,147 @@ RoomAreas AssignRoomAreas(const OccupancyGrid& grid, const NavGraph& graph,
           component.push_back(ny * w + nx);
         }
       }
-      const bool keep = static_cast<int64_t>(component.size()) >= options.min_extra_room_cells;
+      bool keep = static_cast<int64_t>(component.size()) >= options.min_extra_room_cells;
+      if (keep && options.min_extra_room_clearance_m > 0.0) {
+        if (clearance.empty()) clearance = Clearance(grid);
+        const float need =
+            static_cast<float>(options.min_extra_room_clearance_m / grid.resolution_m);
+        keep = std::any_of(component.begin(), component.end(),
+                           [&](int i) { return clearance.at<float>(i / w, i % w) >= need; });
+      }
       if (keep) out.extra_rooms.push_back(RoomId(next_id));
       for (int i : component) out.labels[i] = keep ? next_id : 0;
       if (keep) ++next_id;
     }
   }
 
-  // Polygons.
-  absl::flat_hash_map<int32_t, int> seen;
-  std::vector<int32_t> ids;
-  for (int32_t v : out.labels) {
-    if (v > 0 && seen.emplace(v, 0).second) ids.push_back(v);
-  }
-  std::sort(ids.begin(), ids.end());
-  cv::Mat mask(h, w, CV_8U);
-  const double eps_px = options.polygon_tolerance_m / grid.resolution_m;
-  for (int32_t id : ids) {
-    for (int y = 0; y < h; ++y) {
-      uint8_t* row = mask.ptr<uint8_t>(y);
-      for (int x = 0; x < w; ++x) row[x] = out.labels[y * w + x] == id ? 255 : 0;
-    }
-    std::vector<std::vector<cv::Point>> contours;
-    cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
-    for (const std::vector<cv::Point>& contour : contours) {
-      std::vector<cv::Point> simple;
-      cv::approxPolyDP(contour, simple, eps_px, true);
-      RoomPolygon polygon;
-      polygon.room = RoomId(id);
-      for (const cv::Point& p : simple) {
-        polygon.vertices_m.emplace_back(grid.origin_x_m + (p.x + 0.5) * grid.resolution_m,
-                                        grid.origin_y_m + (p.y + 0.5) * grid.resolution_m);
-      }
-      out.polygons.push_back(std::move(polygon));
-    }
-  }
+  ComputeRoomPolygons(grid, options.polygon_tolerance_m, &out);
   return out;
+}
+
+int MergeRoomsTouchingInTheOpen(const OccupancyGrid& grid, const std::vector<uint8_t>& cut,
+                                const std::vector<int32_t>* region, double min_open_m,
+                                double polygon_tolerance_m, NavGraph* graph,
+                                RoomPartition* partition, RoomAreas* areas) {
+  const int w = grid.width, h = grid.height;
+  const size_t n = static_cast<size_t>(w) * h;
+  NAVGRAPH_CHECK(areas->labels.size() == n && cut.size() == n,
+                 "grid, cut and areas differ in size");
+  NAVGRAPH_CHECK(region == nullptr || region->size() == n, "region and grid differ in size");
+  if (n == 0 || min_open_m <= 0.0) return 0;
+  const int64_t min_edges = static_cast<int64_t>(std::ceil(min_open_m / grid.resolution_m - 1e-9));
+  // Union-find over room ids; the root of a set is its smallest id.
+  absl::flat_hash_map<int32_t, int32_t> parent;
+  auto find = [&](int32_t v) {
+    int32_t root = v;
+    for (auto it = parent.find(root); it != parent.end() && it->second != root;
+         it = parent.find(root)) {
+      root = it->second;
+    }
+    for (auto it = parent.find(v); it != parent.end() && it->second != root; it = parent.find(v)) {
+      v = std::exchange(it->second, root);
+    }
+    return root;
+  };
+  std::vector<int32_t> labels = areas->labels;
+  int merged = 0;
+  for (bool changed = true; changed;) {
+    changed = false;
+    absl::flat_hash_map<int64_t, int64_t> open;  // (smaller, larger) -> edges
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        const size_t i = static_cast<size_t>(y) * w + x;
+        const int32_t a = labels[i];
+        if (a <= 0 || cut[i]) continue;
+        for (const size_t j : {i + 1, i + w}) {
+          if ((j == i + 1 && x + 1 >= w) || (j == i + w && y + 1 >= h)) continue;
+          const int32_t b = labels[j];
+          if (b <= 0 || b == a || cut[j]) continue;
+          if (region != nullptr && ((*region)[i] < 0 || (*region)[i] != (*region)[j])) continue;
+          ++open[(static_cast<int64_t>(std::min(a, b)) << 32) | std::max(a, b)];
+        }
+      }
+    }
+    // In id order, so that the hash map's order does not matter.
+    std::vector<std::pair<int64_t, int64_t>> pairs(open.begin(), open.end());
+    std::sort(pairs.begin(), pairs.end());
+    for (const auto& [key, edges] : pairs) {
+      if (edges < min_edges) continue;
+      const int32_t a = find(static_cast<int32_t>(key >> 32));
+      const int32_t b = find(static_cast<int32_t>(key & 0xffffffff));
+      if (a == b) continue;
+      parent.emplace(a, a);
+      parent[std::max(a, b)] = std::min(a, b);
+      ++merged;
+      changed = true;
+    }
+    if (changed) {
+      for (int32_t& v : labels) {
+        if (v > 0) v = find(v);
+      }
+    }
+  }
+  if (merged == 0) return 0;
+  areas->labels = std::move(labels);
+
+  // The partition: rooms into their set's room; doors inside a set are false.
+  for (const Node& d : graph->nodes()) {
+    if (!d.IsDoor()) continue;
+    // Between two rooms or more before, all in one set now.
+    int32_t first = 0, root = 0;
+    bool between = false, inside = true;
+    for (EdgeId e : graph->incident(d.id)) {
+      const RoomId r = partition->RoomOfNode(graph->Other(e, d.id));
+      if (!r.valid()) continue;
+      if (first == 0) {
+        first = r.value;
+        root = find(r.value);
+      } else {
+        between = between || r.value != first;
+        inside = inside && find(r.value) == root;
+      }
+    }
+    if (!between || !inside) continue;
+    graph->mutable_node(d.id).kind = NodeKind::kFalseDoor;
+    if (static_cast<size_t>(d.id.value) < partition->room_of_node.size()) {
+      partition->room_of_node[d.id.value] = RoomId(root);
+    }
+  }
+  std::map<int32_t, Room> rooms;
+  for (Room& room : partition->rooms) {
+    const int32_t root = find(room.id.value);
+    Room& into = rooms[root];
+    into.id = RoomId(root);
+    into.nodes.insert(into.nodes.end(), room.nodes.begin(), room.nodes.end());
+    into.doors.insert(into.doors.end(), room.doors.begin(), room.doors.end());
+  }
+  partition->rooms.clear();
+  for (auto& [id, room] : rooms) {
+    std::vector<NodeId> doors;
+    for (NodeId d : room.doors) {
+      if (graph->node(d).IsDoor()) {
+        doors.push_back(d);
+      } else {
+        room.nodes.push_back(d);
+      }
+    }
+    room.doors = std::move(doors);
+    for (std::vector<NodeId>* list : {&room.nodes, &room.doors}) {
+      std::sort(list->begin(), list->end());
+      list->erase(std::unique(list->begin(), list->end()), list->end());
+    }
+    partition->rooms.push_back(std::move(room));
+  }
+  for (RoomId& r : partition->room_of_node) {
+    if (r.valid()) r = RoomId(find(r.value));
+  }
+  std::vector<RoomId> extra;
+  for (RoomId r : areas->extra_rooms) {
+    if (find(r.value) == r.value) extra.push_back(r);
+  }
+  areas->extra_rooms = std::move(extra);
+  ComputeRoomPolygons(grid, polygon_tolerance_m, areas);
+  return merged;
 }
 
 }  // namespace seekmap::navgraph

@@ -67,6 +67,11 @@ struct RoomAreaOptions {
   // (smaller ones stay 0). Default 100 (0.25 m^2 at 5 cm; the IPA metric
   // ignores rooms of <= 100 px).
   int64_t min_extra_room_cells = 100;
+  // ... and only if some cell of it is at least this far from every
+  // obstacle or unknown cell, metres: space a robot fits in, not the thin
+  // fans of free cells that laser beams leave through windows and glass
+  // doors of a real map. Default 0.2 (0: any shape).
+  double min_extra_room_clearance_m = 0.125;
   // A component cut off by map cues becomes a room only from this area on,
   // square metres (smaller pieces, e.g. between furniture and a wall, stay
   // with their room). Default 3.0.
@@ -128,6 +133,28 @@ int RefuteDoorsNotSeparating(const OccupancyGrid& grid, const RoomAreaOptions& o
 RoomAreas AssignRoomAreas(const OccupancyGrid& grid, const NavGraph& graph,
                           const RoomPartition& partition,
                           const RoomAreaOptions& options = RoomAreaOptions());
+
+// Replaces areas->polygons with the outlines of every room in
+// areas->labels (cv::findContours + cv::approxPolyDP with tolerance_m).
+void ComputeRoomPolygons(const OccupancyGrid& grid, double tolerance_m, RoomAreas* areas);
+
+// Rooms that touch in the open are one room. Two rooms touch in the open
+// along the cell edges between a cell of one and a cell of the other where
+// neither cell is cut (`cut`: one per cell, e.g. DoorCutMask with all the
+// map cues' cuts) and, with `region` (one per cell, -1 = none), both cells
+// lie in the same region (e.g. a room of the walls' layout). Rooms whose
+// open edges add up to at least min_open_m (edges times the resolution)
+// merge, transitively and until nothing more does, into the one with the
+// smallest id: the oldest graph room, else the oldest extra room. The
+// partition follows: the merged rooms' nodes and doors go to that room,
+// and a door whose rooms all merged becomes a kFalseDoor of `graph` and a
+// node of the room. The areas' labels, extra-room list and polygons
+// (polygon_tolerance_m) follow too. The merged room need not be connected
+// in the graph. Returns the number of rooms merged away.
+int MergeRoomsTouchingInTheOpen(const OccupancyGrid& grid, const std::vector<uint8_t>& cut,
+                                const std::vector<int32_t>* region, double min_open_m,
+                                double polygon_tolerance_m, NavGraph* graph,
+                                RoomPartition* partition, RoomAreas* areas);
 
 }  // namespace seekmap::navgraph
 

@@ -162,6 +162,123 @@ TEST(RoomAreasTest, WallCutsSplitOnlyLargePieces) {
   EXPECT_EQ(whole.RoomAt(1.0, 1.0), whole.RoomAt(3.0, 1.0));
 }
 
+// TwoRoomGrid with the wall at column 20 gone and a block at columns 19-21,
+// rows 10-13: a "door" between the block and the top wall (rows 14-18) that
+// the robot passed, and 0.9 m of open floor under the block (rows 1-9).
+struct BlockRoom {
+  OccupancyGrid grid;
+  NavGraph graph;
+  NodeId left, door, right;
+};
+
+BlockRoom OneRoomWithABlock() {
+  BlockRoom r;
+  r.grid = TwoRoomGrid();
+  for (int y = 1; y < 19; ++y) r.grid.free[y * 40 + 20] = 1;
+  for (int y = 10; y <= 13; ++y) {
+    for (int x = 19; x <= 21; ++x) r.grid.free[y * 40 + x] = 0;
+  }
+  r.left = r.graph.AddNode(NodeKind::kWaypoint, 1.0, 1.0, 0);
+  r.door = r.graph.AddNode(NodeKind::kDoor, 2.05, 1.65, 0);
+  r.graph.mutable_node(r.door).door = {2.05, 1.45, 2.05, 1.85};
+  r.right = r.graph.AddNode(NodeKind::kWaypoint, 3.0, 1.0, 0);
+  r.graph.ConnectNodes(r.left, r.door);
+  r.graph.ConnectNodes(r.door, r.right);
+  return r;
+}
+
+TEST(RoomAreasTest, RoomsTouchingInTheOpenAreOneRoom) {
+  BlockRoom r = OneRoomWithABlock();
+  RoomPartition p = PartitionRooms(r.graph, RoomPartition());
+  ASSERT_EQ(p.rooms.size(), 2u);
+  const RoomId left = p.RoomOfNode(r.left), right = p.RoomOfNode(r.right);
+  RoomAreas areas = AssignRoomAreas(r.grid, r.graph, p);
+  ASSERT_NE(areas.RoomAt(1.0, 0.5), areas.RoomAt(3.0, 0.5));
+  const std::vector<uint8_t> cut = DoorCutMask(r.grid, r.graph, RoomAreaOptions());
+
+  // The areas meet under the block along at most 0.9 m (9 edges): a longer
+  // border is asked for, nothing changes.
+  {
+    NavGraph g = r.graph;
+    RoomPartition q = p;
+    RoomAreas a = areas;
+    EXPECT_EQ(MergeRoomsTouchingInTheOpen(r.grid, cut, nullptr, 1.0, 0.1, &g, &q, &a), 0);
+    EXPECT_EQ(q.rooms.size(), 2u);
+    EXPECT_EQ(a.labels, areas.labels);
+    EXPECT_EQ(g.node(r.door).kind, NodeKind::kDoor);
+  }
+  // Open floor outside every region (here: under the block) joins nothing.
+  {
+    std::vector<int32_t> region(r.grid.free.size());
+    for (size_t i = 0; i < region.size(); ++i) region[i] = i / 40 < 10 ? -1 : 0;
+    NavGraph g = r.graph;
+    RoomPartition q = p;
+    RoomAreas a = areas;
+    EXPECT_EQ(MergeRoomsTouchingInTheOpen(r.grid, cut, &region, 0.5, 0.1, &g, &q, &a), 0);
+    EXPECT_EQ(q.rooms.size(), 2u);
+  }
+  // So does a cut along the open border (e.g. a grid doorway there).
+  {
+    RoomAreaOptions o;
+    o.map_door_cuts.push_back({{2.05, 0.1}, {2.05, 0.95}});
+    NavGraph g = r.graph;
+    RoomPartition q = p;
+    RoomAreas a = AssignRoomAreas(r.grid, r.graph, p, o);
+    EXPECT_EQ(MergeRoomsTouchingInTheOpen(r.grid, DoorCutMask(r.grid, r.graph, o), nullptr, 0.5,
+                                          0.1, &g, &q, &a),
+              0);
+  }
+  // 0.5 m of open border: one room, under the older id; the door between
+  // them was false and is now a waypoint of that room.
+  ASSERT_EQ(MergeRoomsTouchingInTheOpen(r.grid, cut, nullptr, 0.5, 0.1, &r.graph, &p, &areas), 1);
+  ASSERT_EQ(p.rooms.size(), 1u);
+  const RoomId merged(std::min(left.value, right.value));
+  EXPECT_EQ(p.rooms[0].id, merged);
+  EXPECT_EQ(p.rooms[0].nodes, (std::vector<NodeId>{r.left, r.door, r.right}));
+  EXPECT_TRUE(p.rooms[0].doors.empty());
+  EXPECT_EQ(r.graph.node(r.door).kind, NodeKind::kFalseDoor);
+  for (NodeId n : {r.left, r.door, r.right}) EXPECT_EQ(p.RoomOfNode(n), merged);
+  for (size_t i = 0; i < areas.labels.size(); ++i) {
+    if (r.grid.free[i]) {
+      EXPECT_EQ(areas.labels[i], merged.value) << i;
+    }
+  }
+  ASSERT_EQ(areas.polygons.size(), 1u);
+  EXPECT_EQ(areas.polygons[0].room, merged);
+}
+
+TEST(RoomAreasTest, UnreachedSpaceIsARoomOnlyWhereARobotFits) {
+  // 10 x 3 m at 5 cm, all occupied but for the robot's room (with its
+  // node), a closed 1 x 1 m closet and a closed strip one cell wide and 5 m
+  // long (the fan a laser beam leaves through a window).
+  OccupancyGrid grid;
+  grid.width = 200;
+  grid.height = 60;
+  grid.resolution_m = 0.05;
+  grid.free.assign(200 * 60, 0);
+  auto open = [&](int x0, int y0, int x1, int y1) {
+    for (int y = y0; y <= y1; ++y) {
+      for (int x = x0; x <= x1; ++x) grid.free[y * 200 + x] = 1;
+    }
+  };
+  open(2, 2, 60, 57);
+  open(70, 10, 89, 29);
+  open(70, 45, 169, 45);
+  NavGraph g;
+  g.AddNode(NodeKind::kWaypoint, 1.5, 1.5, 0);
+  const RoomPartition p = PartitionRooms(g, RoomPartition());
+  const RoomAreas areas = AssignRoomAreas(grid, g, p);
+  ASSERT_EQ(areas.extra_rooms.size(), 1u);
+  EXPECT_EQ(areas.RoomAt(4.0, 1.0), areas.extra_rooms[0]);
+  EXPECT_FALSE(areas.RoomAt(6.0, 2.275).valid());
+  // Without the clearance rule the strip (100 cells) is a room as well.
+  RoomAreaOptions any_shape;
+  any_shape.min_extra_room_clearance_m = 0.0;
+  const RoomAreas all = AssignRoomAreas(grid, g, p, any_shape);
+  EXPECT_EQ(all.extra_rooms.size(), 2u);
+  EXPECT_TRUE(all.RoomAt(6.0, 2.275).valid());
+}
+
 TEST(GridDoorwaysTest, ADoorLiesInALongWall) {
   const OccupancyGrid walls = TwoRoomGrid();
   // Two 0.4 m cabinets 0.8 m apart in an open room: their ends pass the

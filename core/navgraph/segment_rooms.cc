@@ -21,6 +21,33 @@ absl::flat_hash_set<int32_t> IdSet(const std::vector<RoomId>& rooms) {
   return s;
 }
 
+// The layout room of each cell of `grid` (-1 = none), the layout having
+// been found on frame.grid().
+std::vector<int32_t> LayoutRoomPerCell(const OccupancyGrid& grid, const WallFrame& frame,
+                                       const WallLayout& layout) {
+  std::vector<int32_t> out(static_cast<size_t>(grid.width) * grid.height, -1);
+  const int nx = static_cast<int>(layout.xs.size()) - 1,
+            ny = static_cast<int>(layout.ys.size()) - 1;
+  if (nx <= 0 || ny <= 0) return out;
+  const OccupancyGrid& fg = frame.grid();
+  for (int cy = 0; cy < grid.height; ++cy) {
+    for (int cx = 0; cx < grid.width; ++cx) {
+      const Eigen::Vector2d p = frame.ToFrame(grid.CellCentre(cx, cy));
+      const int fx = fg.CellX(p.x()), fy = fg.CellY(p.y());
+      if (!fg.InBounds(fx, fy)) continue;
+      const int i = static_cast<int>(std::upper_bound(layout.xs.begin(), layout.xs.end(), fx) -
+                                     layout.xs.begin()) -
+                    1;
+      const int j = static_cast<int>(std::upper_bound(layout.ys.begin(), layout.ys.end(), fy) -
+                                     layout.ys.begin()) -
+                    1;
+      if (i < 0 || j < 0 || i >= nx || j >= ny) continue;
+      out[static_cast<size_t>(cy) * grid.width + cx] = layout.room[j * nx + i];
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 void KeepExtraRoomIds(const RoomAreas& previous, RoomAreas* areas) {
@@ -112,6 +139,7 @@ RoomSegmentation SegmentRooms(const OccupancyGrid& grid, NavGraph graph,
                               const RoomAreas* previous_areas) {
   RoomSegmentation out;
   RoomAreaOptions area_options = options.areas;
+  std::vector<int32_t> layout_rooms;  // per cell, for step 6
   if (options.map_cues) {
     // 1. Laser doors whose jambs are not walls.
     out.map_refuted_doors = RefuteDoorsByMap(grid, options.doorways.min_wall_m,
@@ -137,7 +165,9 @@ RoomSegmentation SegmentRooms(const OccupancyGrid& grid, NavGraph graph,
       }
     }
     if (options.layout_rooms_m2 > 0.0) {
-      out.layout_cuts = frame.ToMap(FindWallLayout(frame.grid(), options.layout).cuts);
+      const WallLayout layout = FindWallLayout(frame.grid(), options.layout);
+      if (options.open_merge_m > 0.0) layout_rooms = LayoutRoomPerCell(grid, frame, layout);
+      out.layout_cuts = frame.ToMap(layout.cuts);
       area_options.wall_cuts.insert(area_options.wall_cuts.end(), out.layout_cuts.begin(),
                                     out.layout_cuts.end());
       // One piece size for both kinds of wall cut: the smaller one asked for.
@@ -155,6 +185,15 @@ RoomSegmentation SegmentRooms(const OccupancyGrid& grid, NavGraph graph,
   out.partition = PartitionRooms(graph, previous);
   out.areas = AssignRoomAreas(grid, graph, out.partition, area_options);
   // 6.
+  if (options.map_cues && options.open_merge_m > 0.0) {
+    RoomAreaOptions cuts = area_options;
+    cuts.map_door_cuts.insert(cuts.map_door_cuts.end(), area_options.wall_cuts.begin(),
+                              area_options.wall_cuts.end());
+    out.open_merges = MergeRoomsTouchingInTheOpen(
+        grid, DoorCutMask(grid, graph, cuts), layout_rooms.empty() ? nullptr : &layout_rooms,
+        options.open_merge_m, area_options.polygon_tolerance_m, &graph, &out.partition, &out.areas);
+  }
+  // 7.
   if (previous_areas != nullptr) KeepExtraRoomIds(*previous_areas, &out.areas);
   out.graph = std::move(graph);
   out.map_door_cuts = std::move(area_options.map_door_cuts);

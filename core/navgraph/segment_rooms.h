@@ -15,8 +15,12 @@
 //   4. PartitionRooms(graph, previous): graph rooms, stable ids;
 //   5. AssignRoomAreas: areas, and extra rooms (cut off by the cues, or free
 //      space no node reaches);
-//   6. with previous_areas: stable extra-room ids (below).
-// Without map_cues only steps 4-6 run (the seed-only method).
+//   6. with map cues and open_merge_m > 0: MergeRoomsTouchingInTheOpen,
+//      rooms that touch along open_merge_m of uncut cell edges inside one
+//      room of the walls' layout are one room (cuts: the doors', the grid
+//      doorways and the wall cuts);
+//   7. with previous_areas: stable extra-room ids (below).
+// Without map_cues only steps 4, 5 and 7 run (the seed-only method).
 //
 // Stable extra-room ids (previous_areas given): an extra room has no graph
 // nodes, so PartitionRooms cannot keep its id. Each new extra room instead
@@ -65,6 +69,12 @@ struct RoomSegmentationOptions {
   // layout_rooms_m2 (0: off). Default 8 square metres (docs/navgraph.md).
   WallLayoutOptions layout;
   double layout_rooms_m2 = 8.0;
+  // With map cues: step 6. Rooms whose cells touch along at least this many
+  // metres of cell edges that no cut crosses, within one room of the walls'
+  // layout (anywhere when layout_rooms_m2 is 0), are one room: the border
+  // two rooms' areas met at in the open is no wall and no door. 0: off.
+  // Default 1.5 (docs/navgraph.md).
+  double open_merge_m = 1.5;
   // Area options; the cut sources append to a copy of its map_door_cuts.
   RoomAreaOptions areas;
 };
@@ -84,6 +94,8 @@ struct RoomSegmentation {
   double wall_angle_rad = 0.0;
   // Cuts from FindWallLayout (map frame).
   std::vector<DoorCut> layout_cuts;
+  // Rooms merged away by step 6.
+  int open_merges = 0;
   // All cuts used for the areas (options.areas.map_door_cuts + sources).
   std::vector<DoorCut> map_door_cuts;
 };

@@ -89,6 +89,10 @@ Eigen::Vector2d WallFrame::ToMap(const Eigen::Vector2d& p) const {
   return rotated_ ? Eigen::Vector2d(centre_ + Rotate(p - centre_, angle_)) : p;
 }
 
+Eigen::Vector2d WallFrame::ToFrame(const Eigen::Vector2d& p) const {
+  return rotated_ ? Eigen::Vector2d(centre_ + Rotate(p - centre_, -angle_)) : p;
+}
+
 std::vector<DoorCut> WallFrame::ToMap(std::vector<DoorCut> cuts) const {
   if (!rotated_) return cuts;
   for (DoorCut& c : cuts) {

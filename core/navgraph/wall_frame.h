@@ -42,6 +42,8 @@ class WallFrame {
   const OccupancyGrid& grid() const { return rotated_ ? turned_ : original_; }
   // A point or cuts of grid() in the input grid's frame.
   Eigen::Vector2d ToMap(const Eigen::Vector2d& p) const;
+  // A point of the input grid in grid()'s frame (the inverse of ToMap).
+  Eigen::Vector2d ToFrame(const Eigen::Vector2d& p) const;
   std::vector<DoorCut> ToMap(std::vector<DoorCut> cuts) const;
 
  private:

@@ -115,6 +115,7 @@ absl::StatusOr<SimulatedRoomsResult> RunSimulatedRooms(const SimulatedRoomsOptio
   segmentation_options.wall_gap_rooms_m2 = options.wall_gap_rooms_m2;
   segmentation_options.layout = options.layout;
   segmentation_options.layout_rooms_m2 = options.layout_rooms_m2;
+  segmentation_options.open_merge_m = options.open_merge_m;
   // One-shot: no previous areas, so the extra rooms keep the ids right after
   // the graph rooms' (the label image's values).
   navgraph::RoomSegmentation segmentation = navgraph::SegmentRooms(
@@ -127,6 +128,7 @@ absl::StatusOr<SimulatedRoomsResult> RunSimulatedRooms(const SimulatedRoomsOptio
   result.map_doorways = segmentation.map_doorways;
   result.wall_gap_cuts = static_cast<int>(segmentation.wall_gaps.size());
   result.layout_cuts = static_cast<int>(segmentation.layout_cuts.size());
+  result.open_merges = segmentation.open_merges;
   result.wall_gaps = segmentation.wall_gaps;
   result.wall_angle_rad = segmentation.wall_angle_rad;
 
@@ -237,6 +239,9 @@ std::string RoomsUsage() {
          "  --layout-min-length M, --layout-max-gap M, --layout-min-fill F,\n"
          "  --layout-merge M, --layout-min-cover F\n"
          "                             wall-layout parameters (core/navgraph/wall_layout.h)\n"
+         "  --open-merge M             rooms whose areas touch along >= M metres of border\n"
+         "                             that no cut crosses (in one layout room) are one room\n"
+         "                             (default 1.5; 0: off)\n"
          "\n"
          "Prints rooms, doors, nodes, tour length and time. Exit status: 0 ok, 1 the map\n"
          "cannot be read or the label image not written, 2 usage.\n";
@@ -299,7 +304,7 @@ int RunRooms(int argc, char** argv) {
                arg == "--wall-band" || arg == "--wall-side" || arg == "--wall-gap-rooms" ||
                arg == "--layout-rooms" || arg == "--layout-min-length" ||
                arg == "--layout-max-gap" || arg == "--layout-min-fill" || arg == "--layout-merge" ||
-               arg == "--layout-min-cover") {
+               arg == "--layout-min-cover" || arg == "--open-merge") {
       double v = 0;
       if (!value(&text) || !ParseDouble(text, &v) || !(v >= 0.0)) {
         return UsageError(std::string(arg) + " needs a number >= 0");
@@ -316,6 +321,7 @@ int RunRooms(int argc, char** argv) {
       if (arg == "--layout-min-fill") options.layout.min_fill = v;
       if (arg == "--layout-merge") options.layout.merge_m = v;
       if (arg == "--layout-min-cover") options.layout.min_cover = v;
+      if (arg == "--open-merge") options.open_merge_m = v;
     } else if (arg == "--no-separation-test") {
       options.refute_unseparating_doors = false;
     } else if (arg == "--no-map-cues") {
@@ -361,6 +367,8 @@ int RunRooms(int argc, char** argv) {
   std::printf("wall gaps:    %d cuts (walls at %.1f deg to the map axes)\n", result->wall_gap_cuts,
               result->wall_angle_rad * 180.0 / M_PI);
   std::printf("wall layout:  %d cuts\n", result->layout_cuts);
+  std::printf("open merges:  %d rooms merged into a neighbour they touch in the open\n",
+              result->open_merges);
   std::printf("nodes:        %d (edges %d)\n", result->nodes, result->edges);
   std::printf("tour:         %.1f m, %.1f simulated s, finished %s, coverage %.1f %%\n",
               result->tour_length_m, result->sim_time_s, result->tour_finished ? "yes" : "no",

@@ -12,6 +12,7 @@
 #include "core/navgraph/grid_doorways.h"
 #include "core/navgraph/nav_graph_builder.h"
 #include "core/navgraph/room_areas.h"
+#include "core/navgraph/segment_rooms.h"
 #include "core/navgraph/wall_gaps.h"
 #include "core/navgraph/wall_layout.h"
 #include "opencv2/core/mat.hpp"
@@ -44,6 +45,9 @@ struct SimulatedRoomsOptions {
   double wall_gap_rooms_m2 = 8.0;
   navgraph::WallLayoutOptions layout;
   double layout_rooms_m2 = 8.0;
+  // Rooms touching along this much open border are one room
+  // (RoomSegmentationOptions::open_merge_m; 0 = off).
+  double open_merge_m = navgraph::RoomSegmentationOptions().open_merge_m;
   double min_cue_room_m2 = navgraph::RoomAreaOptions().min_cue_room_m2;
 };
 
@@ -59,6 +63,7 @@ struct SimulatedRoomsResult {
   int map_doorways = 0;
   int wall_gap_cuts = 0;
   int layout_cuts = 0;          // FindWallLayout's (wall_layout.h)
+  int open_merges = 0;          // rooms merged across open borders
   double wall_angle_rad = 0.0;  // navgraph::DominantWallAngle of the grid
   int map_refuted_doors = 0;    // laser doors whose jambs are not walls
   int nodes = 0;

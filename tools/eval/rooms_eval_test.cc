@@ -66,7 +66,9 @@ TEST_P(RoomsEvalTest, ScoresAboveTheBound) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Ipa, RoomsEvalTest,
-                         // Measured (seed 1, Release): lab_ipa 89.3 / 95.6 %,
+                         // Measured (seed 1, Release): lab_ipa 87.7 / 95.6 %
+                         // (89.3 before unreached slivers under 0.25 m wide
+                         // stopped being rooms),
                          // Freiburg52 94.2 / 99.98 %, lab_c furnished
                          // 93.3 / 94.0 %, lab_c seed only 89.4 / 99.95 %,
                          // office_i furnished 99.0 / 93.2 % (99.3 / 88.5 % with
@@ -83,10 +85,12 @@ INSTANTIATE_TEST_SUITE_P(Ipa, RoomsEvalTest,
 
 // Real cluttered SLAM maps with broken walls (ROSE2 dev set), scored as
 // `seekmap-eval rooms-score --format rose2` does. Measured (seed 1,
-// Release), precision / recall mean %: map15 88.7 / 89.7 with the wall
-// layout, 86.1 / 90.0 without it (--layout-rooms 0), 62.9 / 93.5 without the
-// wall gaps either; freiburg_building79 96.9 / 82.5 with the layout, 95.9 /
-// 82.5 without it. Both precision bounds fail without the layout.
+// Release), precision / recall mean %: map15 94.6 / 91.9 (97.2 / 89.7 with
+// --open-merge 0; 88.7 / 89.7 also without the clearance rule for unreached
+// space, whose laser-beam fans outside the building scored 0 precision);
+// freiburg_building79 96.8 / 87.1 (97.9 / 82.5 with --open-merge 0). Both
+// recall bounds fail without the open-border merge, map15's precision bound
+// without the clearance rule.
 struct Rose2Case {
   const char* map;
   double min_precision;
@@ -122,8 +126,8 @@ TEST_P(RoomsEvalRose2Test, ScoresAboveTheBound) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Rose2, RoomsEvalRose2Test,
-                         testing::Values(Rose2Case{"map15", 0.87, 0.89},
-                                         Rose2Case{"freiburg_building79", 0.963, 0.81}),
+                         testing::Values(Rose2Case{"map15", 0.94, 0.915},
+                                         Rose2Case{"freiburg_building79", 0.965, 0.865}),
                          [](const testing::TestParamInfo<Rose2Case>& info) {
                            return std::string(info.param.map);
                          });
