@@ -424,7 +424,7 @@ int MergeRoomsTouchingInTheOpen(const OccupancyGrid& grid, const std::vector<uin
     }
     return root;
   };
-  std::vector<int32_t> labels = areas->labels;
+  std::vector<int32_t>& labels = areas->labels;
   int merged = 0;
   for (bool changed = true; changed;) {
     changed = false;
@@ -451,7 +451,6 @@ int MergeRoomsTouchingInTheOpen(const OccupancyGrid& grid, const std::vector<uin
       const int32_t a = find(static_cast<int32_t>(key >> 32));
       const int32_t b = find(static_cast<int32_t>(key & 0xffffffff));
       if (a == b) continue;
-      parent.emplace(a, a);
       parent[std::max(a, b)] = std::min(a, b);
       ++merged;
       changed = true;
@@ -463,7 +462,6 @@ int MergeRoomsTouchingInTheOpen(const OccupancyGrid& grid, const std::vector<uin
     }
   }
   if (merged == 0) return 0;
-  areas->labels = std::move(labels);
 
   // The partition: rooms into their set's room; doors inside a set are false.
   for (const Node& d : graph->nodes()) {
