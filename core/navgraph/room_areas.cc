@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "absl/container/flat_hash_map.h"
+#include "absl/container/flat_hash_set.h"
 #include "core/navgraph/check.h"
 #include "opencv2/core.hpp"
 #include "opencv2/imgproc.hpp"
@@ -321,6 +322,13 @@ RoomAreas AssignRoomAreas(const OccupancyGrid& grid, const NavGraph& graph,
         largest[room] = c;
       }
     }
+    // Components holding some room's largest piece: a piece of another room
+    // there is not closed off by the cuts, it only met that room by
+    // distance; with closed_pieces_only it stays with its own room.
+    absl::flat_hash_set<int32_t> main_components;
+    if (options.closed_pieces_only) {
+      for (const auto& [room, c] : largest) main_components.insert(c);
+    }
     int32_t next_id = std::max<int32_t>(partition.next_room_id, 1);
     for (const Room& r : partition.rooms) next_id = std::max(next_id, r.id.value + 1);
     absl::flat_hash_map<int64_t, int32_t> relabel;  // (room, comp) -> new id
@@ -341,7 +349,7 @@ RoomAreas AssignRoomAreas(const OccupancyGrid& grid, const NavGraph& graph,
         continue;
       }
       const int32_t room = out.labels[i];
-      if (largest[room] == c) continue;
+      if (largest[room] == c || main_components.contains(c)) continue;
       const int64_t key = (static_cast<int64_t>(room) << 32) | c;
       auto it = relabel.find(key);
       if (it == relabel.end()) {

@@ -14,6 +14,11 @@
 // largest component, becomes an extra room (if >= min_cue_room_m2; smaller
 // pieces stay with their room) with an id from partition.next_room_id on
 // (extra_rooms; not stable across calls: SegmentRooms keeps them stable).
+// With closed_pieces_only (default) a room's piece in a component that
+// holds another room's largest piece is no room of its own: the cuts
+// separate it from its room but not from that other one (a cut between
+// furniture inside a room whose wall to the corridor is broken), and it
+// keeps its room's label.
 //
 // Polygons: the outer contours (cv::findContours) of each room's cells,
 // simplified with cv::approxPolyDP, in map metres.
@@ -76,6 +81,10 @@ struct RoomAreaOptions {
   // square metres (smaller pieces, e.g. between furniture and a wall, stay
   // with their room). Default 3.0.
   double min_cue_room_m2 = 3.0;
+  // A room's piece becomes an extra room only where the cuts close it off:
+  // not in a component holding another room's largest piece (see above).
+  // Default true (docs/navgraph.md, 2026-12-20); false: any piece.
+  bool closed_pieces_only = true;
   std::vector<DoorCut> map_door_cuts;
   // Wall cuts (e.g. FindWallGaps): after the areas are assigned, a room
   // whose cells fall apart at these cuts into several pieces of at least

@@ -92,6 +92,73 @@ TEST(RoomAreasTest, MapCueSplitsARoomTheGraphDidNot) {
   EXPECT_EQ(areas.extra_rooms[0], RoomId(p.next_room_id));
 }
 
+// 7 x 2 m at 0.1 m: a wall at column 30 (x = 3 m) with a 0.8 m doorway
+// (rows 6-13), open floor right of it. Room R's nodes lie on both sides of
+// the doorway (the robot drove through, no laser door), room Q's node far
+// right behind a laser door at x = 4.5 m.
+TEST(RoomAreasTest, APieceOpenToAnotherRoomStaysWithItsRoom) {
+  OccupancyGrid grid;
+  grid.width = 70;
+  grid.height = 20;
+  grid.resolution_m = 0.1;
+  grid.free.assign(70 * 20, 1);
+  for (int y = 0; y < 20; ++y) {
+    for (int x = 0; x < 70; ++x) {
+      const bool border = x == 0 || y == 0 || x == 69 || y == 19;
+      const bool wall = x == 30 && (y < 6 || y > 13);
+      if (border || wall) grid.free[y * 70 + x] = 0;
+    }
+  }
+  const std::vector<DoorCut> cuts = FindGridDoorways(grid);
+  ASSERT_EQ(cuts.size(), 1u);
+  EXPECT_NEAR(cuts[0].a.x(), 3.05, 0.01);
+  NavGraph g;
+  const NodeId a = g.AddNode(NodeKind::kWaypoint, 1.5, 1.0, 0);
+  const NodeId m = g.AddNode(NodeKind::kWaypoint, 3.5, 1.0, 0);
+  const NodeId d = g.AddNode(NodeKind::kDoor, 4.5, 1.0, 0);
+  g.mutable_node(d).door = {4.5, 0.7, 4.5, 1.3};
+  const NodeId b = g.AddNode(NodeKind::kWaypoint, 6.0, 1.0, 0);
+  g.ConnectNodes(a, m);
+  g.ConnectNodes(m, d);
+  g.ConnectNodes(d, b);
+  const RoomPartition p = PartitionRooms(g, RoomPartition());
+  const RoomId r = p.RoomOfNode(a), q = p.RoomOfNode(b);
+  ASSERT_TRUE(r.valid());
+  ASSERT_TRUE(q.valid());
+  ASSERT_NE(r, q);
+  ASSERT_EQ(p.RoomOfNode(m), r);
+
+  // The laser door's cut covers only 0.6 m of the 1.8 m opening: right of
+  // the doorway R's piece and Q's room are one component.
+  RoomAreaOptions options;
+  options.map_door_cuts = cuts;
+  options.max_cut_half_length_m = 0.3;
+  options.min_cue_room_m2 = 1.0;            // R's piece is about 1.5 x 1.8 m
+  ASSERT_TRUE(options.closed_pieces_only);  // the default
+  const RoomAreas kept = AssignRoomAreas(grid, g, p, options);
+  EXPECT_TRUE(kept.extra_rooms.empty());
+  EXPECT_EQ(kept.RoomAt(1.5, 1.0), r);
+  EXPECT_EQ(kept.RoomAt(3.5, 1.0), r);
+  EXPECT_EQ(kept.RoomAt(6.0, 1.0), q);
+
+  // Off: the piece is a room of its own.
+  options.closed_pieces_only = false;
+  const RoomAreas split = AssignRoomAreas(grid, g, p, options);
+  ASSERT_EQ(split.extra_rooms.size(), 1u);
+  EXPECT_EQ(split.RoomAt(3.5, 1.0), split.extra_rooms[0]);
+  EXPECT_EQ(split.RoomAt(1.5, 1.0), r);
+  EXPECT_EQ(split.RoomAt(6.0, 1.0), q);
+
+  // A piece the cuts do close off (the laser door's cut spans the opening)
+  // is still a room of its own.
+  options.closed_pieces_only = true;
+  options.max_cut_half_length_m = 1.0;
+  const RoomAreas closed = AssignRoomAreas(grid, g, p, options);
+  ASSERT_EQ(closed.extra_rooms.size(), 1u);
+  EXPECT_EQ(closed.RoomAt(3.5, 1.0), closed.extra_rooms[0]);
+  EXPECT_EQ(closed.RoomAt(6.0, 1.0), q);
+}
+
 TEST(GridDoorwaysTest, DoorsInWallsStayGapsBetweenFurnitureGo) {
   const OccupancyGrid walls = TwoRoomGrid();
   // Two 0.2 m blocks 0.8 m apart in an open 4 x 2 m room.

@@ -109,6 +109,7 @@ absl::StatusOr<SimulatedRoomsResult> RunSimulatedRooms(const SimulatedRoomsOptio
   segmentation_options.refute_unseparating_doors = options.refute_unseparating_doors;
   segmentation_options.doorways = options.doorways;
   segmentation_options.areas.min_cue_room_m2 = options.min_cue_room_m2;
+  segmentation_options.areas.closed_pieces_only = options.closed_pieces_only;
   segmentation_options.wall_frame = options.wall_frame;
   segmentation_options.wall_gaps = options.wall_gaps;
   segmentation_options.wall_gap = options.wall_gap;
@@ -226,6 +227,9 @@ std::string RoomsUsage() {
          "  --doorway-min-width M, --doorway-max-width M, --doorway-depth M,\n"
          "  --doorway-widen M, --min-wall M, --min-long-wall M, --min-cue-room M2\n"
          "                             map-cue parameters (core/navgraph/grid_doorways.h)\n"
+         "  --open-pieces              a room's piece the cuts part from it is a room even\n"
+         "                             when it lies open to another room's main part\n"
+         "                             (RoomAreaOptions::closed_pieces_only off)\n"
          "  --no-separation-test       keep laser doors one can walk around in the grid\n"
          "  --no-wall-frame            grid cues along the map's rows and columns even when\n"
          "                             its walls are turned (core/navgraph/wall_frame.h)\n"
@@ -324,6 +328,8 @@ int RunRooms(int argc, char** argv) {
       if (arg == "--open-merge") options.open_merge_m = v;
     } else if (arg == "--no-separation-test") {
       options.refute_unseparating_doors = false;
+    } else if (arg == "--open-pieces") {
+      options.closed_pieces_only = false;
     } else if (arg == "--no-map-cues") {
       options.map_cues = false;
     } else if (arg == "--time-step") {

@@ -49,6 +49,8 @@ struct SimulatedRoomsOptions {
   // (RoomSegmentationOptions::open_merge_m; 0 = off).
   double open_merge_m = navgraph::RoomSegmentationOptions().open_merge_m;
   double min_cue_room_m2 = navgraph::RoomAreaOptions().min_cue_room_m2;
+  // RoomAreaOptions::closed_pieces_only (false: --open-pieces).
+  bool closed_pieces_only = navgraph::RoomAreaOptions().closed_pieces_only;
 };
 
 struct SimulatedRoomsResult {

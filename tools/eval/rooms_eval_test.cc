@@ -85,12 +85,13 @@ INSTANTIATE_TEST_SUITE_P(Ipa, RoomsEvalTest,
 
 // Real cluttered SLAM maps with broken walls (ROSE2 dev set), scored as
 // `seekmap-eval rooms-score --format rose2` does. Measured (seed 1,
-// Release), precision / recall mean %: map15 94.6 / 91.9 (97.2 / 89.7 with
-// --open-merge 0; 88.7 / 89.7 also without the clearance rule for unreached
-// space, whose laser-beam fans outside the building scored 0 precision);
-// freiburg_building79 96.8 / 87.1 (97.9 / 82.5 with --open-merge 0). Both
-// recall bounds fail without the open-border merge, map15's precision bound
-// without the clearance rule.
+// Release), precision / recall mean %: map15 94.3 / 92.8 (94.6 / 91.9 with
+// --open-pieces; 97.2 / 89.7 with that and --open-merge 0; 88.7 / 89.7 also
+// without the clearance rule for unreached space, whose laser-beam fans
+// outside the building scored 0 precision); freiburg_building79 96.6 / 90.7
+// (96.8 / 87.1 with --open-pieces, 97.9 / 82.5 with that and --open-merge
+// 0). Both recall bounds fail with --open-pieces and without the open-border
+// merge, map15's precision bound without the clearance rule.
 struct Rose2Case {
   const char* map;
   double min_precision;
@@ -126,8 +127,8 @@ TEST_P(RoomsEvalRose2Test, ScoresAboveTheBound) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Rose2, RoomsEvalRose2Test,
-                         testing::Values(Rose2Case{"map15", 0.94, 0.915},
-                                         Rose2Case{"freiburg_building79", 0.965, 0.865}),
+                         testing::Values(Rose2Case{"map15", 0.94, 0.925},
+                                         Rose2Case{"freiburg_building79", 0.965, 0.90}),
                          [](const testing::TestParamInfo<Rose2Case>& info) {
                            return std::string(info.param.map);
                          });
