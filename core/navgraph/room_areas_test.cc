@@ -6,23 +6,26 @@
 namespace seekmap::navgraph {
 namespace {
 
-// 4 x 2 m at 0.1 m: outer walls one cell thick, a wall at column 20 with a
-// 0.8 m doorway (rows 6-13).
-OccupancyGrid TwoRoomGrid() {
+// `width` x 20 cells at 0.1 m: outer walls one cell thick and a wall at
+// column `wall_x` with a 0.8 m doorway (rows 6-13).
+OccupancyGrid GridWithDoorway(int width, int wall_x) {
   OccupancyGrid g;
-  g.width = 40;
+  g.width = width;
   g.height = 20;
   g.resolution_m = 0.1;
-  g.free.assign(800, 1);
+  g.free.assign(static_cast<size_t>(width) * 20, 1);
   for (int y = 0; y < 20; ++y) {
-    for (int x = 0; x < 40; ++x) {
-      const bool border = x == 0 || y == 0 || x == 39 || y == 19;
-      const bool wall = x == 20 && (y < 6 || y > 13);
-      if (border || wall) g.free[y * 40 + x] = 0;
+    for (int x = 0; x < width; ++x) {
+      const bool border = x == 0 || y == 0 || x == width - 1 || y == 19;
+      const bool wall = x == wall_x && (y < 6 || y > 13);
+      if (border || wall) g.free[y * width + x] = 0;
     }
   }
   return g;
 }
+
+// 4 x 2 m, the wall at column 20.
+OccupancyGrid TwoRoomGrid() { return GridWithDoorway(40, 20); }
 
 TEST(RoomAreasTest, TwoRoomsSplitAtTheDoor) {
   const OccupancyGrid grid = TwoRoomGrid();
@@ -97,18 +100,7 @@ TEST(RoomAreasTest, MapCueSplitsARoomTheGraphDidNot) {
 // the doorway (the robot drove through, no laser door), room Q's node far
 // right behind a laser door at x = 4.5 m.
 TEST(RoomAreasTest, APieceOpenToAnotherRoomStaysWithItsRoom) {
-  OccupancyGrid grid;
-  grid.width = 70;
-  grid.height = 20;
-  grid.resolution_m = 0.1;
-  grid.free.assign(70 * 20, 1);
-  for (int y = 0; y < 20; ++y) {
-    for (int x = 0; x < 70; ++x) {
-      const bool border = x == 0 || y == 0 || x == 69 || y == 19;
-      const bool wall = x == 30 && (y < 6 || y > 13);
-      if (border || wall) grid.free[y * 70 + x] = 0;
-    }
-  }
+  const OccupancyGrid grid = GridWithDoorway(70, 30);
   const std::vector<DoorCut> cuts = FindGridDoorways(grid);
   ASSERT_EQ(cuts.size(), 1u);
   EXPECT_NEAR(cuts[0].a.x(), 3.05, 0.01);
