@@ -5,46 +5,15 @@
 #include <optional>
 #include <vector>
 
+#include "core/navgraph/scan_test_util.h"
 #include "gtest/gtest.h"
 
 namespace seekmap::navgraph {
 namespace {
 
-struct Segment {
-  Eigen::Vector2d a, b;
-};
-
-// Adds the outline of the axis-aligned box [x0, x1] x [y0, y1].
-void AddBox(std::vector<Segment>* s, double x0, double y0, double x1, double y1) {
-  s->push_back({{x0, y0}, {x1, y0}});
-  s->push_back({{x1, y0}, {x1, y1}});
-  s->push_back({{x1, y1}, {x0, y1}});
-  s->push_back({{x0, y1}, {x0, y0}});
-}
-
-// An LMS200-like scan (181 beams, 8 m) of `walls` from `laser`.
-sensors::LaserScan Scan(const std::vector<Segment>& walls, const slam::Rigid2& laser) {
-  sensors::LaserScan scan;
-  scan.angle_min_rad = -M_PI / 2;
-  scan.angle_increment_rad = M_PI / 180;
-  scan.max_range_m = 8.0;
-  for (int i = 0; i < 181; ++i) {
-    const double a = laser.theta + scan.angle_min_rad + i * scan.angle_increment_rad;
-    const Eigen::Vector2d o = laser.translation(), d(std::cos(a), std::sin(a));
-    double best = scan.max_range_m;
-    for (const Segment& w : walls) {
-      const Eigen::Vector2d e = w.b - w.a;
-      const double den = d.x() * (-e.y()) - d.y() * (-e.x());
-      if (std::abs(den) < 1e-12) continue;
-      const Eigen::Vector2d r = w.a - o;
-      const double t = (r.x() * (-e.y()) - r.y() * (-e.x())) / den;
-      const double u = (d.x() * r.y() - d.y() * r.x()) / den;
-      if (t > 0 && u >= 0 && u <= 1) best = std::min(best, t);
-    }
-    scan.ranges_m.push_back(static_cast<float>(best));
-  }
-  return scan;
-}
+using testing::AddBox;
+using testing::Scan;
+using testing::Segment;
 
 // A wall along y in [0, 0.1] with a doorway of `width` centred at x = 0.
 std::vector<Segment> WallWithDoor(double width) {

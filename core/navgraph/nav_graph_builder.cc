@@ -46,6 +46,7 @@ absl::Status NavGraphOptions::Validate() const {
   }
   if (!(visibility_tolerance_m >= 0.0)) return bad("visibility_tolerance_m", "must be >= 0");
   if (!(switch_hysteresis_m >= 0.0)) return bad("switch_hysteresis_m", "must be >= 0");
+  if (!(opening_memory_m >= 0.0)) return bad("opening_memory_m", "must be >= 0");
   return door.Validate();
 }
 
@@ -88,6 +89,45 @@ bool NavGraphBuilder::CrossesDoor(const Eigen::Vector2d& from, const Node& to) c
     if (SegmentsIntersect(from, p1, a - u, b + u)) return true;
   }
   return false;
+}
+
+bool NavGraphBuilder::ThroughOpening(const Eigen::Vector2d& from, const Eigen::Vector2d& to) const {
+  // The line of sight passes a gap between a return on its left and one on
+  // its right: the narrowest such gap it crosses near the robot (first kNear
+  // metres) and farther on. An opening is a gap farther on that is narrower
+  // than a door and than kOpeningShare of the one at the robot (a narrow
+  // corridor the robot drives along is no opening).
+  constexpr double kNear = 0.3;
+  constexpr double kOpeningShare = 0.7;
+  const double length = (to - from).norm();
+  if (length < 1e-6) return false;
+  const Eigen::Vector2d u = (to - from) / length;
+  const Eigen::Vector2d v(-u.y(), u.x());
+  const double max_width = options_.door.max_door_width_m;
+  std::vector<Eigen::Vector2d> left, right;  // (t, s) in the segment's frame
+  for (const auto& [travel, q] : recent_points_) {
+    const Eigen::Vector2d rel = q - from;
+    const double t = rel.dot(u), s = rel.dot(v);
+    if (t < -max_width || t > length + max_width || std::abs(s) > max_width) continue;
+    (s > 0.0 ? left : right).emplace_back(t, s);
+  }
+  double here = std::numeric_limits<double>::infinity();
+  double ahead = here;
+  for (const Eigen::Vector2d& l : left) {
+    for (const Eigen::Vector2d& r : right) {
+      const double w = (l - r).norm();
+      if (w >= here && w >= ahead) continue;
+      // Where the line l-r crosses the line of sight (s = 0).
+      const double t = r.x() + (l.x() - r.x()) * (-r.y()) / (l.y() - r.y());
+      if (t < 0.0 || t > length) continue;
+      if (t < kNear) {
+        here = std::min(here, w);
+      } else {
+        ahead = std::min(ahead, w);
+      }
+    }
+  }
+  return ahead < max_width && ahead < kOpeningShare * here;
 }
 
 void NavGraphBuilder::MoveTo(NodeId node) {
@@ -143,6 +183,29 @@ void NavGraphBuilder::AddPose(double /*time_s*/, const slam::Rigid2& pose,
     laser_pose = pose * slam::Between(robot, laser);
   }
   const Eigen::Vector2d p = pose.translation();
+  if (options_.opening_check) {
+    // Returns of the last opening_memory_m of travel: every second beam of
+    // a scan each kStoreStep metres of travel, up to `reach` away (a node's
+    // region plus a door's width).
+    constexpr double kStoreStep = 0.05;
+    const double reach = options_.node_spacing_m + options_.door.max_door_width_m;
+    if (have_last_position_) travel_m_ += (p - last_position_).norm();
+    while (!recent_points_.empty() &&
+           recent_points_.front().first < travel_m_ - options_.opening_memory_m) {
+      recent_points_.pop_front();
+    }
+    if (scan != nullptr && (!stored_any_ || travel_m_ - stored_travel_m_ >= kStoreStep)) {
+      stored_any_ = true;
+      stored_travel_m_ = travel_m_;
+      for (size_t i = 0; i < scan->ranges_m.size(); i += 2) {
+        const double r = scan->ranges_m[i];
+        if (!(r > 0.0) || r >= scan->max_range_m || r > reach) continue;
+        const double a = scan->angle_min_rad + static_cast<double>(i) * scan->angle_increment_rad;
+        recent_points_.emplace_back(travel_m_,
+                                    laser_pose * Eigen::Vector2d(r * std::cos(a), r * std::sin(a)));
+      }
+    }
+  }
   // Crossing a known door's jamb line is passing it, whether or not the
   // detector recognises the passage this time.
   if (have_last_position_ && current_.valid()) {
@@ -194,12 +257,20 @@ void NavGraphBuilder::AddPose(double /*time_s*/, const slam::Rigid2& pose,
       best_unknown_d = d;
     }
   }
+  // A node seen through an opening the robot has not passed is no move.
+  const auto unpassed = [&](NodeId id) {
+    return options_.opening_check && id.valid() && id != current_ &&
+           (Pos(graph_.node(id)) - p).norm() > options_.min_node_spacing_m &&
+           ThroughOpening(p, Pos(graph_.node(id)));
+  };
   if (current_ok) {
-    if (best_visible.valid() && best_visible_d + options_.switch_hysteresis_m < current_d) {
+    if (best_visible.valid() && best_visible_d + options_.switch_hysteresis_m < current_d &&
+        !unpassed(best_visible)) {
       MoveTo(best_visible);
     }
     return;
   }
+  if (unpassed(best_visible)) best_visible = NodeId();
   if (best_visible.valid()) {
     MoveTo(best_visible);
   } else if (best_unknown.valid() && best_unknown_d <= options_.min_node_spacing_m) {

@@ -20,7 +20,9 @@
 // jamb line extended by door_crossing_extension_m) and, with a scan, the
 // beam towards it is not blocked (a node behind the robot's 180 degree field
 // of view counts as unknown: usable only closer than min_node_spacing_m;
-// without a scan every node counts as visible).
+// without a scan every node counts as visible); with opening_check, a
+// visible node farther than min_node_spacing_m whose line of sight passes
+// an opening of door width is not moved to (NavGraphOptions).
 // Node spacing default 2.0 m: a few nodes per room, and rooms of 2 x 2 m
 // still get their own node.
 //
@@ -28,8 +30,10 @@
 #ifndef SEEKMAP_CORE_NAVGRAPH_NAV_GRAPH_BUILDER_H_
 #define SEEKMAP_CORE_NAVGRAPH_NAV_GRAPH_BUILDER_H_
 
+#include <deque>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -54,6 +58,16 @@ struct NavGraphOptions {
   double visibility_tolerance_m = 0.15;
   double switch_hysteresis_m = 0.2;
   bool detect_doors = true;
+  // A visible node is not moved to when the line of sight to it passes an
+  // opening narrower than door.max_door_width_m and than 0.7 of the free
+  // width where the robot is: reaching it would pass a door the robot has
+  // not been seen to cross (e.g. a node just inside a room's door, seen from
+  // the corridor driving by). Openings are measured on the scan returns of
+  // the last opening_memory_m of travel, so that a jamb now beside or behind
+  // the 180 degree laser still counts. Default on, 1.5 m
+  // (docs/navgraph.md).
+  bool opening_check = true;
+  double opening_memory_m = 1.5;
   DoorDetectorOptions door;
 
   // OK, or InvalidArgument naming the field ("navgraph.<field>").
@@ -96,6 +110,7 @@ class NavGraphBuilder {
   Visibility VisibilityOf(const Eigen::Vector2d& point, const slam::Rigid2& laser_pose,
                           const sensors::LaserScan* scan) const;
   bool CrossesDoor(const Eigen::Vector2d& from, const Node& to) const;
+  bool ThroughOpening(const Eigen::Vector2d& from, const Eigen::Vector2d& to) const;
   void MoveTo(NodeId node);
   void HandleDoor(const DoorObservation& door);
 
@@ -107,6 +122,11 @@ class NavGraphBuilder {
   RoomPartition last_rooms_;
   bool have_last_position_ = false;
   Eigen::Vector2d last_position_ = Eigen::Vector2d::Zero();
+  // Recent scan returns, map frame, with the travel at which they were seen.
+  std::deque<std::pair<double, Eigen::Vector2d>> recent_points_;
+  double travel_m_ = 0.0;
+  bool stored_any_ = false;
+  double stored_travel_m_ = 0.0;
 };
 
 }  // namespace seekmap::navgraph

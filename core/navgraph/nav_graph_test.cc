@@ -2,8 +2,10 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "core/navgraph/nav_graph_builder.h"
+#include "core/navgraph/scan_test_util.h"
 #include "gtest/gtest.h"
 
 namespace seekmap::navgraph {
@@ -152,6 +154,73 @@ TEST(NavGraphBuilderTest, StateRoundTripKeepsRoomIds) {
       NavGraphBuilder::Restore(NavGraphOptions(), "seekmap_navgraph_state 1\nroom_of x 1\ngraph\n");
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(std::string(bad.status().message()).find("line 2"), std::string::npos) << bad.status();
+}
+
+// A room (y < 0) under a 0.5 m wall with two 0.9 m doors, A at x = 0 and
+// B at x = 5, and a 2 m corridor above it. The tour starts 0.2 m inside A,
+// leaves the room through B and drives back along the corridor past A, 0.4 m
+// from the wall.
+struct TwoDoorTour {
+  std::vector<testing::Segment> walls;
+  TwoDoorTour() {
+    testing::AddBox(&walls, -6.0, 0.0, -0.45, 0.5);
+    testing::AddBox(&walls, 0.45, 0.0, 4.55, 0.5);
+    testing::AddBox(&walls, 5.45, 0.0, 6.0, 0.5);
+    testing::AddBox(&walls, -6.5, -4.5, 6.5, -4.0);  // floor of the room
+    testing::AddBox(&walls, -6.5, 2.5, 6.5, 3.0);    // corridor's far wall
+    testing::AddBox(&walls, -6.5, -4.0, -6.0, 2.5);
+    testing::AddBox(&walls, 6.0, -4.0, 6.5, 2.5);
+  }
+  // Straight legs, heading along the motion, 4 cm per scan.
+  void Drive(NavGraphBuilder* b, Eigen::Vector2d from, Eigen::Vector2d to, double* t) const {
+    const Eigen::Vector2d d = to - from;
+    const double theta = std::atan2(d.y(), d.x());
+    const int steps = static_cast<int>(d.norm() / 0.04);
+    for (int i = 0; i <= steps; ++i) {
+      const Eigen::Vector2d p = from + d * (static_cast<double>(i) / steps);
+      const slam::Rigid2 pose{p.x(), p.y(), theta};
+      const sensors::LaserScan scan = testing::Scan(walls, pose);
+      b->AddPose(*t, pose, &scan);
+      *t += 0.1;
+    }
+  }
+  void Run(NavGraphBuilder* b) const {
+    double t = 0;
+    Drive(b, {0.0, -0.2}, {0.0, -2.0}, &t);
+    Drive(b, {0.0, -2.0}, {5.0, -2.0}, &t);
+    Drive(b, {5.0, -2.0}, {5.0, 0.9}, &t);  // through door B
+    Drive(b, {5.0, 0.9}, {-4.0, 0.9}, &t);  // along the corridor, past A
+  }
+};
+
+TEST(NavGraphBuilderTest, NodeSeenThroughADoorNotPassedIsNoMove) {
+  const TwoDoorTour tour;
+  NavGraphOptions options;
+  options.node_spacing_m = 3.0;
+  NavGraphBuilder b(options);
+  tour.Run(&b);
+  // Node 0 is the start, 0.2 m inside door A; the corridor passes 1.1 m from
+  // it, nearer than the corridor's nodes (3 m apart here). No edge may join
+  // it to a corridor node: the robot never went through A.
+  const NavGraph& g = b.graph();
+  ASSERT_EQ(g.nodes()[0].y_m, -0.2);
+  for (EdgeId e : g.incident(NodeId(0))) {
+    const Node& other = g.node(g.Other(e, NodeId(0)));
+    EXPECT_LT(other.y_m, 0.0) << "edge to node " << other.id.value << " at " << other.x_m << ", "
+                              << other.y_m;
+  }
+  // So door B is a door and the room and the corridor are two rooms.
+  EXPECT_EQ(g.CountNodes(NodeKind::kDoor), 1);
+  EXPECT_EQ(b.rooms().rooms.size(), 2u);
+
+  // Without the check the robot "moves" to node 0 from the corridor: the
+  // loop refutes door B and the room and the corridor become one.
+  NavGraphOptions off = options;
+  off.opening_check = false;
+  NavGraphBuilder naive(off);
+  tour.Run(&naive);
+  EXPECT_EQ(naive.graph().CountNodes(NodeKind::kDoor), 0);
+  EXPECT_EQ(naive.rooms().rooms.size(), 1u);
 }
 
 TEST(NavGraphOptionsTest, ValidationNamesTheField) {

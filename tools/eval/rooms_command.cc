@@ -230,6 +230,8 @@ std::string RoomsUsage() {
          "  --open-pieces              a room's piece the cuts part from it is a room even\n"
          "                             when it lies open to another room's main part\n"
          "                             (RoomAreaOptions::closed_pieces_only off)\n"
+         "  --no-opening-check         move to nodes seen through openings of door width\n"
+         "                             too (NavGraphOptions::opening_check off)\n"
          "  --no-separation-test       keep laser doors one can walk around in the grid\n"
          "  --no-wall-frame            grid cues along the map's rows and columns even when\n"
          "                             its walls are turned (core/navgraph/wall_frame.h)\n"
@@ -326,6 +328,8 @@ int RunRooms(int argc, char** argv) {
       if (arg == "--layout-merge") options.layout.merge_m = v;
       if (arg == "--layout-min-cover") options.layout.min_cover = v;
       if (arg == "--open-merge") options.open_merge_m = v;
+    } else if (arg == "--no-opening-check") {
+      options.graph.opening_check = false;
     } else if (arg == "--no-separation-test") {
       options.refute_unseparating_doors = false;
     } else if (arg == "--open-pieces") {
