@@ -233,6 +233,15 @@ grpc::Status SeekmapApi::LabelRoom(const v1::LabelRoomRequest& req, v1::Room* re
     }
     auto name = NormalizeLabel("name", req.name());
     if (!name.ok()) return ToGrpc(name.status());
+    auto active = deps_.store->ListActiveRoomLabels();
+    if (!active.ok()) return ToGrpc(active.status());
+    const bool labelled =
+        std::any_of(active->second.begin(), active->second.end(),
+                    [&](const store::RoomLabel& l) { return l.room_id == room_id; });
+    if (!MayLabel(*products, room_id, labelled)) {
+      return grpc::Status(grpc::StatusCode::NOT_FOUND,
+                          absl::StrCat("room_id: no room ", room_id, " in the active map"));
+    }
     auto stored = deps_.store->SetActiveRoomLabel(room_id, *name);
     if (!stored.ok()) return ToGrpc(stored.status());
     FillRoom(room_id, *name, *products, robot_room, resp);
@@ -644,6 +653,8 @@ grpc::Status SeekmapApi::LoadMap(const v1::LoadMapRequest& req, v1::MapInfo* res
       std::vector<uint64_t> ids;
       for (const store::RoomLabel& l : *labels) ids.push_back(l.room_id);
       state->next_extra_room_id = ExtraRoomIdAboveLabels(state->next_extra_room_id, ids);
+      if (!state->nav) state->nav.emplace(navgraph::NavGraphOptions{});
+      state->nav->RaiseNextRoomId(GraphRoomIdAboveLabels(1, ids));
     }
     if (state->slam_map) {
       // Localisation in the loaded map; built here, off the mapping loop

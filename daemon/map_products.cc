@@ -28,11 +28,35 @@ int32_t ExtraRoomIdAboveLabels(int32_t next_extra_room_id,
                                const std::vector<uint64_t>& labelled_room_ids) {
   int32_t next = std::max(next_extra_room_id, navgraph::kFirstExtraRoomId);
   for (uint64_t id : labelled_room_ids) {
-    if (id >= static_cast<uint64_t>(navgraph::kFirstExtraRoomId) && id < INT32_MAX) {
+    if (id >= static_cast<uint64_t>(navgraph::kFirstExtraRoomId) &&
+        id < static_cast<uint64_t>(kMaxLabelledExtraRoomId)) {
       next = std::max(next, static_cast<int32_t>(id + 1));
     }
   }
   return next;
+}
+
+int32_t GraphRoomIdAboveLabels(int32_t next_room_id,
+                               const std::vector<uint64_t>& labelled_room_ids) {
+  int32_t next = std::max(next_room_id, 1);
+  for (uint64_t id : labelled_room_ids) {
+    if (id >= 1 && id < static_cast<uint64_t>(kMaxLabelledGraphRoomId)) {
+      next = std::max(next, static_cast<int32_t>(id + 1));
+    }
+  }
+  return next;
+}
+
+bool MayLabel(const MapProducts& products, uint64_t room_id, bool already_labelled) {
+  if (room_id == 0 || room_id > static_cast<uint64_t>(INT32_MAX)) return false;
+  if (already_labelled || products.HasRoom(navgraph::RoomId(static_cast<int32_t>(room_id)))) {
+    return true;
+  }
+  if (room_id < static_cast<uint64_t>(kMaxLabelledGraphRoomId)) return true;
+  if (room_id < static_cast<uint64_t>(navgraph::kFirstExtraRoomId)) {
+    return room_id < static_cast<uint64_t>(products.rooms.next_room_id);
+  }
+  return room_id < static_cast<uint64_t>(products.areas.next_extra_room_id);
 }
 
 bool MapProducts::IsExtraRoom(navgraph::RoomId room) const {

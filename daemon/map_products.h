@@ -108,9 +108,29 @@ MapProducts BuildMapProducts(MapProductsInputs inputs, const GridSource& grid, u
 // counter) only on SaveMap: when a stored map is restored, fresh extra-room
 // ids must also start above every labelled one, so that no label moves to
 // another room. Returns max(next_extra_room_id, largest labelled id in the
-// extra rooms' range + 1).
+// extra rooms' range below kMaxLabelledExtraRoomId + 1). The bound keeps a
+// stray label (one stored before LabelRoom checked ids) from pushing the
+// counter to its end, where the segmentation would run out of ids.
+inline constexpr int32_t kMaxLabelledExtraRoomId = 1 << 30;
 int32_t ExtraRoomIdAboveLabels(int32_t next_extra_room_id,
                                const std::vector<uint64_t>& labelled_room_ids);
+
+// The same for graph rooms (whose counter is saved with the graph): returns
+// max(next_room_id, largest labelled id below kMaxLabelledGraphRoomId + 1).
+int32_t GraphRoomIdAboveLabels(int32_t next_room_id,
+                               const std::vector<uint64_t>& labelled_room_ids);
+
+// Graph-room ids from here up to the extra rooms' range can be labelled only
+// once a room has them: a label there cannot push the graph's counter into
+// the extra range (LabelRoom refuses it, GraphRoomIdAboveLabels ignores it).
+inline constexpr int32_t kMaxLabelledGraphRoomId = navgraph::kFirstExtraRoomId / 2;
+
+// Whether LabelRoom may name `room_id`: a room of `products`, an id that has
+// a label already, or an id no room has yet in the graph rooms' range below
+// kMaxLabelledGraphRoomId (a label waiting for its room). Extra-room ids are
+// handed out by the segmentation only: one it has not given out yet is no
+// room (labelling it would also raise the restored counter to it).
+bool MayLabel(const MapProducts& products, uint64_t room_id, bool already_labelled);
 
 // The navgraph grid view (free = known and below kFreeBelowPercent).
 navgraph::OccupancyGrid ToNavGrid(const mapping::OccupancyGrid& grid);

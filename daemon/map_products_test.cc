@@ -165,6 +165,41 @@ TEST(MapProductsTest, RestoredCountersStartAboveLabelledExtraRooms) {
   EXPECT_EQ(ExtraRoomIdAboveLabels(kFirstExtraRoomId + 2, {3, kFirstExtraRoomId + 8}),
             kFirstExtraRoomId + 9);
   EXPECT_EQ(ExtraRoomIdAboveLabels(kFirstExtraRoomId, {uint64_t{1} << 40}), kFirstExtraRoomId);
+  // A stray label near the end of the range (LabelRoom refuses those now)
+  // must not exhaust the ids.
+  EXPECT_EQ(ExtraRoomIdAboveLabels(kFirstExtraRoomId, {INT32_MAX - 1}), kFirstExtraRoomId);
+}
+
+TEST(MapProductsTest, RestoredCountersStartAboveLabelledGraphRooms) {
+  EXPECT_EQ(GraphRoomIdAboveLabels(0, {}), 1);
+  EXPECT_EQ(GraphRoomIdAboveLabels(5, {3}), 5);
+  EXPECT_EQ(GraphRoomIdAboveLabels(5, {3, 9}), 10);
+  // Extra-range and out-of-bounds labels leave the graph's counter alone.
+  EXPECT_EQ(GraphRoomIdAboveLabels(
+                5, {uint64_t{kMaxLabelledGraphRoomId}, kFirstExtraRoomId + 1, uint64_t{1} << 40}),
+            5);
+}
+
+TEST(MapProductsTest, OnlyIdsARoomCanHaveAreLabelled) {
+  MapProducts p;
+  p.rooms.next_room_id = 4;
+  p.areas.next_extra_room_id = kFirstExtraRoomId + 2;
+  p.areas.extra_rooms = {RoomId(kFirstExtraRoomId + 1)};
+  EXPECT_FALSE(MayLabel(p, 0, false));
+  EXPECT_TRUE(MayLabel(p, 3, false));
+  // A graph room not mapped yet: a label waiting for its room.
+  EXPECT_TRUE(MayLabel(p, 99, false));
+  // ... but not near the extra rooms' range, unless handed out.
+  EXPECT_FALSE(MayLabel(p, kMaxLabelledGraphRoomId, false));
+  p.rooms.next_room_id = kMaxLabelledGraphRoomId + 1;
+  EXPECT_TRUE(MayLabel(p, kMaxLabelledGraphRoomId, false));
+  // Extra rooms: handed out (mapped or not), never handed out, labelled.
+  EXPECT_TRUE(MayLabel(p, kFirstExtraRoomId + 1, false));
+  EXPECT_TRUE(MayLabel(p, kFirstExtraRoomId, false));
+  EXPECT_FALSE(MayLabel(p, kFirstExtraRoomId + 2, false));
+  EXPECT_FALSE(MayLabel(p, INT32_MAX - 1, false));
+  EXPECT_TRUE(MayLabel(p, INT32_MAX - 1, true));
+  EXPECT_FALSE(MayLabel(p, uint64_t{INT32_MAX} + 1, true));
 }
 
 }  // namespace

@@ -30,6 +30,7 @@
 #ifndef SEEKMAP_CORE_NAVGRAPH_NAV_GRAPH_BUILDER_H_
 #define SEEKMAP_CORE_NAVGRAPH_NAV_GRAPH_BUILDER_H_
 
+#include <algorithm>
 #include <deque>
 #include <string>
 #include <string_view>
@@ -97,6 +98,11 @@ class NavGraphBuilder {
   // Partitions the graph into rooms, keeping ids stable against the last
   // call (and the restored state).
   RoomPartition rooms();
+  // New rooms get ids from at least `next` on (ids below it may be named by
+  // stored labels although this graph never gave them out).
+  void RaiseNextRoomId(int32_t next) {
+    last_rooms_.next_room_id = std::max(last_rooms_.next_room_id, next);
+  }
 
   // Graph plus room ids, versioned text ("seekmap_navgraph_state 1").
   // Detector and current-node state are transient and not saved.

@@ -568,6 +568,60 @@ TEST(DaemonSimulatorTest, BuiltInDefaultSimulatesTheFlatAndMapsIt) {
   EXPECT_EQ(bad_rate->status, 400);
 }
 
+TEST(DaemonSimulatorTest, AWaitingLabelIsNotTakenByARoomMadeAfterARestart) {
+  // A label on a graph-room id no room has had yet (stored at once), then a
+  // restart into a fresh tour: the new rooms must not take that id, or the
+  // label would name a room the user never saw.
+  const std::string dir = testing::MakeTempDir("simwait");
+  DaemonProcess::Options options;
+  options.state_dir = dir;
+  const auto ctx = [] {
+    auto c = std::make_unique<grpc::ClientContext>();
+    c->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    return c;
+  };
+  {
+    auto d = DaemonProcess::Start(options);
+    ASSERT_TRUE(d.ok()) << d.status();
+    auto rooms = v1::RoomService::NewStub((*d)->Channel());
+    v1::LabelRoomRequest label;
+    label.set_room_id(2);
+    label.set_name("garage");
+    v1::Room labelled;
+    ASSERT_TRUE(rooms->LabelRoom(ctx().get(), label, &labelled).ok());
+    EXPECT_FALSE(labelled.mapped());
+    // Extra-room ids come from the segmentation only: one it never gave out
+    // is no room (and would have pushed the restored counter to its end).
+    label.set_room_id(INT32_MAX - 1);
+    label.set_name("nowhere");
+    EXPECT_EQ(rooms->LabelRoom(ctx().get(), label, &labelled).error_code(),
+              grpc::StatusCode::NOT_FOUND);
+    ASSERT_TRUE((*d)->SignalAndWait(SIGTERM, std::chrono::seconds(5)).ok());
+  }
+  options.simulator = true;
+  options.extra_args = {"--sim-speed", "20"};
+  auto d = DaemonProcess::Start(options);
+  ASSERT_TRUE(d.ok()) << d.status();
+  auto rooms = v1::RoomService::NewStub((*d)->Channel());
+  v1::ListRoomsResponse listed;
+  int graph_rooms = 0;
+  for (int i = 0; i < 240 && graph_rooms < 2; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    ASSERT_TRUE(rooms->ListRooms(ctx().get(), {}, &listed).ok());
+    graph_rooms = 0;
+    for (const auto& r : listed.rooms()) graph_rooms += r.mapped() && r.nodes() > 0 ? 1 : 0;
+  }
+  ASSERT_GE(graph_rooms, 2) << (*d)->Stderr();
+  for (const auto& r : listed.rooms()) {
+    if (r.label() == "garage") {
+      EXPECT_EQ(r.room_id(), 2u);
+      EXPECT_FALSE(r.mapped()) << "a new room took the labelled id";
+    } else if (r.mapped()) {
+      EXPECT_NE(r.room_id(), 2u);
+    }
+  }
+}
+
 TEST(DaemonSimulatorTest, RoomsAppearAsTheRobotExploresAndSurviveARestart) {
   const std::string dir = testing::MakeTempDir("simrooms");
   DaemonProcess::Options options;

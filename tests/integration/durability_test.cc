@@ -100,7 +100,8 @@ TEST(DurabilityTest, AcknowledgedWritesSurviveSigkill) {
     for (int w = 0; w < kWriters; ++w) {
       writers.emplace_back([&, w] {
         for (uint64_t i = 0;; ++i) {
-          const uint64_t room = static_cast<uint64_t>(round) * 100000 + w * 10000 + i + 1;
+          // Graph-room ids below 2^23 (LabelRoom refuses higher ones no room has).
+          const uint64_t room = static_cast<uint64_t>(round) * 40000 + w * 10000 + i + 1;
           grpc::ClientContext ctx;
           ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(5));
           grpc::Status st;
