@@ -163,7 +163,10 @@ absl::StatusOr<std::shared_ptr<const navgraph::RoomAreas>> GetRoomAreas(
   }
   for (int k = 0; k < in.polygon_rooms_size(); ++k) {
     const int32_t begin = in.polygon_begin(k), end = in.polygon_begin(k + 1);
-    if (!ids.contains(in.polygon_rooms(k)) || end < begin) return corrupt("polygon index");
+    if (!ids.contains(in.polygon_rooms(k)) || end < begin ||
+        2 * static_cast<int64_t>(end) > in.polygon_mm_size()) {
+      return corrupt("polygon index");
+    }
     navgraph::RoomPolygon& polygon = areas->polygons.emplace_back();
     polygon.room = navgraph::RoomId(in.polygon_rooms(k));
     for (int32_t v = begin; v < end; ++v) {

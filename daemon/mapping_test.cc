@@ -160,6 +160,7 @@ TEST(MappingStateTest, ExtraRoomAreasRoundTripAndCorruptOnesAreRefused) {
        }},
       {"bad resolution", [](v1::StoredRoomAreas* p) { p->set_resolution_m(-0.05); }},
       {"polygon index", [](v1::StoredRoomAreas* p) { p->set_polygon_begin(2, 9); }},
+      {"polygon past the vertices", [](v1::StoredRoomAreas* p) { p->set_polygon_begin(1, 1000); }},
       {"polygon room", [](v1::StoredRoomAreas* p) { p->set_polygon_rooms(0, 77); }},
   };
   for (const auto& [what, corrupt] : breaks) {

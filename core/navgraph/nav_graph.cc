@@ -195,6 +195,7 @@ absl::StatusOr<NavGraph> NavGraph::Parse(std::string_view text) {
     if (line.empty() || line[0] == '#') continue;
     if (ended) return LineError(line_no, "content after 'end'");
     const std::vector<std::string_view> f = internal::SplitFields(line);
+    if (f.empty()) continue;  // blanks only
     if (!header) {
       if (f.size() != 2 || f[0] != "seekmap_navgraph") {
         return LineError(line_no, "expected header 'seekmap_navgraph 1'");

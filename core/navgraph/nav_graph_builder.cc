@@ -367,7 +367,7 @@ absl::StatusOr<NavGraphBuilder> NavGraphBuilder::Restore(const NavGraphOptions& 
     if (f.size() == 2 && f[0] == "next_room" && parse(f[1], &a) && a >= 1) {
       rooms.next_room_id = a;
     } else if (f.size() == 3 && f[0] == "room_of" && parse(f[1], &a) && parse(f[2], &b) && a >= 0 &&
-               b >= 1) {
+               b >= 1 && b < INT32_MAX) {
       room_of.push_back({line_no, a, b});
     } else {
       return absl::InvalidArgumentError(absl::StrFormat(

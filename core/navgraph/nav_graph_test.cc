@@ -126,6 +126,8 @@ TEST(NavGraphTest, CorruptInputNamesTheLine) {
       {"seekmap_navgraph 1\nnode 0 waypoint 1 2 3 0\nedge 0 0 5 1\nend\n", "line 3: edge 0 refers"},
       {"seekmap_navgraph 1\nnode 0 waypoint 1 2 3 0\n", "truncated"},
       {good.substr(0, good.size() / 2), "line"},
+      // A line of blanks is a blank line, not a crash.
+      {"seekmap_navgraph 1\n   \nnode 0 sofa 1 2 3 0\nend\n", "line 3: unknown node kind"},
   };
   for (const Case& c : cases) {
     absl::StatusOr<NavGraph> g = NavGraph::Parse(c.text);
