@@ -145,6 +145,11 @@ absl::StatusOr<std::shared_ptr<const navgraph::RoomAreas>> GetRoomAreas(
     areas->extra_rooms.push_back(navgraph::RoomId(id));
   }
   if (in.label_runs_size() % 2 != 0) return corrupt("odd number of label run entries");
+  // The runs must cover the grid before any memory is taken for it (a
+  // corrupt size must not cost gigabytes).
+  int64_t covered = 0;
+  for (int i = 1; i < in.label_runs_size(); i += 2) covered += std::max(in.label_runs(i), 0);
+  if (covered != cells) return corrupt("label runs do not cover the grid");
   areas->labels.reserve(static_cast<size_t>(cells));
   for (int i = 0; i < in.label_runs_size(); i += 2) {
     const int32_t label = in.label_runs(i), length = in.label_runs(i + 1);

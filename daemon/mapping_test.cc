@@ -158,6 +158,11 @@ TEST(MappingStateTest, ExtraRoomAreasRoundTripAndCorruptOnesAreRefused) {
          p->set_width(1 << 30);
          p->set_height(1 << 30);
        }},
+      {"grid far larger than its runs (refused before allocating it)",
+       [](v1::StoredRoomAreas* p) {
+         p->set_width(1 << 16);
+         p->set_height(1 << 15);
+       }},
       {"bad resolution", [](v1::StoredRoomAreas* p) { p->set_resolution_m(-0.05); }},
       {"polygon index", [](v1::StoredRoomAreas* p) { p->set_polygon_begin(2, 9); }},
       {"polygon past the vertices", [](v1::StoredRoomAreas* p) { p->set_polygon_begin(1, 1000); }},
