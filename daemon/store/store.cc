@@ -349,6 +349,16 @@ absl::Status Store::SetActiveMapLocked(int64_t id) {
   return done.ok() ? absl::OkStatus() : done.status();
 }
 
+absl::Status Store::CopyRoomLabelsLocked(int64_t from, int64_t to) {
+  Stmt copy(db_,
+            "INSERT INTO room_labels(map_id, room_id, label, label_key, updated_at_us) "
+            "SELECT ?1, room_id, label, label_key, updated_at_us FROM room_labels "
+            "WHERE map_id = ?2");
+  copy.Bind(1, to).Bind(2, from);
+  auto copied = copy.Step("copy room labels");
+  return copied.ok() ? absl::OkStatus() : copied.status();
+}
+
 absl::StatusOr<MapRecord> Store::SaveMap(const std::string& name, bool overwrite,
                                          uint32_t format_version, const std::string& state,
                                          uint64_t laser_scans) {
@@ -378,6 +388,16 @@ absl::StatusOr<MapRecord> Store::SaveMap(const std::string& name, bool overwrite
         .Bind(5, now);
     auto done = up.Step("update map");
     if (!done.ok()) return done.status();
+    if (id != active->id.value) {
+      // Overwriting another map: it now holds the active map's state, so
+      // its old labels (which name its old rooms) give way to the active
+      // map's.
+      Stmt drop(db_, "DELETE FROM room_labels WHERE map_id = ?1");
+      drop.Bind(1, id);
+      auto dropped = drop.Step("replace room labels");
+      if (!dropped.ok()) return dropped.status();
+      SEEKMAP_RETURN_IF_ERROR(CopyRoomLabelsLocked(active->id.value, id));
+    }
   } else {
     Stmt ins(db_,
              "INSERT INTO maps(name, format_version, state, laser_scans, created_at_us, "
@@ -391,13 +411,7 @@ absl::StatusOr<MapRecord> Store::SaveMap(const std::string& name, bool overwrite
     if (!done.ok()) return done.status();
     id = sqlite3_last_insert_rowid(db_);
     // "Save as": the new map keeps the labels of the map it was made from.
-    Stmt copy(db_,
-              "INSERT INTO room_labels(map_id, room_id, label, label_key, updated_at_us) "
-              "SELECT ?1, room_id, label, label_key, updated_at_us FROM room_labels "
-              "WHERE map_id = ?2");
-    copy.Bind(1, id).Bind(2, active->id.value);
-    auto copied = copy.Step("copy room labels");
-    if (!copied.ok()) return copied.status();
+    SEEKMAP_RETURN_IF_ERROR(CopyRoomLabelsLocked(active->id.value, id));
   }
   if (id != active->id.value) SEEKMAP_RETURN_IF_ERROR(SetActiveMapLocked(id));
   auto saved = FindMapLocked(target);

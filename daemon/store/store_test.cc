@@ -152,6 +152,24 @@ TEST_F(StoreTest, SaveOverOtherMapNeedsOverwrite) {
   EXPECT_EQ(store_->ReadMap("a")->second, "5");
 }
 
+TEST_F(StoreTest, OverwritingAnotherMapReplacesItsLabels) {
+  ASSERT_TRUE(store_->SaveMap("a", false, 1, "1", 1).ok());
+  const MapId a = store_->ActiveMap()->id;
+  ASSERT_TRUE(store_->SetRoomLabel(a, 3, "kitchen").ok());
+  ASSERT_TRUE(store_->CreateMap("b").ok());
+  const MapId b = store_->ActiveMap()->id;
+  ASSERT_TRUE(store_->SetRoomLabel(b, 5, "hall").ok());
+  // b's state goes into a: a's labels named a's old rooms, b's name b's.
+  auto over = store_->SaveMap("a", true, 1, "2", 2);
+  ASSERT_TRUE(over.ok()) << over.status();
+  auto labels = store_->ListRoomLabels(a);
+  ASSERT_TRUE(labels.ok());
+  ASSERT_EQ(labels->size(), 1u);
+  EXPECT_EQ((*labels)[0].room_id, 5u);
+  EXPECT_EQ((*labels)[0].label, "hall");
+  EXPECT_EQ(store_->ListRoomLabels(b)->size(), 1u) << "the source keeps its own";
+}
+
 TEST_F(StoreTest, DeleteMapRefusesActiveAndCascadesLabels) {
   ASSERT_TRUE(store_->SaveMap("other", false, 1, "x", 0).ok());
   EXPECT_EQ(store_->DeleteMap("other").code(), absl::StatusCode::kFailedPrecondition);
