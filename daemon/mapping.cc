@@ -276,6 +276,7 @@ Mapping::Mapping(MessageQueue* in, MappingState initial,
   }
   rooms_ = state_.nav->rooms();
   state_.generation = ++generations_;
+  SetLiveGeneration(state_.generation);
   {
     // Until the first build: the restored graph and rooms, no grid.
     MapProductsInputs inputs;
@@ -318,9 +319,14 @@ absl::Status Mapping::StartNewMap() {
   localized_ = false;
   localization_score_ = 0.0;
   last_scan_time_s_ = 0.0;
-  // The old map's products go now; the new ones come at the next build.
-  products_snapshot_.Publish(std::make_shared<const MapProducts>(
-      BuildMapProducts(MapProductsInputs{}, nullptr, ++products_version_)));
+  // The old map's products go now (and a build of it still running is
+  // dropped); the new ones come at the next build.
+  {
+    absl::MutexLock lock(&publish_mu_);
+    live_generation_ = 0;
+    products_snapshot_.Publish(std::make_shared<const MapProducts>(
+        BuildMapProducts(MapProductsInputs{}, nullptr, ++products_version_)));
+  }
   products_scans_ = UINT64_MAX;
   last_products_ = {};
   // Before the command completes: a status call right after NewMap sees
@@ -390,7 +396,10 @@ void Mapping::Cycle() {
   commands_.Drain(state_, 4);
   // A command may have replaced the state (LoadMap, StartNewMap).
   if (!state_.nav) state_.nav.emplace(navgraph::NavGraphOptions{});
-  if (state_.generation == 0) state_.generation = ++generations_;
+  if (state_.generation == 0) {
+    state_.generation = ++generations_;
+    SetLiveGeneration(state_.generation);
+  }
   const auto now = std::chrono::steady_clock::now();
   MaybeScheduleProducts(now);
   PublishSnapshot();
@@ -459,8 +468,13 @@ void Mapping::MaybeScheduleProducts(std::chrono::steady_clock::time_point now) {
   products_busy_->store(true);
   products_([this, inputs = std::move(inputs), grid = std::move(grid), version,
              busy = products_busy_]() mutable {
-    products_snapshot_.Publish(
-        std::make_shared<const MapProducts>(BuildMapProducts(std::move(inputs), grid, version)));
+    const uint64_t generation = inputs.generation;
+    auto built =
+        std::make_shared<const MapProducts>(BuildMapProducts(std::move(inputs), grid, version));
+    {
+      absl::MutexLock lock(&publish_mu_);
+      if (generation == live_generation_) products_snapshot_.Publish(std::move(built));
+    }
     busy->store(false);
   });
 }

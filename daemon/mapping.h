@@ -171,6 +171,15 @@ class Mapping {
   navgraph::RoomPartition rooms_;
   // Last generation handed to a state (MappingState::generation).
   uint64_t generations_ = 0;
+  // The generation whose products may be published (0 while a new state has
+  // none yet): a build of a replaced state that finishes late is dropped,
+  // so ListRooms does not serve the old map's rooms after NewMap/LoadMap.
+  absl::Mutex publish_mu_;
+  uint64_t live_generation_ ABSL_GUARDED_BY(publish_mu_) = 0;
+  void SetLiveGeneration(uint64_t generation) {
+    absl::MutexLock lock(&publish_mu_);
+    live_generation_ = generation;
+  }
   Snapshot<MapProducts> products_snapshot_;
   std::vector<sensors::SensorMessage> batch_;
   CommandQueue<MappingState> commands_{64};

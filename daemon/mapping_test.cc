@@ -50,6 +50,23 @@ TEST(MappingTest, CommandsRunOnTheOwnerAndSeeTheState) {
   EXPECT_EQ(*r, 1u);
 }
 
+TEST(MappingTest, ABuildOfAReplacedMapIsNotPublished) {
+  MessageQueue q(16);
+  std::vector<std::function<void()>> tasks;
+  Mapping m(&q, {}, nullptr, [&](std::function<void()> task) { tasks.push_back(std::move(task)); });
+  std::vector<sensors::SensorMessage> batch = {Scan(1)};
+  q.PushAll(&batch);
+  m.Cycle();  // schedules a products build of this map
+  ASSERT_EQ(tasks.size(), 1u);
+  const uint64_t old_generation = m.Products()->generation;
+  ASSERT_TRUE(m.StartNewMap().ok());
+  EXPECT_NE(m.Products()->generation, old_generation);
+  const uint64_t version = m.Products()->version;
+  tasks[0]();  // the old map's build finishes late
+  EXPECT_EQ(m.Products()->version, version) << "the old map's rooms came back";
+  EXPECT_NE(m.Products()->generation, old_generation);
+}
+
 TEST(MappingTest, ClosedQueueFailsPendingAndNewCommands) {
   MessageQueue q(16);
   Mapping m(&q);
