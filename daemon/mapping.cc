@@ -257,6 +257,22 @@ absl::StatusOr<MappingState> ParseMappingState(uint32_t format_version, const st
 }
 #pragma GCC diagnostic pop
 
+void Mapping::PublishInitialProducts() {
+  // Until the first build: the restored graph and rooms, no grid.
+  MapProductsInputs inputs;
+  inputs.generation = state_.generation;
+  inputs.next_extra_room_id = state_.next_extra_room_id;
+  inputs.stored_areas = state_.extra_room_areas;
+  inputs.graph = state_.nav->graph();
+  inputs.rooms = rooms_;
+  auto initial = std::make_shared<const MapProducts>(
+      BuildMapProducts(std::move(inputs), nullptr, ++products_version_));
+  absl::MutexLock lock(&publish_mu_);
+  live_generation_ = state_.generation;
+  loop_live_generation_ = state_.generation;
+  products_snapshot_.Publish(std::move(initial));
+}
+
 Mapping::Mapping(MessageQueue* in, MappingState initial,
                  std::unique_ptr<mapping::MapBuilder> builder, Schedule products, Schedule global)
     : in_(in),
@@ -276,18 +292,7 @@ Mapping::Mapping(MessageQueue* in, MappingState initial,
   }
   rooms_ = state_.nav->rooms();
   state_.generation = ++generations_;
-  SetLiveGeneration(state_.generation);
-  {
-    // Until the first build: the restored graph and rooms, no grid.
-    MapProductsInputs inputs;
-    inputs.generation = state_.generation;
-    inputs.next_extra_room_id = state_.next_extra_room_id;
-    inputs.stored_areas = state_.extra_room_areas;
-    inputs.graph = state_.nav->graph();
-    inputs.rooms = rooms_;
-    products_snapshot_.Publish(
-        std::make_shared<const MapProducts>(BuildMapProducts(std::move(inputs), nullptr, 0)));
-  }
+  PublishInitialProducts();
   auto first = std::make_shared<MappingSnapshot>();
   first->laser_scans = state_.laser_scans;
   first->odometry_readings = state_.odometry_readings;
@@ -324,6 +329,7 @@ absl::Status Mapping::StartNewMap() {
   {
     absl::MutexLock lock(&publish_mu_);
     live_generation_ = 0;
+    loop_live_generation_ = 0;
     products_snapshot_.Publish(std::make_shared<const MapProducts>(
         BuildMapProducts(MapProductsInputs{}, nullptr, ++products_version_)));
   }
@@ -396,9 +402,14 @@ void Mapping::Cycle() {
   commands_.Drain(state_, 4);
   // A command may have replaced the state (LoadMap, StartNewMap).
   if (!state_.nav) state_.nav.emplace(navgraph::NavGraphOptions{});
-  if (state_.generation == 0) {
-    state_.generation = ++generations_;
-    SetLiveGeneration(state_.generation);
+  if (state_.generation == 0) state_.generation = ++generations_;
+  if (state_.generation != loop_live_generation_) {
+    // A command swapped another state in (LoadMap, or its undo): serve its
+    // stored rooms at once; builds of the state it replaced are dropped.
+    rooms_ = state_.nav->rooms();
+    products_scans_ = UINT64_MAX;
+    last_products_ = {};
+    PublishInitialProducts();
   }
   const auto now = std::chrono::steady_clock::now();
   MaybeScheduleProducts(now);

@@ -176,10 +176,11 @@ class Mapping {
   // so ListRooms does not serve the old map's rooms after NewMap/LoadMap.
   absl::Mutex publish_mu_;
   uint64_t live_generation_ ABSL_GUARDED_BY(publish_mu_) = 0;
-  void SetLiveGeneration(uint64_t generation) {
-    absl::MutexLock lock(&publish_mu_);
-    live_generation_ = generation;
-  }
+  // The loop thread's copy of live_generation_ (read without the lock).
+  uint64_t loop_live_generation_ = 0;
+  // Publishes the products of state_ without a grid (its graph, rooms and
+  // stored extra rooms) and makes state_'s generation the live one.
+  void PublishInitialProducts();
   Snapshot<MapProducts> products_snapshot_;
   std::vector<sensors::SensorMessage> batch_;
   CommandQueue<MappingState> commands_{64};

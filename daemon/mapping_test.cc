@@ -65,6 +65,39 @@ TEST(MappingTest, ABuildOfAReplacedMapIsNotPublished) {
   tasks[0]();  // the old map's build finishes late
   EXPECT_EQ(m.Products()->version, version) << "the old map's rooms came back";
   EXPECT_NE(m.Products()->generation, old_generation);
+
+  // A state swapped in by a command (LoadMap) is served at once, and a build
+  // of the state it replaced is dropped too.
+  tasks.clear();
+  m.Cycle();  // a build of the new map
+  ASSERT_EQ(tasks.size(), 1u);
+  auto swap = m.commands().Post<MappingState>([](MappingState& s) -> absl::StatusOr<MappingState> {
+    MappingState old = std::move(s);
+    s = MappingState{};
+    s.laser_scans = 7;
+    return old;
+  });
+  m.Cycle();
+  auto replaced = AwaitCommand(swap, std::chrono::milliseconds(100), "mapping");
+  ASSERT_TRUE(replaced.ok());
+  const uint64_t loaded = m.Products()->generation;
+  EXPECT_NE(loaded, replaced->generation);
+  const uint64_t loaded_version = m.Products()->version;
+  tasks[0]();
+  EXPECT_EQ(m.Products()->version, loaded_version);
+  // Swapping the old state back (LoadMap's undo) makes its builds live again.
+  auto undo = m.commands().Post<bool>([&](MappingState& s) -> absl::StatusOr<bool> {
+    s = std::move(*replaced);
+    return true;
+  });
+  tasks.clear();
+  m.Cycle();
+  ASSERT_TRUE(AwaitCommand(undo, std::chrono::milliseconds(100), "mapping").ok());
+  EXPECT_EQ(m.Products()->generation, replaced->generation);
+  ASSERT_EQ(tasks.size(), 1u);
+  const uint64_t before = m.Products()->version;
+  tasks[0]();
+  EXPECT_GT(m.Products()->version, before);
 }
 
 TEST(MappingTest, ClosedQueueFailsPendingAndNewCommands) {
