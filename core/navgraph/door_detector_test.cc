@@ -28,14 +28,9 @@ std::vector<Segment> WallWithDoor(double width) {
 std::vector<DoorObservation> Drive(DoorDetector* detector, const std::vector<Segment>& walls,
                                    Eigen::Vector2d from, Eigen::Vector2d to) {
   std::vector<DoorObservation> doors;
-  const Eigen::Vector2d d = to - from;
-  const double theta = std::atan2(d.y(), d.x());
-  const int steps = static_cast<int>(d.norm() / 0.04);
-  for (int i = 0; i <= steps; ++i) {
-    const Eigen::Vector2d p = from + d * (static_cast<double>(i) / steps);
-    const slam::Rigid2 pose{p.x(), p.y(), theta};
+  testing::DriveStraight(from, to, [&](const slam::Rigid2& pose) {
     if (auto door = detector->AddScan(pose, Scan(walls, pose))) doors.push_back(*door);
-  }
+  });
   return doors;
 }
 

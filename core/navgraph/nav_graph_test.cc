@@ -175,16 +175,11 @@ struct TwoDoorTour {
   }
   // Straight legs, heading along the motion, 4 cm per scan.
   void Drive(NavGraphBuilder* b, Eigen::Vector2d from, Eigen::Vector2d to, double* t) const {
-    const Eigen::Vector2d d = to - from;
-    const double theta = std::atan2(d.y(), d.x());
-    const int steps = static_cast<int>(d.norm() / 0.04);
-    for (int i = 0; i <= steps; ++i) {
-      const Eigen::Vector2d p = from + d * (static_cast<double>(i) / steps);
-      const slam::Rigid2 pose{p.x(), p.y(), theta};
+    testing::DriveStraight(from, to, [&](const slam::Rigid2& pose) {
       const sensors::LaserScan scan = testing::Scan(walls, pose);
       b->AddPose(*t, pose, &scan);
       *t += 0.1;
-    }
+    });
   }
   void Run(NavGraphBuilder* b) const {
     double t = 0;

@@ -49,6 +49,19 @@ inline sensors::LaserScan Scan(const std::vector<Segment>& walls, const slam::Ri
   return scan;
 }
 
+// Calls at(pose) along the straight line from `from` to `to`, heading along
+// the motion, every 4 cm (both ends included).
+template <typename AtPose>
+void DriveStraight(const Eigen::Vector2d& from, const Eigen::Vector2d& to, AtPose at) {
+  const Eigen::Vector2d d = to - from;
+  const double theta = std::atan2(d.y(), d.x());
+  const int steps = static_cast<int>(d.norm() / 0.04);
+  for (int i = 0; i <= steps; ++i) {
+    const Eigen::Vector2d p = from + d * (static_cast<double>(i) / steps);
+    at(slam::Rigid2{p.x(), p.y(), theta});
+  }
+}
+
 }  // namespace seekmap::navgraph::testing
 
 #endif  // SEEKMAP_CORE_NAVGRAPH_SCAN_TEST_UTIL_H_

@@ -48,6 +48,20 @@ std::vector<int32_t> LayoutRoomPerCell(const OccupancyGrid& grid, const WallFram
   return out;
 }
 
+// Cell labels and polygons of the rooms in `to` take their new ids (the
+// extra-room list is the caller's).
+void RenameRooms(const absl::flat_hash_map<int32_t, int32_t>& to, RoomAreas* areas) {
+  if (to.empty()) return;
+  for (int32_t& v : areas->labels) {
+    const auto it = to.find(v);
+    if (it != to.end()) v = it->second;
+  }
+  for (RoomPolygon& polygon : areas->polygons) {
+    const auto it = to.find(polygon.room.value);
+    if (it != to.end()) polygon.room = RoomId(it->second);
+  }
+}
+
 }  // namespace
 
 void KeepExtraRoomIds(const RoomAreas& previous, RoomAreas* areas) {
@@ -103,14 +117,7 @@ void KeepExtraRoomIds(const RoomAreas& previous, RoomAreas* areas) {
     relabel[areas->extra_rooms[k].value] = new_id[k];
     areas->extra_rooms[k] = RoomId(new_id[k]);
   }
-  for (int32_t& v : areas->labels) {
-    const auto it = relabel.find(v);
-    if (it != relabel.end()) v = it->second;
-  }
-  for (RoomPolygon& polygon : areas->polygons) {
-    const auto it = relabel.find(polygon.room.value);
-    if (it != relabel.end()) polygon.room = RoomId(it->second);
-  }
+  RenameRooms(relabel, areas);
   areas->next_extra_room_id = next_id;
 }
 
@@ -155,15 +162,7 @@ void KeepGraphRoomPieces(const RoomAreas& previous, const RoomPartition& partiti
     swap[room] = best;
     swap[best] = room;
   }
-  if (swap.empty()) return;
-  for (int32_t& v : areas->labels) {
-    const auto it = swap.find(v);
-    if (it != swap.end()) v = it->second;
-  }
-  for (RoomPolygon& polygon : areas->polygons) {
-    const auto it = swap.find(polygon.room.value);
-    if (it != swap.end()) polygon.room = RoomId(it->second);
-  }
+  RenameRooms(swap, areas);
 }
 
 RoomAreas ExtraRoomsOnly(const RoomAreas& areas) {
