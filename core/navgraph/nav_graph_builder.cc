@@ -299,6 +299,8 @@ NodeId NavGraphBuilder::AddPlace(const std::string& name, const slam::Rigid2& po
     n.x_m = pose.x;
     n.y_m = pose.y;
     n.theta_rad = pose.theta;
+    // Moved: linked anew, to the waypoint nearest its new pose.
+    while (!graph_.incident(id).empty()) graph_.RemoveEdge(graph_.incident(id).front());
   }
   if (graph_.incident(id).empty()) {
     NodeId nearest;

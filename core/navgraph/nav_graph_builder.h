@@ -87,7 +87,8 @@ class NavGraphBuilder {
   void AddPose(double time_s, const slam::Rigid2& pose, const sensors::LaserScan* scan);
 
   // A named place (charger, "sofa"), connected to the nearest non-door node.
-  // A second place of the same name moves the first.
+  // A second place of the same name moves the first and links it to the
+  // non-door node nearest its new pose.
   NodeId AddPlace(const std::string& name, const slam::Rigid2& pose);
   NodeId FindPlace(std::string_view name) const;
 

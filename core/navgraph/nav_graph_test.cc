@@ -68,9 +68,12 @@ TEST(NavGraphBuilderTest, PlacesByName) {
   ASSERT_EQ(b.graph().incident(charger).size(), 1u);
   EXPECT_NEAR(b.graph().node(b.graph().Other(b.graph().incident(charger)[0], charger)).x_m, 4.1,
               1e-6);
-  // Same name again moves the place.
-  EXPECT_EQ(b.AddPlace("charger", slam::Rigid2{1.0, 0.5, 0.0}), charger);
-  EXPECT_DOUBLE_EQ(b.graph().node(charger).x_m, 1.0);
+  // Same name again moves the place, and links it to the waypoint nearest
+  // its new pose (x = 0), not the old one.
+  EXPECT_EQ(b.AddPlace("charger", slam::Rigid2{0.6, 0.5, 0.0}), charger);
+  EXPECT_DOUBLE_EQ(b.graph().node(charger).x_m, 0.6);
+  ASSERT_EQ(b.graph().incident(charger).size(), 1u);
+  EXPECT_EQ(b.graph().Other(b.graph().incident(charger)[0], charger), NodeId(0));
   // Places belong to the room of their waypoint.
   const RoomPartition rooms = b.rooms();
   EXPECT_EQ(rooms.rooms.size(), 1u);
