@@ -121,50 +121,6 @@ void KeepExtraRoomIds(const RoomAreas& previous, RoomAreas* areas) {
   areas->next_extra_room_id = next_id;
 }
 
-void KeepGraphRoomPieces(const RoomAreas& previous, const RoomPartition& partition,
-                         RoomAreas* areas) {
-  absl::flat_hash_set<int32_t> graph_rooms;
-  for (const Room& r : partition.rooms) graph_rooms.insert(r.id.value);
-  const absl::flat_hash_set<int32_t> extra = IdSet(areas->extra_rooms);
-  // Cells per room and, per (room now, graph room before), their overlap.
-  absl::flat_hash_map<int32_t, int64_t> cells;
-  absl::flat_hash_map<int64_t, int64_t> overlap;
-  for (int cy = 0; cy < areas->height; ++cy) {
-    for (int cx = 0; cx < areas->width; ++cx) {
-      const int32_t now = areas->labels[cy * areas->width + cx];
-      if (now <= 0) continue;
-      ++cells[now];
-      const RoomId before = previous.RoomAt(areas->origin_x_m + (cx + 0.5) * areas->resolution_m,
-                                            areas->origin_y_m + (cy + 0.5) * areas->resolution_m);
-      if (before.valid() && graph_rooms.contains(before.value)) {
-        ++overlap[(static_cast<int64_t>(now) << 32) | before.value];
-      }
-    }
-  }
-  auto overlap_of = [&](int32_t now, int32_t before) {
-    const auto it = overlap.find((static_cast<int64_t>(now) << 32) | before);
-    return it == overlap.end() ? int64_t{0} : it->second;
-  };
-  absl::flat_hash_map<int32_t, int32_t> swap;  // both directions
-  std::vector<int32_t> sorted(graph_rooms.begin(), graph_rooms.end());
-  std::sort(sorted.begin(), sorted.end());
-  for (int32_t room : sorted) {
-    // The extra room that continues most of this room's previous area.
-    int32_t best = 0;
-    int64_t best_overlap = 0;
-    for (int32_t e : extra) {
-      const int64_t o = overlap_of(e, room);
-      if (swap.contains(e) || o <= best_overlap || 2 * o <= cells[e]) continue;
-      best = e;
-      best_overlap = o;
-    }
-    if (best == 0 || best_overlap <= overlap_of(room, room)) continue;
-    swap[room] = best;
-    swap[best] = room;
-  }
-  RenameRooms(swap, areas);
-}
-
 RoomAreas ExtraRoomsOnly(const RoomAreas& areas) {
   RoomAreas out;
   out.width = areas.width;
@@ -245,10 +201,7 @@ RoomSegmentation SegmentRooms(const OccupancyGrid& grid, NavGraph graph,
         options.open_merge_m, area_options.polygon_tolerance_m, &graph, &out.partition, &out.areas);
   }
   // 7.
-  if (previous_areas != nullptr) {
-    KeepGraphRoomPieces(*previous_areas, out.partition, &out.areas);
-    KeepExtraRoomIds(*previous_areas, &out.areas);
-  }
+  if (previous_areas != nullptr) KeepExtraRoomIds(*previous_areas, &out.areas);
   out.graph = std::move(graph);
   out.map_door_cuts = std::move(area_options.map_door_cuts);
   return out;

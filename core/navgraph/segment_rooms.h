@@ -19,8 +19,7 @@
 //      rooms that touch along open_merge_m of uncut cell edges inside one
 //      room of the walls' layout are one room (cuts: the doors', the grid
 //      doorways and the wall cuts);
-//   7. with previous_areas: graph rooms keep their pieces
-//      (KeepGraphRoomPieces), then stable extra-room ids (below).
+//   7. with previous_areas: stable extra-room ids (below).
 // Without map_cues only steps 4, 5 and 7 run (the seed-only method).
 //
 // Stable extra-room ids (previous_areas given): an extra room has no graph
@@ -107,17 +106,7 @@ RoomSegmentation SegmentRooms(const OccupancyGrid& grid, NavGraph graph,
                               const RoomPartition& previous, const RoomSegmentationOptions& options,
                               const RoomAreas* previous_areas = nullptr);
 
-// Step 7's first half: where the cues split a graph room's area into pieces,
-// the room's id stays on the piece that continues its previous area. For
-// each graph room R of `partition` (ascending): if an extra room E lies more
-// than half on R's cells of `previous` (map coordinates) and covers more of
-// them than R's own cells do now, R and E swap cells (and polygons). So a
-// label on R keeps naming the same place when another piece of R outgrows
-// it (e.g. a corridor joined to an office by a door the laser missed).
-void KeepGraphRoomPieces(const RoomAreas& previous, const RoomPartition& partition,
-                         RoomAreas* areas);
-
-// Step 7's second half: renumbers areas->extra_rooms (cells, polygons, list)
+// Step 7 on its own: renumbers areas->extra_rooms (cells, polygons, list)
 // by overlap with previous's extra rooms, fresh ids from
 // max(previous.next_extra_room_id, kFirstExtraRoomId) on; sets
 // areas->next_extra_room_id.

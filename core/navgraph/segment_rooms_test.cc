@@ -126,63 +126,6 @@ TEST(SegmentRoomsTest, IdsOfVanishedExtraRoomsAreNeverReused) {
   EXPECT_EQ(fourth.partition.rooms[0].id, first.partition.rooms[0].id);
 }
 
-// Two rooms side by side at 0.1 m, `left` and `right` cells wide, 18 high,
-// parted by a wall with a 0.8 m doorway (rows 6-13).
-OccupancyGrid SideBySide(int left, int right) {
-  OccupancyGrid g;
-  g.width = left + right + 3;
-  g.height = 20;
-  g.resolution_m = 0.1;
-  g.free.assign(static_cast<size_t>(g.width) * g.height, 0);
-  for (int y = 1; y < 19; ++y) {
-    for (int x = 1; x < g.width - 1; ++x) {
-      const bool wall = x == left + 1 && (y < 6 || y > 13);
-      g.free[y * g.width + x] = wall ? 0 : 1;
-    }
-  }
-  return g;
-}
-
-TEST(SegmentRoomsTest, AGraphRoomKeepsItsPieceWhenAnotherPieceOutgrowsIt) {
-  // One graph room (the laser missed the door) with a node on each side: the
-  // grid doorway splits it, the larger piece keeps the graph room's id.
-  NavGraph graph;
-  const NodeId a = graph.AddNode(NodeKind::kWaypoint, 1.0, 1.0, 0);
-  const NodeId b = graph.AddNode(NodeKind::kWaypoint, 3.5, 1.0, 0);
-  graph.ConnectNodes(a, b);
-  const RoomSegmentationOptions options;
-  const RoomAreas none;
-  const RoomSegmentation first =
-      SegmentRooms(SideBySide(24, 18), graph, RoomPartition(), options, &none);
-  ASSERT_EQ(first.partition.rooms.size(), 1u);
-  const RoomId room = first.partition.rooms[0].id;
-  ASSERT_EQ(first.areas.extra_rooms.size(), 1u);
-  ASSERT_EQ(first.areas.RoomAt(1.0, 1.0), room);  // the left, larger piece
-  const RoomId extra = first.areas.extra_rooms[0];
-  ASSERT_EQ(first.areas.RoomAt(3.5, 1.0), extra);
-  // The right room turns out much larger: the room's id stays on the left
-  // (where a label on it points); the right is an extra room (a new one: it
-  // is not mostly the old extra room's cells).
-  const RoomSegmentation second =
-      SegmentRooms(SideBySide(24, 50), graph, first.partition, options, &first.areas);
-  ASSERT_EQ(second.areas.extra_rooms.size(), 1u);
-  const RoomId right = second.areas.extra_rooms[0];
-  EXPECT_EQ(second.areas.RoomAt(1.0, 1.0), room);
-  EXPECT_EQ(second.areas.RoomAt(3.5, 1.0), right);
-  EXPECT_EQ(second.areas.RoomAt(7.0, 1.0), right);
-  EXPECT_NE(right, extra);
-  for (const RoomPolygon& poly : second.areas.polygons) {
-    EXPECT_TRUE(poly.room == room || poly.room == right);
-  }
-  // The next build keeps both.
-  const RoomSegmentation third =
-      SegmentRooms(SideBySide(24, 50), graph, second.partition, options, &second.areas);
-  EXPECT_EQ(third.areas.labels, second.areas.labels);
-  // Without the previous areas (one-shot use) the larger piece takes it.
-  const RoomSegmentation fresh = SegmentRooms(SideBySide(24, 50), graph, RoomPartition(), options);
-  EXPECT_EQ(fresh.areas.RoomAt(3.5, 1.0), fresh.partition.rooms[0].id);
-}
-
 // A one-row RoomAreas with the given labels and extra rooms.
 RoomAreas Row(const std::vector<int32_t>& labels, const std::vector<int32_t>& extra,
               int32_t next_extra = kFirstExtraRoomId) {

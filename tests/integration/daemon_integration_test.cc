@@ -11,6 +11,8 @@
 #include <set>
 #include <thread>
 
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "daemon/store/store.h"
 #include "gmock/gmock.h"
 #include "google/protobuf/descriptor.pb.h"
@@ -627,7 +629,10 @@ TEST(DaemonSimulatorTest, RoomsAppearAsTheRobotExploresAndSurviveARestart) {
   DaemonProcess::Options options;
   options.state_dir = dir;
   options.simulator = true;
-  options.extra_args = {"--sim-speed", "20"};
+  // 10x: products are rebuilt every 2 s of wall time, so the rooms appear
+  // over several builds even when the machine is loaded (at 20x a loaded CI
+  // run once saw only two distinct counts).
+  options.extra_args = {"--sim-speed", "10"};
   auto d = DaemonProcess::Start(options);
   ASSERT_TRUE(d.ok()) << d.status();
   auto robot = v1::RobotService::NewStub((*d)->Channel());
@@ -642,7 +647,7 @@ TEST(DaemonSimulatorTest, RoomsAppearAsTheRobotExploresAndSurviveARestart) {
   v1::ListRoomsResponse listed;
   v1::GetStatusResponse status;
   std::vector<int> mapped_over_time;
-  for (int i = 0; i < 240; ++i) {
+  for (int i = 0; i < 480; ++i) {
     ASSERT_TRUE(robot->GetStatus(ctx().get(), {}, &status).ok());
     ASSERT_TRUE(rooms->ListRooms(ctx().get(), {}, &listed).ok());
     int mapped = 0;
@@ -671,7 +676,8 @@ TEST(DaemonSimulatorTest, RoomsAppearAsTheRobotExploresAndSurviveARestart) {
   EXPECT_LE(mapped, 7);
   // ... and they appeared one after another while it explored.
   EXPECT_LE(mapped_over_time.front(), 1);
-  EXPECT_GE(std::set<int>(mapped_over_time.begin(), mapped_over_time.end()).size(), 3u);
+  EXPECT_GE(std::set<int>(mapped_over_time.begin(), mapped_over_time.end()).size(), 3u)
+      << "mapped rooms per poll: " << absl::StrJoin(mapped_over_time, " ");
   EXPECT_EQ(with_area, mapped);
   EXPECT_EQ(inside, 1);
   // The next products build keeps the extra rooms' ids.
@@ -771,6 +777,15 @@ TEST(DaemonSimulatorTest, RoomsAppearAsTheRobotExploresAndSurviveARestart) {
   }
   EXPECT_TRUE(study_mapped);
   // The cue room is there at once (stored with the map) ...
+  const auto describe = [](const v1::ListRoomsResponse& list) {
+    std::string out;
+    for (const auto& r : list.rooms()) {
+      absl::StrAppend(&out, " [", r.room_id(), " '", r.label(), "' mapped ", r.mapped(), " nodes ",
+                      r.nodes(), " area ", r.area_m2(), "]");
+    }
+    return out;
+  };
+  SCOPED_TRACE("before the restart:" + describe(listed) + "\nafter:" + describe(relisted));
   v1::Room alcove = alcove_of(relisted);
   EXPECT_EQ(alcove.room_id(), alcove_id);
   EXPECT_TRUE(alcove.mapped());
