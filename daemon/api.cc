@@ -652,9 +652,7 @@ grpc::Status SeekmapApi::LoadMap(const v1::LoadMapRequest& req, v1::MapInfo* res
     if (auto labels = deps_.store->ListRoomLabels(stored->first.id); labels.ok()) {
       std::vector<uint64_t> ids;
       for (const store::RoomLabel& l : *labels) ids.push_back(l.room_id);
-      state->next_extra_room_id = ExtraRoomIdAboveLabels(state->next_extra_room_id, ids);
-      if (!state->nav) state->nav.emplace(navgraph::NavGraphOptions{});
-      state->nav->RaiseNextRoomId(GraphRoomIdAboveLabels(1, ids));
+      RaiseRoomIdsAboveLabels(ids, &*state);
     }
     if (state->slam_map) {
       // Localisation in the loaded map; built here, off the mapping loop

@@ -47,11 +47,7 @@ absl::StatusOr<std::unique_ptr<Daemon>> Daemon::Create(const v1::DaemonConfig& c
   if (auto labels = d->store_->ListRoomLabels(stored->first.id); labels.ok()) {
     std::vector<uint64_t> ids;
     for (const store::RoomLabel& l : *labels) ids.push_back(l.room_id);
-    initial.next_extra_room_id = ExtraRoomIdAboveLabels(initial.next_extra_room_id, ids);
-    // Graph rooms too: their counter is saved with the graph on SaveMap only
-    // (or lost with an unreadable state), labels at once.
-    if (!initial.nav) initial.nav.emplace(navgraph::NavGraphOptions{});
-    initial.nav->RaiseNextRoomId(GraphRoomIdAboveLabels(1, ids));
+    RaiseRoomIdsAboveLabels(ids, &initial);
   }
 
   std::unique_ptr<sensors::SensorSourceInterface> source;

@@ -257,6 +257,12 @@ absl::StatusOr<MappingState> ParseMappingState(uint32_t format_version, const st
 }
 #pragma GCC diagnostic pop
 
+void RaiseRoomIdsAboveLabels(const std::vector<uint64_t>& labelled_room_ids, MappingState* state) {
+  state->next_extra_room_id = ExtraRoomIdAboveLabels(state->next_extra_room_id, labelled_room_ids);
+  if (!state->nav) state->nav.emplace(navgraph::NavGraphOptions{});
+  state->nav->RaiseNextRoomId(GraphRoomIdAboveLabels(1, labelled_room_ids));
+}
+
 void Mapping::PublishInitialProducts() {
   // Until the first build: the restored graph and rooms, no grid.
   MapProductsInputs inputs;

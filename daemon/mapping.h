@@ -90,6 +90,13 @@ std::string SerializeMappingState(const MappingState& state);
 // blob of version 0 (a map that was never saved) gives an empty state.
 absl::StatusOr<MappingState> ParseMappingState(uint32_t format_version, const std::string& blob);
 
+// For a state restored from the store (start-up, LoadMap): labels are
+// stored at once, the state only on SaveMap, so fresh graph-room and
+// extra-room ids must start above every labelled id
+// (GraphRoomIdAboveLabels, ExtraRoomIdAboveLabels). Gives the state an empty
+// graph if it has none (an unreadable state keeps its labels).
+void RaiseRoomIdsAboveLabels(const std::vector<uint64_t>& labelled_room_ids, MappingState* state);
+
 // The mapping loop's work: consumes sensor messages, updates the state,
 // runs commands from the API and publishes snapshots.
 class Mapping {

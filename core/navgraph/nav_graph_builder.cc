@@ -194,8 +194,7 @@ void NavGraphBuilder::AddPose(double /*time_s*/, const slam::Rigid2& pose,
            recent_points_.front().first < travel_m_ - options_.opening_memory_m) {
       recent_points_.pop_front();
     }
-    if (scan != nullptr && (!stored_any_ || travel_m_ - stored_travel_m_ >= kStoreStep)) {
-      stored_any_ = true;
+    if (scan != nullptr && travel_m_ - stored_travel_m_ >= kStoreStep) {
       stored_travel_m_ = travel_m_;
       for (size_t i = 0; i < scan->ranges_m.size(); i += 2) {
         const double r = scan->ranges_m[i];

@@ -32,6 +32,7 @@
 
 #include <algorithm>
 #include <deque>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -132,8 +133,8 @@ class NavGraphBuilder {
   // Recent scan returns, map frame, with the travel at which they were seen.
   std::deque<std::pair<double, Eigen::Vector2d>> recent_points_;
   double travel_m_ = 0.0;
-  bool stored_any_ = false;
-  double stored_travel_m_ = 0.0;
+  // Travel at the last stored scan (none yet: any travel is enough).
+  double stored_travel_m_ = -std::numeric_limits<double>::infinity();
 };
 
 }  // namespace seekmap::navgraph
