@@ -319,17 +319,17 @@ grpc::Status SeekmapApi::AddPlace(const v1::AddPlaceRequest& req, v1::Place* res
   return Guard("AddPlace", [&]() -> grpc::Status {
     auto name = NormalizeLabel("name", req.name());
     if (!name.ok()) return ToGrpc(name.status());
-    std::optional<slam::Rigid2> pose;
+    std::optional<Rigid2> pose;
     if (req.has_pose()) {
       const auto& p = req.pose();
       if (!std::isfinite(p.x_m()) || !std::isfinite(p.y_m()) || !std::isfinite(p.theta_rad())) {
         return InvalidArgument("pose: must be finite numbers");
       }
-      pose = slam::Rigid2{p.x_m(), p.y_m(), p.theta_rad()};
+      pose = Rigid2{p.x_m(), p.y_m(), p.theta_rad()};
     }
     auto added = deps_.mapping->commands().Post<v1::Place>(
         [name = *name, pose](MappingState& s) -> absl::StatusOr<v1::Place> {
-          const slam::Rigid2 at = pose.value_or(slam::Rigid2{s.pose.x, s.pose.y, s.pose.theta});
+          const Rigid2 at = pose.value_or(Rigid2{s.pose.x, s.pose.y, s.pose.theta});
           const navgraph::NodeId node = s.nav->AddPlace(name, at);
           v1::Place place;
           place.set_name(name);

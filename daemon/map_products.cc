@@ -9,8 +9,8 @@
 
 namespace seekmap::daemon {
 
-navgraph::OccupancyGrid ToNavGrid(const mapping::OccupancyGrid& grid) {
-  navgraph::OccupancyGrid out;
+navgraph::FreeSpaceGrid FreeSpaceOf(const mapping::OccupancyGrid& grid) {
+  navgraph::FreeSpaceGrid out;
   out.width = grid.width;
   out.height = grid.height;
   out.resolution_m = grid.resolution_m;
@@ -116,7 +116,7 @@ MapProducts BuildMapProducts(MapProductsInputs inputs, const GridSource& grid, u
     // graph rooms keep the mapping thread's ids (inputs.rooms is the
     // partition of the same graph), extra rooms the previous build's.
     navgraph::RoomSegmentation segmentation =
-        navgraph::SegmentRooms(ToNavGrid(out.grid), std::move(inputs.graph), inputs.rooms,
+        navgraph::SegmentRooms(FreeSpaceOf(out.grid), std::move(inputs.graph), inputs.rooms,
                                navgraph::RoomSegmentationOptions(), previous_areas);
     for (const navgraph::Room& r : inputs.rooms.rooms) {
       if (r.nodes.empty()) continue;

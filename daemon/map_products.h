@@ -132,8 +132,9 @@ inline constexpr int32_t kMaxLabelledGraphRoomId = navgraph::kFirstExtraRoomId /
 // room (labelling it would also raise the restored counter to it).
 bool MayLabel(const MapProducts& products, uint64_t room_id, bool already_labelled);
 
-// The navgraph grid view (free = known and below kFreeBelowPercent).
-navgraph::OccupancyGrid ToNavGrid(const mapping::OccupancyGrid& grid);
+// The free space of an occupancy grid for room segmentation (free = known and
+// below kFreeBelowPercent).
+navgraph::FreeSpaceGrid FreeSpaceOf(const mapping::OccupancyGrid& grid);
 
 }  // namespace seekmap::daemon
 

@@ -380,15 +380,15 @@ void Mapping::Integrate(const sensors::SensorMessage& message) {
     }
     if (builder_) {
       if (builder_->AddScan(*scan).ok()) {
-        const slam::Rigid2 pose = builder_->LatestPose();
+        const Rigid2 pose = builder_->LatestPose();
         state_.pose = {pose.x, pose.y, pose.theta};
       } else {
         ++rejected_scans_;
       }
     }
     if (state_.trajectory.size() < kMaxTrajectory) state_.trajectory.push_back(state_.pose);
-    state_.nav->AddPose(scan->timestamp_s,
-                        slam::Rigid2{state_.pose.x, state_.pose.y, state_.pose.theta}, scan);
+    state_.nav->AddPose(scan->timestamp_s, Rigid2{state_.pose.x, state_.pose.y, state_.pose.theta},
+                        scan);
   } else if (const auto* odom = std::get_if<sensors::OdometryReading>(&message)) {
     ++state_.odometry_readings;
     if (state_.localizer) {

@@ -236,7 +236,7 @@ std::shared_ptr<const mapping::FrozenMap> RoomMap() {
     const double a = 2.0 * M_PI * k / 40.0;
     mapping::FrozenMapNode& node = map->nodes.emplace_back();
     node.timestamp_s = 0.5 * k;
-    node.pose = slam::Rigid2{2.2 * std::cos(a), 1.2 * std::sin(a), a + M_PI / 2};
+    node.pose = Rigid2{2.2 * std::cos(a), 1.2 * std::sin(a), a + M_PI / 2};
     node.range_data = slam::ToRangeData(slam::testing::SimulateScan(node.pose, segments),
                                         slam::RangeDataOptions{});
   }
@@ -298,12 +298,12 @@ TEST(MappingTest, LocalisesInARestoredSlamMap) {
   Mapping m(&q, std::move(initial));
   EXPECT_TRUE(m.Get()->localizing);
   const auto segments = slam::testing::RoomSegments();
-  const slam::Rigid2 odometry_frame{5.0, 5.0, 1.0};
+  const Rigid2 odometry_frame{5.0, 5.0, 1.0};
   int localized_at = -1;
   for (int k = 0; k < 30; ++k) {
-    const slam::Rigid2 truth{-1.0 + 0.05 * k, -0.5, 0.2};
+    const Rigid2 truth{-1.0 + 0.05 * k, -0.5, 0.2};
     sensors::LaserScan scan = slam::testing::SimulateScan(truth, segments, 360, 0.1 * k);
-    const slam::Rigid2 odometry = odometry_frame * truth;
+    const Rigid2 odometry = odometry_frame * truth;
     scan.robot_pose = {odometry.x, odometry.y, odometry.theta};
     scan.laser_pose = scan.robot_pose;
     std::vector<sensors::SensorMessage> batch = {scan};

@@ -8,7 +8,7 @@ add_library(seekmap_cli STATIC
 target_include_directories(seekmap_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seekmap_cli
   PUBLIC seekmap_proto gRPC::grpc++
-  PRIVATE seekmap_flags)
+  PRIVATE seekmap_common seekmap_flags)
 
 add_executable(seekmap main.cc)
 target_compile_definitions(seekmap PRIVATE SEEKMAP_VERSION_STRING="${SEEKMAP_VERSION_STRING}")

@@ -9,6 +9,8 @@
 #include <iterator>
 #include <utility>
 
+#include "core/common/check.h"
+
 namespace seekmap::cli {
 namespace {
 
@@ -97,11 +99,8 @@ size_t DisplayWidth(std::string_view text) {
 Table::Table(std::vector<Column> columns) : columns_(std::move(columns)) {}
 
 void Table::AddRow(std::vector<std::string> cells) {
-  if (cells.size() != columns_.size()) {
-    std::cerr << "seekmap: internal error: table row has " << cells.size() << " cells, expected "
-              << columns_.size() << "\n";
-    std::abort();
-  }
+  SEEKMAP_CHECK(cells.size() == columns_.size(), "table row has %zu cells, expected %zu",
+                cells.size(), columns_.size());
   for (std::string& cell : cells) cell = Sanitize(std::move(cell));
   rows_.push_back(std::move(cells));
 }

@@ -3,9 +3,9 @@
 
 #include <vector>
 
+#include "core/common/rigid2.h"
 #include "core/slam/line_extractor.h"
 #include "core/slam/range_data.h"
-#include "core/slam/rigid2.h"
 
 namespace seekmap::mapping {
 
@@ -13,7 +13,7 @@ namespace seekmap::mapping {
 // optimisation left it, and what the laser saw there.
 struct FrozenMapNode {
   double timestamp_s = 0.0;
-  slam::Rigid2 pose;
+  Rigid2 pose;
   // Robot (tracking) frame, voxel filtered as local SLAM inserted it.
   slam::RangeData range_data;
 };

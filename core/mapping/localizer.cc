@@ -20,7 +20,7 @@ struct KnownScore {
   double fraction = 0.0;          // of the points on known cells
 };
 
-KnownScore ScoreOnKnownCells(const slam::Rigid2& pose, const slam::PointCloud& points,
+KnownScore ScoreOnKnownCells(const Rigid2& pose, const slam::PointCloud& points,
                              const slam::ProbabilityGrid& grid) {
   KnownScore score;
   int known = 0;
@@ -101,7 +101,7 @@ struct Localizer::Shared {
   // refinement on the denser cloud.
   std::optional<slam::FastMatchResult> Search(const slam::PointCloud& search_points,
                                               const slam::PointCloud& refine_points,
-                                              const std::optional<slam::Rigid2>& around) const {
+                                              const std::optional<Rigid2>& around) const {
     if (search_points.empty()) return std::nullopt;
     std::optional<slam::FastMatchResult> match = around.has_value()
                                                      ? local_matcher->Match(*around, search_points)
@@ -115,11 +115,11 @@ struct Localizer::Shared {
   const slam::ScanRefiner refiner;
   std::unique_ptr<const slam::FastCorrelativeScanMatcher> matcher;        // whole map
   std::unique_ptr<const slam::FastCorrelativeScanMatcher> local_matcher;  // near a guess
-  slam::Rigid2 search_centre;
+  Rigid2 search_centre;
 
   struct Found {
-    slam::Rigid2 pose;                          // at the searched scan
-    std::optional<slam::Rigid2> odometry_pose;  // odometry at that scan
+    Rigid2 pose;                          // at the searched scan
+    std::optional<Rigid2> odometry_pose;  // odometry at that scan
   };
   mutable absl::Mutex mu;
   bool busy ABSL_GUARDED_BY(mu) = false;
@@ -137,7 +137,7 @@ absl::StatusOr<std::unique_ptr<Localizer>> Localizer::Create(const LocalizerOpti
   if (map == nullptr || map->nodes.empty()) {
     return absl::InvalidArgumentError("localisation needs a map with at least one node");
   }
-  std::vector<std::pair<const slam::RangeData*, slam::Rigid2>> input;
+  std::vector<std::pair<const slam::RangeData*, Rigid2>> input;
   input.reserve(map->nodes.size());
   for (const FrozenMapNode& node : map->nodes) input.emplace_back(&node.range_data, node.pose);
   auto shared = std::make_shared<Shared>(
@@ -146,7 +146,7 @@ absl::StatusOr<std::unique_ptr<Localizer>> Localizer::Create(const LocalizerOpti
   const slam::ProbabilityGrid& grid = shared->grid;
   const double half_w = 0.5 * grid.width() * grid.resolution_m();
   const double half_h = 0.5 * grid.height() * grid.resolution_m();
-  shared->search_centre = slam::Rigid2{grid.origin().x() + half_w, grid.origin().y() + half_h, 0.0};
+  shared->search_centre = Rigid2{grid.origin().x() + half_w, grid.origin().y() + half_h, 0.0};
   slam::FastCorrelativeScanMatcherOptions matcher_options = options.relocalization_matcher;
   matcher_options.linear_search_window_m = std::max(half_w, half_h) + grid.resolution_m();
   shared->matcher = std::make_unique<slam::FastCorrelativeScanMatcher>(grid, matcher_options);
@@ -172,7 +172,7 @@ void Localizer::AddOdometry(const sensors::OdometryReading& odometry) {
   odometry_.Add(odometry, last_time_s_);
 }
 
-void Localizer::SetPose(const slam::Rigid2& pose) {
+void Localizer::SetPose(const Rigid2& pose) {
   pose_ = pose;
   have_pose_ = true;
   localized_ = false;
@@ -180,7 +180,7 @@ void Localizer::SetPose(const slam::Rigid2& pose) {
   good_scans_ = options_.confirm_after_good_scans - 1;
   // Motion since the last scan is not known relative to the new pose.
   last_odometry_pose_.reset();
-  last_delta_ = slam::Rigid2();
+  last_delta_ = Rigid2();
   absl::MutexLock lock(&shared_->mu);
   shared_->found.reset();
 }
@@ -195,8 +195,8 @@ std::optional<slam::FastMatchResult> Localizer::Relocalize(const sensors::LaserS
 
 void Localizer::MaybeScheduleRelocalization(const slam::RangeData& range_data,
                                             const slam::PointCloud& points,
-                                            const std::optional<slam::Rigid2>& odometry_pose,
-                                            const std::optional<slam::Rigid2>& hypothesis) {
+                                            const std::optional<Rigid2>& odometry_pose,
+                                            const std::optional<Rigid2>& hypothesis) {
   if (++scans_since_search_ < options_.relocalize_every_n_scans && num_scans_ > 0) return;
   {
     absl::MutexLock lock(&shared_->mu);
@@ -206,7 +206,7 @@ void Localizer::MaybeScheduleRelocalization(const slam::RangeData& range_data,
   scans_since_search_ = 0;
   // Lost while tracking: search near the last hypothesis first (a wrong
   // far-away look-alike cannot win there), the whole map after that.
-  std::optional<slam::Rigid2> around;
+  std::optional<Rigid2> around;
   if (hypothesis.has_value() && local_searches_ < options_.local_searches_before_global) {
     around = hypothesis;
     ++local_searches_;
@@ -220,8 +220,7 @@ void Localizer::MaybeScheduleRelocalization(const slam::RangeData& range_data,
         if (match.has_value() && hypothesis.has_value() && !around.has_value()) {
           const bool near =
               std::hypot(match->pose.x - hypothesis->x, match->pose.y - hypothesis->y) < 0.5 &&
-              std::abs(slam::NormalizeAngle(match->pose.theta - hypothesis->theta)) <
-                  10.0 * M_PI / 180.0;
+              std::abs(NormalizeAngle(match->pose.theta - hypothesis->theta)) < 10.0 * M_PI / 180.0;
           if (!near &&
               ScoreOnKnownCells(match->pose, refine, shared->grid).mean_probability <
                   ScoreOnKnownCells(*hypothesis, refine, shared->grid).mean_probability + margin) {
@@ -252,8 +251,8 @@ absl::StatusOr<LocalizationResult> Localizer::AddScan(const sensors::LaserScan& 
     return absl::InvalidArgumentError(
         absl::StrCat("scan ", scan.timestamp_text, ": non-finite timestamp or angles"));
   }
-  const std::optional<slam::Rigid2> odometry_pose = odometry_.PoseAt(scan);
-  slam::Rigid2 predicted = pose_;
+  const std::optional<Rigid2> odometry_pose = odometry_.PoseAt(scan);
+  Rigid2 predicted = pose_;
   std::optional<Shared::Found> found;
   bool jumped = false;
   {
@@ -264,7 +263,7 @@ absl::StatusOr<LocalizationResult> Localizer::AddScan(const sensors::LaserScan& 
     // Carry the searched scan's pose forward by the odometry since.
     predicted = found->pose;
     if (found->odometry_pose.has_value() && odometry_pose.has_value()) {
-      predicted = found->pose * slam::Between(*found->odometry_pose, *odometry_pose);
+      predicted = found->pose * Between(*found->odometry_pose, *odometry_pose);
     }
     have_pose_ = true;
     jumped = true;
@@ -272,21 +271,21 @@ absl::StatusOr<LocalizationResult> Localizer::AddScan(const sensors::LaserScan& 
     bad_scans_ = 0;
   } else if (num_scans_ > 0) {
     if (odometry_pose.has_value() && last_odometry_pose_.has_value()) {
-      predicted = pose_ * slam::Between(*last_odometry_pose_, *odometry_pose);
+      predicted = pose_ * Between(*last_odometry_pose_, *odometry_pose);
     } else {
       predicted = pose_ * last_delta_;
     }
   }
 
   LocalizationResult result;
-  slam::Rigid2 pose = predicted;
+  Rigid2 pose = predicted;
   const slam::RangeData range_data = slam::ToRangeData(scan, options_.range_data);
   const slam::PointCloud points =
       slam::AdaptiveVoxelFilter(range_data.returns, options_.range_data.adaptive_voxel_filter);
   bool unmapped = false;
   if (have_pose_ && !points.empty()) {
     const slam::ScanMatchResult match = tracking_matcher_.Match(predicted, points, shared_->grid);
-    const slam::Rigid2 refined = refiner_.Refine(predicted, match.pose, points, shared_->grid);
+    const Rigid2 refined = refiner_.Refine(predicted, match.pose, points, shared_->grid);
     const KnownScore known = ScoreOnKnownCells(refined, points, shared_->grid);
     result.score = known.mean_probability;
     result.known_fraction = known.fraction;
@@ -314,10 +313,10 @@ absl::StatusOr<LocalizationResult> Localizer::AddScan(const sensors::LaserScan& 
   }
   if (!localized_) {
     MaybeScheduleRelocalization(range_data, points, odometry_pose,
-                                have_pose_ ? std::optional<slam::Rigid2>(pose) : std::nullopt);
+                                have_pose_ ? std::optional<Rigid2>(pose) : std::nullopt);
   }
 
-  last_delta_ = num_scans_ > 0 && !jumped ? slam::Between(pose_, pose) : slam::Rigid2();
+  last_delta_ = num_scans_ > 0 && !jumped ? Between(pose_, pose) : Rigid2();
   pose_ = pose;
   last_time_s_ = std::max(last_time_s_, scan.timestamp_s);
   if (odometry_pose.has_value()) last_odometry_pose_ = odometry_pose;

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "absl/status/statusor.h"
+#include "core/common/rigid2.h"
 #include "core/mapping/frozen_map.h"
 #include "core/mapping/occupancy_grid.h"
 #include "core/sensors/sensor_types.h"
@@ -15,7 +16,6 @@
 #include "core/slam/probability_grid.h"
 #include "core/slam/range_data.h"
 #include "core/slam/real_time_correlative_scan_matcher.h"
-#include "core/slam/rigid2.h"
 #include "core/slam/scan_refiner.h"
 
 namespace seekmap::mapping {
@@ -72,7 +72,7 @@ struct LocalizerOptions {
 
 struct LocalizationResult {
   // Robot pose in the map frame (the odometry-propagated guess while lost).
-  slam::Rigid2 pose;
+  Rigid2 pose;
   // Match score of this scan (see LocalizerOptions; 0 when not matched)
   // and the fraction of its points on known map cells.
   double score = 0.0;
@@ -119,7 +119,7 @@ class Localizer {
   absl::StatusOr<LocalizationResult> AddScan(const sensors::LaserScan& scan);
   // A known start: the next scan is tracked from `pose` (map frame) and
   // counts as localised once it matches.
-  void SetPose(const slam::Rigid2& pose);
+  void SetPose(const Rigid2& pose);
 
   // One global search for `scan` right now, on the caller's thread; the
   // refined pose and its score, or nullopt. For evaluation and tests.
@@ -139,8 +139,8 @@ class Localizer {
   // AddScan computed them.
   void MaybeScheduleRelocalization(const slam::RangeData& range_data,
                                    const slam::PointCloud& points,
-                                   const std::optional<slam::Rigid2>& odometry_pose,
-                                   const std::optional<slam::Rigid2>& hypothesis);
+                                   const std::optional<Rigid2>& odometry_pose,
+                                   const std::optional<Rigid2>& hypothesis);
 
   const LocalizerOptions options_;
   std::shared_ptr<const FrozenMap> map_;
@@ -154,9 +154,9 @@ class Localizer {
   // Caller-thread state.
   int num_scans_ = 0;
   double last_time_s_ = 0.0;
-  slam::Rigid2 pose_;
-  std::optional<slam::Rigid2> last_odometry_pose_;
-  slam::Rigid2 last_delta_;
+  Rigid2 pose_;
+  std::optional<Rigid2> last_odometry_pose_;
+  Rigid2 last_delta_;
   bool have_pose_ = false;  // pose_ is a hypothesis worth tracking from
   bool localized_ = false;
   int bad_scans_ = 0;

@@ -11,7 +11,6 @@
 namespace seekmap::mapping {
 namespace {
 
-using slam::Rigid2;
 using slam::testing::RoomSegments;
 using slam::testing::SimulateScan;
 
@@ -51,7 +50,7 @@ Rigid2 PathPose(int k) {
 
 double Distance(const Rigid2& a, const Rigid2& b) { return std::hypot(a.x - b.x, a.y - b.y); }
 double AngleError(const Rigid2& a, const Rigid2& b) {
-  return std::abs(slam::NormalizeAngle(a.theta - b.theta));
+  return std::abs(NormalizeAngle(a.theta - b.theta));
 }
 
 TEST(LocalizerTest, RefusesAnEmptyMapAndBadOptions) {
@@ -76,7 +75,7 @@ TEST(LocalizerTest, TracksFromAKnownStartDespiteOdometryDrift) {
   double worst = 0.0, worst_angle = 0.0;
   for (int k = 0; k < 120; ++k) {
     if (k > 0) {
-      Rigid2 step = slam::Between(PathPose(k - 1), PathPose(k));
+      Rigid2 step = Between(PathPose(k - 1), PathPose(k));
       step.x *= 1.05;
       step.y *= 1.05;
       step.theta += 2.0 * M_PI / 180.0;

@@ -123,7 +123,7 @@ absl::Status MapBuilder::AddScan(const sensors::LaserScan& scan) {
     map_node.local_pose = node.local_pose;
     map_node.range_data = std::move(result->range_data);
     if (options_.extract_lines) {
-      const slam::Rigid2 laser_to_tracking = slam::SensorToTracking(scan);
+      const Rigid2 laser_to_tracking = slam::SensorToTracking(scan);
       for (const slam::LineSegment& line : slam::ExtractLines(scan, options_.line_extractor)) {
         map_node.lines.push_back(line.Transformed(laser_to_tracking));
       }
@@ -152,7 +152,7 @@ void MapBuilder::Finish() {
   RunOrSchedule([this] { Optimize(); });
 }
 
-slam::Rigid2 MapBuilder::GlobalPose(pose_graph::NodeId id) const { return optimizer_.pose(id); }
+Rigid2 MapBuilder::GlobalPose(pose_graph::NodeId id) const { return optimizer_.pose(id); }
 
 bool MapBuilder::Sample() {
   // xorshift64*: deterministic, so runs reproduce.
@@ -166,7 +166,7 @@ bool MapBuilder::Sample() {
 
 void MapBuilder::AddNodeToGraph(NodeData data) {
   // Local -> global correction of the newest node carries over to this one.
-  slam::Rigid2 correction;
+  Rigid2 correction;
   if (!nodes_.empty()) {
     const GlobalNode& last = nodes_.back();
     correction = GlobalPose(last.graph_id) * last.local_pose.Inverse();
@@ -192,7 +192,7 @@ void MapBuilder::AddNodeToGraph(NodeData data) {
     pose_graph::Constraint c;
     c.from = it->second.graph_id;
     c.to = node.graph_id;
-    c.measurement = slam::Between(it->second.local_pose, node.local_pose);
+    c.measurement = Between(it->second.local_pose, node.local_pose);
     c.information = Information(options_.intra_submap_translation_weight,
                                 options_.intra_submap_rotation_weight);
     optimizer_.AddConstraint(c);
@@ -203,7 +203,7 @@ void MapBuilder::AddNodeToGraph(NodeData data) {
     pose_graph::Constraint c;
     c.from = prev.graph_id;
     c.to = node.graph_id;
-    c.measurement = slam::Between(prev.local_pose, node.local_pose);
+    c.measurement = Between(prev.local_pose, node.local_pose);
     c.information =
         Information(options_.local_pose_translation_weight, options_.local_pose_rotation_weight);
     optimizer_.AddConstraint(c);
@@ -273,8 +273,8 @@ const slam::FastCorrelativeScanMatcher& MapBuilder::MatcherFor(int s) {
 void MapBuilder::TryLoopClosure(int n, int s) {
   const GlobalNode& node = nodes_[n];
   const GlobalSubmap& submap = submaps_.at(s);
-  const slam::Rigid2 node_global = GlobalPose(node.graph_id);
-  const slam::Rigid2 submap_global = GlobalPose(submap.graph_id);
+  const Rigid2 node_global = GlobalPose(node.graph_id);
+  const Rigid2 submap_global = GlobalPose(submap.graph_id);
   if ((node_global.translation() - submap_global.translation()).norm() >
       options_.max_constraint_distance_m) {
     return;
@@ -285,7 +285,7 @@ void MapBuilder::TryLoopClosure(int n, int s) {
   }
   // The node's pose in the submap's grid (local) frame under the current
   // estimate: L_s * inv(G_s) * G_n.
-  const slam::Rigid2 initial = submap.local_pose * slam::Between(submap_global, node_global);
+  const Rigid2 initial = submap.local_pose * Between(submap_global, node_global);
   const auto t0 = std::chrono::steady_clock::now();
   auto match = MatcherFor(s).Match(initial, node.search_points);
   {
@@ -295,13 +295,13 @@ void MapBuilder::TryLoopClosure(int n, int s) {
   }
   if (!match.has_value()) return;
   slam::ScanRefinerSummary refine_summary;
-  const slam::Rigid2 refined = loop_refiner_.Refine(match->pose, match->pose, node.points,
-                                                    submap.submap->grid(), &refine_summary);
+  const Rigid2 refined = loop_refiner_.Refine(match->pose, match->pose, node.points,
+                                              submap.submap->grid(), &refine_summary);
 
   pose_graph::Constraint c;
   c.from = submap.graph_id;
   c.to = node.graph_id;
-  c.measurement = slam::Between(submap.local_pose, refined);
+  c.measurement = Between(submap.local_pose, refined);
   c.information =
       Information(options_.loop_closure_translation_weight, options_.loop_closure_rotation_weight);
   if (options_.loop_closure_information_from_hessian) {
@@ -330,7 +330,7 @@ void MapBuilder::Optimize() {
   if (nodes_.empty()) return;
   const pose_graph::SolveSummary summary = optimizer_.Solve();
 
-  std::vector<slam::Rigid2> corrections;
+  std::vector<Rigid2> corrections;
   corrections.reserve(nodes_.size());
   for (const GlobalNode& node : nodes_) {
     corrections.push_back(GlobalPose(node.graph_id) * node.local_pose.Inverse());
@@ -341,8 +341,8 @@ void MapBuilder::Optimize() {
   stats_.optimization_seconds += summary.solve_time_seconds;
 }
 
-slam::Rigid2 MapBuilder::PoseOf(const ScanRecord& scan) const {
-  slam::Rigid2 correction;
+Rigid2 MapBuilder::PoseOf(const ScanRecord& scan) const {
+  Rigid2 correction;
   if (scan.node >= 0 && !node_corrections_.empty()) {
     // Nodes the worker has not reached yet use the newest correction.
     correction = node_corrections_[std::min<size_t>(static_cast<size_t>(scan.node),
@@ -361,19 +361,19 @@ std::vector<TrajectoryPose> MapBuilder::Trajectory() const {
   return out;
 }
 
-slam::Rigid2 MapBuilder::LatestPose() const {
+Rigid2 MapBuilder::LatestPose() const {
   absl::MutexLock lock(&mu_);
-  return scans_.empty() ? slam::Rigid2() : PoseOf(scans_.back());
+  return scans_.empty() ? Rigid2() : PoseOf(scans_.back());
 }
 
 OccupancyGrid MapBuilder::RenderOccupancyGrid(double resolution_m) const {
-  std::vector<std::pair<const slam::RangeData*, slam::Rigid2>> input;
+  std::vector<std::pair<const slam::RangeData*, Rigid2>> input;
   {
     absl::MutexLock lock(&mu_);
     input.reserve(map_nodes_.size());
     for (size_t n = 0; n < map_nodes_.size(); ++n) {
-      const slam::Rigid2 correction =
-          node_corrections_.empty() ? slam::Rigid2()
+      const Rigid2 correction = node_corrections_.empty()
+                                    ? Rigid2()
                                     : node_corrections_[std::min(n, node_corrections_.size() - 1)];
       input.emplace_back(&map_nodes_[n].range_data, correction * map_nodes_[n].local_pose);
     }
@@ -389,8 +389,8 @@ FrozenMap MapBuilder::Freeze() const {
   absl::MutexLock lock(&mu_);
   map.nodes.reserve(map_nodes_.size());
   for (size_t n = 0; n < map_nodes_.size(); ++n) {
-    const slam::Rigid2 correction =
-        node_corrections_.empty() ? slam::Rigid2()
+    const Rigid2 correction = node_corrections_.empty()
+                                  ? Rigid2()
                                   : node_corrections_[std::min(n, node_corrections_.size() - 1)];
     FrozenMapNode& node = map.nodes.emplace_back();
     node.timestamp_s = map_nodes_[n].timestamp_s;
@@ -404,10 +404,10 @@ std::vector<slam::LineSegment> MapBuilder::Lines() const {
   absl::MutexLock lock(&mu_);
   std::vector<slam::LineSegment> lines;
   for (size_t n = 0; n < map_nodes_.size(); ++n) {
-    const slam::Rigid2 correction =
-        node_corrections_.empty() ? slam::Rigid2()
+    const Rigid2 correction = node_corrections_.empty()
+                                  ? Rigid2()
                                   : node_corrections_[std::min(n, node_corrections_.size() - 1)];
-    const slam::Rigid2 pose = correction * map_nodes_[n].local_pose;
+    const Rigid2 pose = correction * map_nodes_[n].local_pose;
     for (const slam::LineSegment& line : map_nodes_[n].lines) {
       lines.push_back(line.Transformed(pose));
     }

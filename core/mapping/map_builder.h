@@ -13,6 +13,7 @@
 #include "absl/base/thread_annotations.h"
 #include "absl/status/statusor.h"
 #include "absl/synchronization/mutex.h"
+#include "core/common/rigid2.h"
 #include "core/mapping/frozen_map.h"
 #include "core/mapping/occupancy_grid.h"
 #include "core/pose_graph/pose_graph_optimizer.h"
@@ -20,7 +21,6 @@
 #include "core/slam/fast_correlative_scan_matcher.h"
 #include "core/slam/line_extractor.h"
 #include "core/slam/local_slam.h"
-#include "core/slam/rigid2.h"
 #include "core/slam/scan_refiner.h"
 
 namespace seekmap::mapping {
@@ -122,7 +122,7 @@ struct MapBuilderOptions {
 struct TrajectoryPose {
   double timestamp_s = 0.0;
   std::string timestamp_text;
-  slam::Rigid2 pose;
+  Rigid2 pose;
 };
 
 struct MapBuilderStats {
@@ -171,7 +171,7 @@ class MapBuilder {
   // (= local frame corrected by the last optimisation).
   std::vector<TrajectoryPose> Trajectory() const;
   // The newest scan's pose (identity before the first scan); cheap.
-  slam::Rigid2 LatestPose() const;
+  Rigid2 LatestPose() const;
   MapBuilderStats Stats() const;
 
   // The occupancy grid of every inserted scan at its current (optimised)
@@ -193,22 +193,22 @@ class MapBuilder {
  private:
   struct NodeData {
     slam::NodeId id;
-    slam::Rigid2 local_pose;
+    Rigid2 local_pose;
     slam::PointCloud points;
     slam::PointCloud search_points;
     std::vector<slam::SubmapId> submaps;
-    std::vector<slam::Rigid2> submap_local_poses;
+    std::vector<Rigid2> submap_local_poses;
   };
   struct GlobalNode {
     pose_graph::NodeId graph_id;
-    slam::Rigid2 local_pose;
+    Rigid2 local_pose;
     slam::PointCloud points;         // refinement
     slam::PointCloud search_points;  // branch and bound
     std::vector<int> submaps;        // submaps it was inserted into
   };
   struct GlobalSubmap {
     pose_graph::NodeId graph_id;
-    slam::Rigid2 local_pose;
+    Rigid2 local_pose;
     const slam::Submap* submap = nullptr;  // set once finished (immutable then)
     // Built on first search; dropped by the LRU (matcher_lru_).
     std::unique_ptr<slam::FastCorrelativeScanMatcher> matcher;
@@ -218,17 +218,17 @@ class MapBuilder {
   // mu_; elements never change once appended).
   struct MapNode {
     double timestamp_s = 0.0;
-    slam::Rigid2 local_pose;
+    Rigid2 local_pose;
     slam::RangeData range_data;            // tracking frame, voxel filtered
     std::vector<slam::LineSegment> lines;  // tracking frame
   };
   struct ScanRecord {
     double timestamp_s;
     std::string timestamp_text;
-    slam::Rigid2 local_pose;
+    Rigid2 local_pose;
     int node;  // latest node at or before this scan (-1: none yet)
   };
-  slam::Rigid2 PoseOf(const ScanRecord& scan) const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  Rigid2 PoseOf(const ScanRecord& scan) const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
   MapBuilder(const MapBuilderOptions& options, Schedule schedule,
              std::unique_ptr<slam::LocalSlam> local);
@@ -239,7 +239,7 @@ class MapBuilder {
   void OnSubmapFinished(int submap, const slam::Submap* finished);
   void TryLoopClosure(int node, int submap);
   void Optimize();
-  slam::Rigid2 GlobalPose(pose_graph::NodeId id) const;
+  Rigid2 GlobalPose(pose_graph::NodeId id) const;
   bool Sample();
   const slam::FastCorrelativeScanMatcher& MatcherFor(int submap);
 
@@ -266,7 +266,7 @@ class MapBuilder {
   // Index = node; a deque so that references stay valid while it grows.
   std::deque<MapNode> map_nodes_ ABSL_GUARDED_BY(mu_);
   // Correction local -> global per node from the last optimisation.
-  std::vector<slam::Rigid2> node_corrections_ ABSL_GUARDED_BY(mu_);
+  std::vector<Rigid2> node_corrections_ ABSL_GUARDED_BY(mu_);
   MapBuilderStats stats_ ABSL_GUARDED_BY(mu_);
 };
 

@@ -17,7 +17,7 @@ std::vector<TrajectoryPose> RunRoom(const MapBuilderOptions& options, MapBuilder
   const auto segments = slam::testing::RoomSegments();
   for (int k = 0; k < 160; ++k) {
     const double a = 2.0 * M_PI * k / 80.0;
-    const slam::Rigid2 pose{2.2 * std::cos(a), 1.2 * std::sin(a), a + M_PI / 2};
+    const Rigid2 pose{2.2 * std::cos(a), 1.2 * std::sin(a), a + M_PI / 2};
     sensors::LaserScan scan = slam::testing::SimulateScan(pose, segments, 360, 0.5 * k);
     scan.timestamp_text = std::to_string(k);
     EXPECT_TRUE((*builder)->AddScan(scan).ok());
@@ -47,7 +47,7 @@ TEST(MapBuilderTest, RendersTheRoomAndItsWallLines) {
 
   // The map frame is the first scan's pose: world = first * map; it is
   // turned by 90 deg, so the 8 m x 5 m room is 5 m wide and 8 m tall.
-  const slam::Rigid2 first{2.2, 0.0, M_PI / 2};
+  const Rigid2 first{2.2, 0.0, M_PI / 2};
   const OccupancyGrid grid = builder->RenderOccupancyGrid(0.05);
   ASSERT_GT(grid.width, 0);
   EXPECT_NEAR(grid.width * 0.05, 5.05, 0.3);

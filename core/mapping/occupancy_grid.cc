@@ -39,8 +39,8 @@ OccupancyGrid ToOccupancyGrid(const slam::ProbabilityGrid& grid) {
 }
 
 slam::ProbabilityGrid RenderProbabilityGrid(
-    const std::vector<std::pair<const slam::RangeData*, slam::Rigid2>>& range_data,
-    double resolution_m, const slam::RangeDataInserterOptions& inserter_options) {
+    const std::vector<std::pair<const slam::RangeData*, Rigid2>>& range_data, double resolution_m,
+    const slam::RangeDataInserterOptions& inserter_options) {
   if (range_data.empty()) return slam::ProbabilityGrid(resolution_m, Eigen::Vector2f::Zero(), 1);
   // Size the grid for everything up front: growing by doubling would copy
   // it several times and could end up 4x too large (fr-clinic: 430 m).
@@ -70,8 +70,8 @@ slam::ProbabilityGrid RenderProbabilityGrid(
 }
 
 OccupancyGrid RenderOccupancyGrid(
-    const std::vector<std::pair<const slam::RangeData*, slam::Rigid2>>& range_data,
-    double resolution_m, const slam::RangeDataInserterOptions& inserter_options) {
+    const std::vector<std::pair<const slam::RangeData*, Rigid2>>& range_data, double resolution_m,
+    const slam::RangeDataInserterOptions& inserter_options) {
   if (range_data.empty()) {
     OccupancyGrid empty;
     empty.resolution_m = resolution_m;

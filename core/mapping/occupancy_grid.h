@@ -6,9 +6,9 @@
 #include <vector>
 
 #include "Eigen/Core"
+#include "core/common/rigid2.h"
 #include "core/slam/probability_grid.h"
 #include "core/slam/range_data.h"
-#include "core/slam/rigid2.h"
 
 namespace seekmap::mapping {
 
@@ -37,15 +37,15 @@ struct OccupancyGrid {
 // cropping to the known cells. Pure; O(total ray length / resolution).
 // An empty input gives an empty grid (width = height = 0).
 OccupancyGrid RenderOccupancyGrid(
-    const std::vector<std::pair<const slam::RangeData*, slam::Rigid2>>& range_data,
-    double resolution_m, const slam::RangeDataInserterOptions& inserter);
+    const std::vector<std::pair<const slam::RangeData*, Rigid2>>& range_data, double resolution_m,
+    const slam::RangeDataInserterOptions& inserter);
 
 // The probability grid the above renders from (cropped to its known
 // cells); a 1x1 unknown grid for an empty input. For scan matching against
 // a whole map (localisation).
 slam::ProbabilityGrid RenderProbabilityGrid(
-    const std::vector<std::pair<const slam::RangeData*, slam::Rigid2>>& range_data,
-    double resolution_m, const slam::RangeDataInserterOptions& inserter);
+    const std::vector<std::pair<const slam::RangeData*, Rigid2>>& range_data, double resolution_m,
+    const slam::RangeDataInserterOptions& inserter);
 
 // Converts a probability grid (unknown cells -> -1), cropped to the known
 // cells' bounding box.

@@ -9,12 +9,12 @@ namespace {
 TEST(OccupancyGridTest, RendersWallsOccupiedAndTheInsideFree) {
   const auto segments = slam::testing::RoomSegments();
   std::vector<slam::RangeData> data;
-  std::vector<slam::Rigid2> poses = {{0.0, 0.0, 0.0}, {-2.5, 0.5, 0.3}, {2.5, -1.0, -0.5}};
-  for (const slam::Rigid2& pose : poses) {
+  std::vector<Rigid2> poses = {{0.0, 0.0, 0.0}, {-2.5, 0.5, 0.3}, {2.5, -1.0, -0.5}};
+  for (const Rigid2& pose : poses) {
     data.push_back(
         slam::ToRangeData(slam::testing::SimulateScan(pose, segments), slam::RangeDataOptions{}));
   }
-  std::vector<std::pair<const slam::RangeData*, slam::Rigid2>> input;
+  std::vector<std::pair<const slam::RangeData*, Rigid2>> input;
   for (size_t i = 0; i < data.size(); ++i) input.emplace_back(&data[i], poses[i]);
   const OccupancyGrid grid = RenderOccupancyGrid(input, 0.05, slam::RangeDataInserterOptions{});
   ASSERT_GT(grid.width, 0);

@@ -13,7 +13,7 @@ add_library(seekmap_navgraph STATIC
   wall_layout.cc)
 target_include_directories(seekmap_navgraph PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seekmap_navgraph
-  PUBLIC seekmap_sensors Eigen3::Eigen absl::status absl::statusor absl::flat_hash_map
+  PUBLIC seekmap_common seekmap_sensors Eigen3::Eigen absl::status absl::statusor absl::flat_hash_map
   PRIVATE seekmap::opencv_imgproc absl::flat_hash_set absl::strings absl::str_format seekmap_flags)
 
 if(SEEKMAP_BUILD_TESTS)

@@ -52,7 +52,7 @@ std::optional<Opening> MeasureOpening(const sensors::LaserScan& scan,
   return best;
 }
 
-std::optional<DoorObservation> DoorDetector::AddScan(const slam::Rigid2& laser_pose,
+std::optional<DoorObservation> DoorDetector::AddScan(const Rigid2& laser_pose,
                                                      const sensors::LaserScan& scan) {
   const Eigen::Vector2d position = laser_pose.translation();
   double step = 0.0;

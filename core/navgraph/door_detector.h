@@ -25,9 +25,9 @@
 
 #include "Eigen/Core"
 #include "absl/status/status.h"
+#include "core/common/rigid2.h"
 #include "core/navgraph/nav_graph.h"
 #include "core/sensors/sensor_types.h"
-#include "core/slam/rigid2.h"
 
 namespace seekmap::navgraph {
 
@@ -73,8 +73,7 @@ class DoorDetector {
 
   // `laser_pose` = the laser's pose in the map frame when `scan` was taken.
   // Returns a door when this scan ended a passage that qualifies.
-  std::optional<DoorObservation> AddScan(const slam::Rigid2& laser_pose,
-                                         const sensors::LaserScan& scan);
+  std::optional<DoorObservation> AddScan(const Rigid2& laser_pose, const sensors::LaserScan& scan);
   // The robot is inside a narrow passage that may still turn out a door.
   bool in_passage() const { return in_passage_; }
 

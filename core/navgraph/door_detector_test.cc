@@ -28,7 +28,7 @@ std::vector<Segment> WallWithDoor(double width) {
 std::vector<DoorObservation> Drive(DoorDetector* detector, const std::vector<Segment>& walls,
                                    Eigen::Vector2d from, Eigen::Vector2d to) {
   std::vector<DoorObservation> doors;
-  testing::DriveStraight(from, to, [&](const slam::Rigid2& pose) {
+  testing::DriveStraight(from, to, [&](const Rigid2& pose) {
     if (auto door = detector->AddScan(pose, Scan(walls, pose))) doors.push_back(*door);
   });
   return doors;
@@ -36,7 +36,7 @@ std::vector<DoorObservation> Drive(DoorDetector* detector, const std::vector<Seg
 
 TEST(MeasureOpeningTest, WidthOfTheDoorwayTheLaserStandsIn) {
   const std::vector<Segment> walls = WallWithDoor(0.9);
-  const slam::Rigid2 in_door{0.1, 0.05, M_PI / 2};
+  const Rigid2 in_door{0.1, 0.05, M_PI / 2};
   std::optional<Opening> o = MeasureOpening(Scan(walls, in_door), DoorDetectorOptions());
   ASSERT_TRUE(o.has_value());
   EXPECT_NEAR(o->width_m, 0.9, 0.03);
@@ -44,7 +44,7 @@ TEST(MeasureOpeningTest, WidthOfTheDoorwayTheLaserStandsIn) {
   // width along the laser's y axis. (At steeper angles the far jamb is
   // behind the 180 degree field of view once the laser is in the doorway;
   // the detector then measures on the approach.)
-  const slam::Rigid2 slanted{0.0, -0.1, M_PI / 2 - 0.17};
+  const Rigid2 slanted{0.0, -0.1, M_PI / 2 - 0.17};
   o = MeasureOpening(Scan(walls, slanted), DoorDetectorOptions());
   ASSERT_TRUE(o.has_value());
   EXPECT_NEAR(o->width_m, 0.9, 0.02);

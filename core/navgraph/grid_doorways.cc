@@ -95,7 +95,7 @@ std::vector<Hit> FindRuns(int len_u, int len_v, FreeFn free, const GridDoorwayOp
 
 }  // namespace
 
-bool WallsContinue(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+bool WallsContinue(const FreeSpaceGrid& grid, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
                    double min_wall_m, double min_long_wall_m) {
   if (min_wall_m <= 0.0) return true;
   const Eigen::Vector2d along = b - a;
@@ -143,7 +143,7 @@ bool WallsContinue(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Ei
   return long_wall;
 }
 
-int RefuteDoorsByMap(const OccupancyGrid& grid, double min_wall_m, double min_long_wall_m,
+int RefuteDoorsByMap(const FreeSpaceGrid& grid, double min_wall_m, double min_long_wall_m,
                      NavGraph* graph) {
   int refuted = 0;
   for (const Node& n : graph->nodes()) {
@@ -158,7 +158,7 @@ int RefuteDoorsByMap(const OccupancyGrid& grid, double min_wall_m, double min_lo
   return refuted;
 }
 
-std::vector<DoorCut> FindGridDoorways(const OccupancyGrid& grid,
+std::vector<DoorCut> FindGridDoorways(const FreeSpaceGrid& grid,
                                       const GridDoorwayOptions& options) {
   std::vector<DoorCut> cuts;
   const double res = grid.resolution_m;

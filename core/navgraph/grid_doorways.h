@@ -38,20 +38,20 @@ struct GridDoorwayOptions {
   double min_long_wall_m = 0.6;
 };
 
-std::vector<DoorCut> FindGridDoorways(const OccupancyGrid& grid,
+std::vector<DoorCut> FindGridDoorways(const FreeSpaceGrid& grid,
                                       const GridDoorwayOptions& options = GridDoorwayOptions());
 
 // Whether obstacles continue for min_wall_m beyond both a and b, along the
 // line a-b or at a right angle to it (after at most 0.2 m of free space next to each end: laser
 // jamb points lie on the obstacle's surface), and for min_long_wall_m along the line beyond at
 // least one of them (0: not required).
-bool WallsContinue(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+bool WallsContinue(const FreeSpaceGrid& grid, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
                    double min_wall_m, double min_long_wall_m = 0.0);
 
 // Map cue on the graph's doors: a door whose jambs are not walls
 // (WallsContinue with min_wall_m, min_long_wall_m fails) becomes a
 // kFalseDoor. Returns how many.
-int RefuteDoorsByMap(const OccupancyGrid& grid, double min_wall_m, double min_long_wall_m,
+int RefuteDoorsByMap(const FreeSpaceGrid& grid, double min_wall_m, double min_long_wall_m,
                      NavGraph* graph);
 
 }  // namespace seekmap::navgraph

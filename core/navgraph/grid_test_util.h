@@ -9,8 +9,8 @@
 namespace seekmap::navgraph::testing {
 
 // w x h cells at 0.05 m, outer walls two cells thick, the rest free.
-inline OccupancyGrid WalledGrid(int w, int h) {
-  OccupancyGrid g;
+inline FreeSpaceGrid WalledGrid(int w, int h) {
+  FreeSpaceGrid g;
   g.width = w;
   g.height = h;
   g.resolution_m = 0.05;
@@ -24,14 +24,14 @@ inline OccupancyGrid WalledGrid(int w, int h) {
 }
 
 // Cells x0..x1, y0..y1 occupied.
-inline void Block(OccupancyGrid* g, int x0, int y0, int x1, int y1) {
+inline void Block(FreeSpaceGrid* g, int x0, int y0, int x1, int y1) {
   for (int y = y0; y <= y1; ++y) {
     for (int x = x0; x <= x1; ++x) g->free[y * g->width + x] = 0;
   }
 }
 
 // Free components with the cuts' cells blocked, 4-connected.
-inline int Components(OccupancyGrid g, const std::vector<DoorCut>& cuts) {
+inline int Components(FreeSpaceGrid g, const std::vector<DoorCut>& cuts) {
   for (const DoorCut& c : cuts) {
     const Eigen::Vector2d d = c.b - c.a;
     const int steps = static_cast<int>(d.norm() / (g.resolution_m / 3)) + 1;

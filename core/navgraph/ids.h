@@ -4,26 +4,9 @@
 #ifndef SEEKMAP_CORE_NAVGRAPH_IDS_H_
 #define SEEKMAP_CORE_NAVGRAPH_IDS_H_
 
-#include <compare>
-#include <cstdint>
-#include <utility>
+#include "core/common/ids.h"
 
 namespace seekmap::navgraph {
-
-template <typename Tag>
-struct StrongId {
-  // -1 = invalid / none.
-  int32_t value = -1;
-
-  constexpr StrongId() = default;
-  constexpr explicit StrongId(int32_t v) : value(v) {}
-  constexpr bool valid() const { return value >= 0; }
-  friend constexpr auto operator<=>(const StrongId&, const StrongId&) = default;
-  template <typename H>
-  friend H AbslHashValue(H h, const StrongId& id) {
-    return H::combine(std::move(h), id.value);
-  }
-};
 
 struct NodeIdTag {};
 struct EdgeIdTag {};

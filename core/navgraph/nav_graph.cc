@@ -12,7 +12,7 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "core/navgraph/check.h"
+#include "core/common/check.h"
 #include "core/navgraph/text_fields.h"
 
 namespace seekmap::navgraph {
@@ -71,20 +71,20 @@ std::string_view NodeKindName(NodeKind kind) {
 double DoorGeometry::width_m() const { return std::hypot(bx_m - ax_m, by_m - ay_m); }
 
 const Node& NavGraph::node(NodeId id) const {
-  NAVGRAPH_CHECK(id.valid() && id.value < static_cast<int32_t>(nodes_.size()), "bad node %d",
-                 id.value);
+  SEEKMAP_CHECK(id.valid() && id.value < static_cast<int32_t>(nodes_.size()), "bad node %d",
+                id.value);
   return nodes_[id.value];
 }
 
 Node& NavGraph::mutable_node(NodeId id) {
-  NAVGRAPH_CHECK(id.valid() && id.value < static_cast<int32_t>(nodes_.size()), "bad node %d",
-                 id.value);
+  SEEKMAP_CHECK(id.valid() && id.value < static_cast<int32_t>(nodes_.size()), "bad node %d",
+                id.value);
   return nodes_[id.value];
 }
 
 const std::vector<EdgeId>& NavGraph::incident(NodeId id) const {
-  NAVGRAPH_CHECK(id.valid() && id.value < static_cast<int32_t>(nodes_.size()), "bad node %d",
-                 id.value);
+  SEEKMAP_CHECK(id.valid() && id.value < static_cast<int32_t>(nodes_.size()), "bad node %d",
+                id.value);
   return incident_[id.value];
 }
 
@@ -117,7 +117,7 @@ NodeId NavGraph::AddNode(NodeKind kind, double x_m, double y_m, double theta_rad
 }
 
 EdgeId NavGraph::ConnectNodes(NodeId a, NodeId b) {
-  NAVGRAPH_CHECK(a != b, "self edge at node %d", a.value);
+  SEEKMAP_CHECK(a != b, "self edge at node %d", a.value);
   node(a);
   node(b);
   const uint64_t key = PairKey(a, b);
@@ -139,8 +139,7 @@ EdgeId NavGraph::ConnectNodes(NodeId a, NodeId b) {
 }
 
 void NavGraph::RemoveEdge(EdgeId e) {
-  NAVGRAPH_CHECK(e.valid() && e.value < static_cast<int32_t>(edges_.size()), "bad edge %d",
-                 e.value);
+  SEEKMAP_CHECK(e.valid() && e.value < static_cast<int32_t>(edges_.size()), "bad edge %d", e.value);
   auto unlink = [&](NodeId n, EdgeId id) {
     std::vector<EdgeId>& list = incident_[n.value];
     list.erase(std::find(list.begin(), list.end(), id));

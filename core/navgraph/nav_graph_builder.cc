@@ -8,7 +8,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "core/navgraph/check.h"
+#include "core/common/check.h"
 #include "core/navgraph/text_fields.h"
 
 namespace seekmap::navgraph {
@@ -53,11 +53,11 @@ absl::Status NavGraphOptions::Validate() const {
 NavGraphBuilder::NavGraphBuilder(const NavGraphOptions& options)
     : options_(options), detector_(options.door) {
   const absl::Status status = options.Validate();
-  NAVGRAPH_CHECK(status.ok(), "%s", std::string(status.message()).c_str());
+  SEEKMAP_CHECK(status.ok(), "%s", std::string(status.message()).c_str());
 }
 
 NavGraphBuilder::Visibility NavGraphBuilder::VisibilityOf(const Eigen::Vector2d& point,
-                                                          const slam::Rigid2& laser_pose,
+                                                          const Rigid2& laser_pose,
                                                           const sensors::LaserScan* scan) const {
   if (scan == nullptr || scan->ranges_m.empty() || scan->angle_increment_rad <= 0.0) {
     return Visibility::kUnknown;
@@ -174,13 +174,13 @@ void NavGraphBuilder::HandleDoor(const DoorObservation& door) {
   MoveTo(id);
 }
 
-void NavGraphBuilder::AddPose(double /*time_s*/, const slam::Rigid2& pose,
+void NavGraphBuilder::AddPose(double /*time_s*/, const Rigid2& pose,
                               const sensors::LaserScan* scan) {
-  slam::Rigid2 laser_pose = pose;
+  Rigid2 laser_pose = pose;
   if (scan != nullptr && scan->has_poses) {
-    const slam::Rigid2 robot{scan->robot_pose.x, scan->robot_pose.y, scan->robot_pose.theta};
-    const slam::Rigid2 laser{scan->laser_pose.x, scan->laser_pose.y, scan->laser_pose.theta};
-    laser_pose = pose * slam::Between(robot, laser);
+    const Rigid2 robot{scan->robot_pose.x, scan->robot_pose.y, scan->robot_pose.theta};
+    const Rigid2 laser{scan->laser_pose.x, scan->laser_pose.y, scan->laser_pose.theta};
+    laser_pose = pose * Between(robot, laser);
   }
   const Eigen::Vector2d p = pose.translation();
   if (options_.opening_check) {
@@ -286,9 +286,9 @@ NodeId NavGraphBuilder::FindPlace(std::string_view name) const {
   return NodeId();
 }
 
-NodeId NavGraphBuilder::AddPlace(const std::string& name, const slam::Rigid2& pose) {
-  NAVGRAPH_CHECK(!name.empty() && name.find('\n') == std::string::npos,
-                 "place names are non-empty single lines");
+NodeId NavGraphBuilder::AddPlace(const std::string& name, const Rigid2& pose) {
+  SEEKMAP_CHECK(!name.empty() && name.find('\n') == std::string::npos,
+                "place names are non-empty single lines");
   NodeId id = FindPlace(name);
   if (!id.valid()) {
     id = graph_.AddNode(NodeKind::kPlace, pose.x, pose.y, pose.theta);

@@ -39,11 +39,11 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "core/common/rigid2.h"
 #include "core/navgraph/door_detector.h"
 #include "core/navgraph/nav_graph.h"
 #include "core/navgraph/room_partition.h"
 #include "core/sensors/sensor_types.h"
-#include "core/slam/rigid2.h"
 
 namespace seekmap::navgraph {
 
@@ -85,12 +85,12 @@ class NavGraphBuilder {
   // non-decreasing). `scan` (may be null) was taken at that pose; when it
   // has_poses, the laser mount is inv(robot_pose) * laser_pose, else the
   // laser is assumed at the robot's origin.
-  void AddPose(double time_s, const slam::Rigid2& pose, const sensors::LaserScan* scan);
+  void AddPose(double time_s, const Rigid2& pose, const sensors::LaserScan* scan);
 
   // A named place (charger, "sofa"), connected to the nearest non-door node.
   // A second place of the same name moves the first and links it to the
   // non-door node nearest its new pose.
-  NodeId AddPlace(const std::string& name, const slam::Rigid2& pose);
+  NodeId AddPlace(const std::string& name, const Rigid2& pose);
   NodeId FindPlace(std::string_view name) const;
 
   const NavGraph& graph() const { return graph_; }
@@ -115,7 +115,7 @@ class NavGraphBuilder {
 
  private:
   enum class Visibility { kVisible, kUnknown, kBlocked };
-  Visibility VisibilityOf(const Eigen::Vector2d& point, const slam::Rigid2& laser_pose,
+  Visibility VisibilityOf(const Eigen::Vector2d& point, const Rigid2& laser_pose,
                           const sensors::LaserScan* scan) const;
   bool CrossesDoor(const Eigen::Vector2d& from, const Node& to) const;
   bool ThroughOpening(const Eigen::Vector2d& from, const Eigen::Vector2d& to) const;

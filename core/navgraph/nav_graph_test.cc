@@ -17,7 +17,7 @@ void DriveX(NavGraphBuilder* b, double x0, double x1, double y, double* t) {
   const int steps = static_cast<int>(std::abs(x1 - x0) / 0.05);
   for (int i = 0; i <= steps; ++i) {
     const double x = x0 + (x1 - x0) * i / steps;
-    b->AddPose(*t, slam::Rigid2{x, y, x1 > x0 ? 0.0 : M_PI}, nullptr);
+    b->AddPose(*t, Rigid2{x, y, x1 > x0 ? 0.0 : M_PI}, nullptr);
     *t += 0.1;
   }
 }
@@ -58,8 +58,8 @@ TEST(NavGraphBuilderTest, PlacesByName) {
   NavGraphBuilder b{NavGraphOptions()};
   double t = 0;
   DriveX(&b, 0.0, 5.0, 0.0, &t);
-  const NodeId charger = b.AddPlace("charger", slam::Rigid2{3.9, 0.5, 0.0});
-  const NodeId sofa = b.AddPlace("the sofa", slam::Rigid2{0.2, -0.5, 0.0});
+  const NodeId charger = b.AddPlace("charger", Rigid2{3.9, 0.5, 0.0});
+  const NodeId sofa = b.AddPlace("the sofa", Rigid2{0.2, -0.5, 0.0});
   EXPECT_EQ(b.graph().node(charger).kind, NodeKind::kPlace);
   EXPECT_EQ(b.FindPlace("charger"), charger);
   EXPECT_EQ(b.FindPlace("the sofa"), sofa);
@@ -70,7 +70,7 @@ TEST(NavGraphBuilderTest, PlacesByName) {
               1e-6);
   // Same name again moves the place, and links it to the waypoint nearest
   // its new pose (x = 0), not the old one.
-  EXPECT_EQ(b.AddPlace("charger", slam::Rigid2{0.6, 0.5, 0.0}), charger);
+  EXPECT_EQ(b.AddPlace("charger", Rigid2{0.6, 0.5, 0.0}), charger);
   EXPECT_DOUBLE_EQ(b.graph().node(charger).x_m, 0.6);
   ASSERT_EQ(b.graph().incident(charger).size(), 1u);
   EXPECT_EQ(b.graph().Other(b.graph().incident(charger)[0], charger), NodeId(0));
@@ -146,7 +146,7 @@ TEST(NavGraphBuilderTest, StateRoundTripKeepsRoomIds) {
   NavGraphBuilder b{NavGraphOptions()};
   double t = 0;
   DriveX(&b, 0.0, 6.0, 0.0, &t);
-  b.AddPlace("charger", slam::Rigid2{1.0, 0.2, 0.0});
+  b.AddPlace("charger", Rigid2{1.0, 0.2, 0.0});
   const RoomPartition rooms = b.rooms();
   const std::string state = b.SerializeState();
   absl::StatusOr<NavGraphBuilder> restored = NavGraphBuilder::Restore(NavGraphOptions(), state);
@@ -178,7 +178,7 @@ struct TwoDoorTour {
   }
   // Straight legs, heading along the motion, 4 cm per scan.
   void Drive(NavGraphBuilder* b, Eigen::Vector2d from, Eigen::Vector2d to, double* t) const {
-    testing::DriveStraight(from, to, [&](const slam::Rigid2& pose) {
+    testing::DriveStraight(from, to, [&](const Rigid2& pose) {
       const sensors::LaserScan scan = testing::Scan(walls, pose);
       b->AddPose(*t, pose, &scan);
       *t += 0.1;

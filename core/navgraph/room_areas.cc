@@ -9,7 +9,7 @@
 
 #include "absl/container/flat_hash_map.h"
 #include "absl/container/flat_hash_set.h"
-#include "core/navgraph/check.h"
+#include "core/common/check.h"
 #include "opencv2/core.hpp"
 #include "opencv2/imgproc.hpp"
 
@@ -22,7 +22,7 @@ constexpr int kDy4[4] = {0, 0, 1, -1};
 // Per cell (row = grid row), the Euclidean distance in cells from a free
 // cell to the nearest cell that is not free, the grid's border counting as
 // not free; 0 on cells that are not free.
-cv::Mat Clearance(const OccupancyGrid& grid) {
+cv::Mat Clearance(const FreeSpaceGrid& grid) {
   cv::Mat free(grid.height + 2, grid.width + 2, CV_8U, cv::Scalar(0));
   for (int y = 0; y < grid.height; ++y) {
     uint8_t* row = free.ptr<uint8_t>(y + 1);
@@ -35,7 +35,7 @@ cv::Mat Clearance(const OccupancyGrid& grid) {
 
 // Marks the free cells from `centre` along +-`dir` up to the first occupied
 // cell (or max_len) in `cut`.
-void MarkCut(const OccupancyGrid& grid, const Eigen::Vector2d& centre, const Eigen::Vector2d& dir,
+void MarkCut(const FreeSpaceGrid& grid, const Eigen::Vector2d& centre, const Eigen::Vector2d& dir,
              double max_len, std::vector<uint8_t>* cut) {
   const double step = grid.resolution_m / 3.0;
   for (int sign : {1, -1}) {
@@ -49,7 +49,7 @@ void MarkCut(const OccupancyGrid& grid, const Eigen::Vector2d& centre, const Eig
 }
 
 // Marks the free cells on segment a-b.
-void MarkSegment(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+void MarkSegment(const FreeSpaceGrid& grid, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
                  std::vector<uint8_t>* cut) {
   const double len = (b - a).norm();
   const double step = grid.resolution_m / 3.0;
@@ -64,7 +64,7 @@ void MarkSegment(const OccupancyGrid& grid, const Eigen::Vector2d& a, const Eige
 // the largest piece keeps the id, each other piece of at least
 // min_wall_room_m2 becomes an extra room (smaller ones and the cut cells
 // stay).
-void SplitAtWallCuts(const OccupancyGrid& grid, const RoomPartition& partition,
+void SplitAtWallCuts(const FreeSpaceGrid& grid, const RoomPartition& partition,
                      const RoomAreaOptions& options, RoomAreas* out) {
   const int w = grid.width;
   const size_t n = out->labels.size();
@@ -119,10 +119,10 @@ void SplitAtWallCuts(const OccupancyGrid& grid, const RoomPartition& partition,
 
 }  // namespace
 
-int OccupancyGrid::CellX(double x_m) const {
+int FreeSpaceGrid::CellX(double x_m) const {
   return static_cast<int>(std::floor((x_m - origin_x_m) / resolution_m));
 }
-int OccupancyGrid::CellY(double y_m) const {
+int FreeSpaceGrid::CellY(double y_m) const {
   return static_cast<int>(std::floor((y_m - origin_y_m) / resolution_m));
 }
 
@@ -138,7 +138,7 @@ int64_t RoomAreas::AreaCells(RoomId room) const {
   return std::count(labels.begin(), labels.end(), room.value);
 }
 
-std::vector<uint8_t> DoorCutMask(const OccupancyGrid& grid, const NavGraph& graph,
+std::vector<uint8_t> DoorCutMask(const FreeSpaceGrid& grid, const NavGraph& graph,
                                  const RoomAreaOptions& options) {
   std::vector<uint8_t> cut(static_cast<size_t>(grid.width) * grid.height, 0);
   for (const Node& d : graph.nodes()) {
@@ -151,7 +151,7 @@ std::vector<uint8_t> DoorCutMask(const OccupancyGrid& grid, const NavGraph& grap
   return cut;
 }
 
-int RefuteDoorsNotSeparating(const OccupancyGrid& grid, const RoomAreaOptions& options,
+int RefuteDoorsNotSeparating(const FreeSpaceGrid& grid, const RoomAreaOptions& options,
                              NavGraph* graph) {
   const int w = grid.width, h = grid.height;
   const size_t n = static_cast<size_t>(w) * h;
@@ -199,7 +199,7 @@ int RefuteDoorsNotSeparating(const OccupancyGrid& grid, const RoomAreaOptions& o
   return refuted;
 }
 
-void ComputeRoomPolygons(const OccupancyGrid& grid, double tolerance_m, RoomAreas* areas) {
+void ComputeRoomPolygons(const FreeSpaceGrid& grid, double tolerance_m, RoomAreas* areas) {
   const int w = grid.width, h = grid.height;
   areas->polygons.clear();
   if (w == 0 || h == 0) return;
@@ -232,7 +232,7 @@ void ComputeRoomPolygons(const OccupancyGrid& grid, double tolerance_m, RoomArea
   }
 }
 
-RoomAreas AssignRoomAreas(const OccupancyGrid& grid, const NavGraph& graph,
+RoomAreas AssignRoomAreas(const FreeSpaceGrid& grid, const NavGraph& graph,
                           const RoomPartition& partition, const RoomAreaOptions& options) {
   const int w = grid.width, h = grid.height;
   const size_t n = static_cast<size_t>(w) * h;
@@ -408,15 +408,14 @@ RoomAreas AssignRoomAreas(const OccupancyGrid& grid, const NavGraph& graph,
   return out;
 }
 
-int MergeRoomsTouchingInTheOpen(const OccupancyGrid& grid, const std::vector<uint8_t>& cut,
+int MergeRoomsTouchingInTheOpen(const FreeSpaceGrid& grid, const std::vector<uint8_t>& cut,
                                 const std::vector<int32_t>* region, double min_open_m,
                                 double polygon_tolerance_m, NavGraph* graph,
                                 RoomPartition* partition, RoomAreas* areas) {
   const int w = grid.width, h = grid.height;
   const size_t n = static_cast<size_t>(w) * h;
-  NAVGRAPH_CHECK(areas->labels.size() == n && cut.size() == n,
-                 "grid, cut and areas differ in size");
-  NAVGRAPH_CHECK(region == nullptr || region->size() == n, "region and grid differ in size");
+  SEEKMAP_CHECK(areas->labels.size() == n && cut.size() == n, "grid, cut and areas differ in size");
+  SEEKMAP_CHECK(region == nullptr || region->size() == n, "region and grid differ in size");
   if (n == 0 || min_open_m <= 0.0) return 0;
   const int64_t min_edges = static_cast<int64_t>(std::ceil(min_open_m / grid.resolution_m - 1e-9));
   // Union-find over room ids; the root of a set is its smallest id.

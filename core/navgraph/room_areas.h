@@ -35,10 +35,12 @@
 
 namespace seekmap::navgraph {
 
+// The free space of a map, one flag per cell, as room segmentation sees it
+// (derived from an occupancy grid, mapping::OccupancyGrid, or a floor plan).
 // Cell (cx, cy) covers [origin + cx * res, origin + (cx + 1) * res) in x,
 // likewise in y; row-major with row 0 at the LOWEST y (the sim World's
 // convention). free[i] != 0 = free.
-struct OccupancyGrid {
+struct FreeSpaceGrid {
   int width = 0;
   int height = 0;
   double resolution_m = 0.05;
@@ -128,7 +130,7 @@ struct RoomAreas {
 
 // The cut mask used by AssignRoomAreas (1 = cut cell, grid layout): the
 // graph's door lines and options.map_door_cuts.
-std::vector<uint8_t> DoorCutMask(const OccupancyGrid& grid, const NavGraph& graph,
+std::vector<uint8_t> DoorCutMask(const FreeSpaceGrid& grid, const NavGraph& graph,
                                  const RoomAreaOptions& options);
 
 // Map analogue of the seed's loop rule: a door of the graph whose two sides
@@ -136,16 +138,16 @@ std::vector<uint8_t> DoorCutMask(const OccupancyGrid& grid, const NavGraph& grap
 // the free grid with all cuts in place does not separate anything (one can
 // walk around it: a gap between furniture); it becomes a kFalseDoor.
 // Returns how many.
-int RefuteDoorsNotSeparating(const OccupancyGrid& grid, const RoomAreaOptions& options,
+int RefuteDoorsNotSeparating(const FreeSpaceGrid& grid, const RoomAreaOptions& options,
                              NavGraph* graph);
 
-RoomAreas AssignRoomAreas(const OccupancyGrid& grid, const NavGraph& graph,
+RoomAreas AssignRoomAreas(const FreeSpaceGrid& grid, const NavGraph& graph,
                           const RoomPartition& partition,
                           const RoomAreaOptions& options = RoomAreaOptions());
 
 // Replaces areas->polygons with the outlines of every room in
 // areas->labels (cv::findContours + cv::approxPolyDP with tolerance_m).
-void ComputeRoomPolygons(const OccupancyGrid& grid, double tolerance_m, RoomAreas* areas);
+void ComputeRoomPolygons(const FreeSpaceGrid& grid, double tolerance_m, RoomAreas* areas);
 
 // Rooms that touch in the open are one room. Two rooms touch in the open
 // along the cell edges between a cell of one and a cell of the other where
@@ -160,7 +162,7 @@ void ComputeRoomPolygons(const OccupancyGrid& grid, double tolerance_m, RoomArea
 // node of the room. The areas' labels, extra-room list and polygons
 // (polygon_tolerance_m) follow too. The merged room need not be connected
 // in the graph. Returns the number of rooms merged away.
-int MergeRoomsTouchingInTheOpen(const OccupancyGrid& grid, const std::vector<uint8_t>& cut,
+int MergeRoomsTouchingInTheOpen(const FreeSpaceGrid& grid, const std::vector<uint8_t>& cut,
                                 const std::vector<int32_t>* region, double min_open_m,
                                 double polygon_tolerance_m, NavGraph* graph,
                                 RoomPartition* partition, RoomAreas* areas);

@@ -8,8 +8,8 @@ namespace {
 
 // `width` x 20 cells at 0.1 m: outer walls one cell thick and a wall at
 // column `wall_x` with a 0.8 m doorway (rows 6-13).
-OccupancyGrid GridWithDoorway(int width, int wall_x) {
-  OccupancyGrid g;
+FreeSpaceGrid GridWithDoorway(int width, int wall_x) {
+  FreeSpaceGrid g;
   g.width = width;
   g.height = 20;
   g.resolution_m = 0.1;
@@ -25,10 +25,10 @@ OccupancyGrid GridWithDoorway(int width, int wall_x) {
 }
 
 // 4 x 2 m, the wall at column 20.
-OccupancyGrid TwoRoomGrid() { return GridWithDoorway(40, 20); }
+FreeSpaceGrid TwoRoomGrid() { return GridWithDoorway(40, 20); }
 
 TEST(RoomAreasTest, TwoRoomsSplitAtTheDoor) {
-  const OccupancyGrid grid = TwoRoomGrid();
+  const FreeSpaceGrid grid = TwoRoomGrid();
   NavGraph g;
   const NodeId a = g.AddNode(NodeKind::kWaypoint, 0.5, 0.5, 0);
   const NodeId a2 = g.AddNode(NodeKind::kWaypoint, 1.5, 1.0, 0);
@@ -73,7 +73,7 @@ TEST(RoomAreasTest, TwoRoomsSplitAtTheDoor) {
 }
 
 TEST(RoomAreasTest, MapCueSplitsARoomTheGraphDidNot) {
-  const OccupancyGrid grid = TwoRoomGrid();
+  const FreeSpaceGrid grid = TwoRoomGrid();
   const std::vector<DoorCut> cuts = FindGridDoorways(grid);
   ASSERT_EQ(cuts.size(), 1u);
   EXPECT_NEAR(cuts[0].a.x(), 2.05, 0.01);
@@ -100,7 +100,7 @@ TEST(RoomAreasTest, MapCueSplitsARoomTheGraphDidNot) {
 // the doorway (the robot drove through, no laser door), room Q's node far
 // right behind a laser door at x = 4.5 m.
 TEST(RoomAreasTest, APieceOpenToAnotherRoomStaysWithItsRoom) {
-  const OccupancyGrid grid = GridWithDoorway(70, 30);
+  const FreeSpaceGrid grid = GridWithDoorway(70, 30);
   const std::vector<DoorCut> cuts = FindGridDoorways(grid);
   ASSERT_EQ(cuts.size(), 1u);
   EXPECT_NEAR(cuts[0].a.x(), 3.05, 0.01);
@@ -152,9 +152,9 @@ TEST(RoomAreasTest, APieceOpenToAnotherRoomStaysWithItsRoom) {
 }
 
 TEST(GridDoorwaysTest, DoorsInWallsStayGapsBetweenFurnitureGo) {
-  const OccupancyGrid walls = TwoRoomGrid();
+  const FreeSpaceGrid walls = TwoRoomGrid();
   // Two 0.2 m blocks 0.8 m apart in an open 4 x 2 m room.
-  OccupancyGrid furniture = walls;
+  FreeSpaceGrid furniture = walls;
   for (int y = 1; y < 19; ++y) furniture.free[y * 40 + 20] = 1;
   for (int y : {4, 5, 14, 15}) {
     for (int x : {19, 20}) furniture.free[y * 40 + x] = 0;
@@ -173,10 +173,10 @@ TEST(GridDoorwaysTest, DoorsInWallsStayGapsBetweenFurnitureGo) {
 }
 
 TEST(RoomAreasTest, DoorsOneCanWalkAroundAreRefuted) {
-  const OccupancyGrid walls = TwoRoomGrid();
+  const FreeSpaceGrid walls = TwoRoomGrid();
   // The same door line, but between the bottom wall and a block standing
   // free (0.3 m from the top wall): one can walk around the block.
-  OccupancyGrid block = walls;
+  FreeSpaceGrid block = walls;
   for (int y = 1; y < 19; ++y) block.free[y * 40 + 20] = 1;
   for (int y = 12; y < 16; ++y) {
     for (int x = 19; x < 22; ++x) block.free[y * 40 + x] = 0;
@@ -194,7 +194,7 @@ TEST(RoomAreasTest, DoorsOneCanWalkAroundAreRefuted) {
 TEST(RoomAreasTest, WallCutsSplitOnlyLargePieces) {
   // TwoRoomGrid with the wall at column 20 opened completely (a broken wall
   // the robot drove through): one graph room spanning both halves.
-  OccupancyGrid grid = TwoRoomGrid();
+  FreeSpaceGrid grid = TwoRoomGrid();
   for (int y = 1; y < 19; ++y) grid.free[y * 40 + 20] = 1;
   NavGraph g;
   const NodeId a = g.AddNode(NodeKind::kWaypoint, 1.0, 1.0, 0);
@@ -225,7 +225,7 @@ TEST(RoomAreasTest, WallCutsSplitOnlyLargePieces) {
 // rows 10-13: a "door" between the block and the top wall (rows 14-18) that
 // the robot passed, and 0.9 m of open floor under the block (rows 1-9).
 struct BlockRoom {
-  OccupancyGrid grid;
+  FreeSpaceGrid grid;
   NavGraph graph;
   NodeId left, door, right;
 };
@@ -310,7 +310,7 @@ TEST(RoomAreasTest, UnreachedSpaceIsARoomOnlyWhereARobotFits) {
   // 10 x 3 m at 5 cm, all occupied but for the robot's room (with its
   // node), a closed 1 x 1 m closet and a closed strip one cell wide and 5 m
   // long (the fan a laser beam leaves through a window).
-  OccupancyGrid grid;
+  FreeSpaceGrid grid;
   grid.width = 200;
   grid.height = 60;
   grid.resolution_m = 0.05;
@@ -339,10 +339,10 @@ TEST(RoomAreasTest, UnreachedSpaceIsARoomOnlyWhereARobotFits) {
 }
 
 TEST(GridDoorwaysTest, ADoorLiesInALongWall) {
-  const OccupancyGrid walls = TwoRoomGrid();
+  const FreeSpaceGrid walls = TwoRoomGrid();
   // Two 0.4 m cabinets 0.8 m apart in an open room: their ends pass the
   // 0.3 m test, but neither runs on for 0.6 m in line with the gap.
-  OccupancyGrid cabinets = walls;
+  FreeSpaceGrid cabinets = walls;
   for (int y = 1; y < 19; ++y) cabinets.free[y * 40 + 20] = 1;
   for (int y : {2, 3, 4, 5, 14, 15, 16, 17}) {
     for (int x : {19, 20}) cabinets.free[y * 40 + x] = 0;
@@ -360,7 +360,7 @@ TEST(GridDoorwaysTest, ADoorLiesInALongWall) {
 }
 
 TEST(GridDoorwaysTest, CorridorsAndWideOpeningsAreNotDoorways) {
-  OccupancyGrid g;
+  FreeSpaceGrid g;
   g.width = 60;
   g.height = 9;  // a 0.7 m wide, 6 m long corridor (rows 1-7)
   g.resolution_m = 0.1;

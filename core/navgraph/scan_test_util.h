@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "Eigen/Core"
+#include "core/common/rigid2.h"
 #include "core/sensors/sensor_types.h"
-#include "core/slam/rigid2.h"
 
 namespace seekmap::navgraph::testing {
 
@@ -26,7 +26,7 @@ inline void AddBox(std::vector<Segment>* s, double x0, double y0, double x1, dou
 }
 
 // An LMS200-like scan (181 beams, 8 m) of `walls` from `laser`.
-inline sensors::LaserScan Scan(const std::vector<Segment>& walls, const slam::Rigid2& laser) {
+inline sensors::LaserScan Scan(const std::vector<Segment>& walls, const Rigid2& laser) {
   sensors::LaserScan scan;
   scan.angle_min_rad = -M_PI / 2;
   scan.angle_increment_rad = M_PI / 180;
@@ -58,7 +58,7 @@ void DriveStraight(const Eigen::Vector2d& from, const Eigen::Vector2d& to, AtPos
   const int steps = static_cast<int>(d.norm() / 0.04);
   for (int i = 0; i <= steps; ++i) {
     const Eigen::Vector2d p = from + d * (static_cast<double>(i) / steps);
-    at(slam::Rigid2{p.x(), p.y(), theta});
+    at(Rigid2{p.x(), p.y(), theta});
   }
 }
 

@@ -9,7 +9,7 @@
 
 #include "absl/container/flat_hash_map.h"
 #include "absl/container/flat_hash_set.h"
-#include "core/navgraph/check.h"
+#include "core/common/check.h"
 #include "core/navgraph/wall_frame.h"
 
 namespace seekmap::navgraph {
@@ -23,13 +23,13 @@ absl::flat_hash_set<int32_t> IdSet(const std::vector<RoomId>& rooms) {
 
 // The layout room of each cell of `grid` (-1 = none), the layout having
 // been found on frame.grid().
-std::vector<int32_t> LayoutRoomPerCell(const OccupancyGrid& grid, const WallFrame& frame,
+std::vector<int32_t> LayoutRoomPerCell(const FreeSpaceGrid& grid, const WallFrame& frame,
                                        const WallLayout& layout) {
   std::vector<int32_t> out(static_cast<size_t>(grid.width) * grid.height, -1);
   const int nx = static_cast<int>(layout.xs.size()) - 1,
             ny = static_cast<int>(layout.ys.size()) - 1;
   if (nx <= 0 || ny <= 0) return out;
-  const OccupancyGrid& fg = frame.grid();
+  const FreeSpaceGrid& fg = frame.grid();
   for (int cy = 0; cy < grid.height; ++cy) {
     for (int cx = 0; cx < grid.width; ++cx) {
       const Eigen::Vector2d p = frame.ToFrame(grid.CellCentre(cx, cy));
@@ -109,7 +109,7 @@ void KeepExtraRoomIds(const RoomAreas& previous, RoomAreas* areas) {
   // The rest, in AssignRoomAreas' order: fresh ids.
   for (int32_t& id : new_id) {
     if (id != 0) continue;
-    NAVGRAPH_CHECK(next_id < INT32_MAX, "extra room ids exhausted");
+    SEEKMAP_CHECK(next_id < INT32_MAX, "extra room ids exhausted");
     id = next_id++;
   }
   absl::flat_hash_map<int32_t, int32_t> relabel;
@@ -141,7 +141,7 @@ RoomAreas ExtraRoomsOnly(const RoomAreas& areas) {
   return out;
 }
 
-RoomSegmentation SegmentRooms(const OccupancyGrid& grid, NavGraph graph,
+RoomSegmentation SegmentRooms(const FreeSpaceGrid& grid, NavGraph graph,
                               const RoomPartition& previous, const RoomSegmentationOptions& options,
                               const RoomAreas* previous_areas) {
   RoomSegmentation out;

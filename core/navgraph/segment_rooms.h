@@ -102,7 +102,7 @@ struct RoomSegmentation {
 
 // Pure; see the file comment. `previous` is the partition whose ids the
 // graph rooms keep (an empty RoomPartition for none).
-RoomSegmentation SegmentRooms(const OccupancyGrid& grid, NavGraph graph,
+RoomSegmentation SegmentRooms(const FreeSpaceGrid& grid, NavGraph graph,
                               const RoomPartition& previous, const RoomSegmentationOptions& options,
                               const RoomAreas* previous_areas = nullptr);
 

@@ -12,8 +12,8 @@ namespace {
 // in the right room's corner (columns 37-38, rows 1-2) unless `box` is false.
 // `left_cells` more occupied columns on the left widen the grid without
 // moving anything in the map frame (the origin moves left).
-OccupancyGrid TwoRoomGrid(bool box = true, int left_cells = 0) {
-  OccupancyGrid g;
+FreeSpaceGrid TwoRoomGrid(bool box = true, int left_cells = 0) {
+  FreeSpaceGrid g;
   g.width = 40 + left_cells;
   g.height = 20;
   g.resolution_m = 0.1;
@@ -41,7 +41,7 @@ NavGraph LeftRoomGraph() {
 }
 
 TEST(SegmentRoomsTest, DoesWhatTheStepsDoInOrder) {
-  const OccupancyGrid grid = TwoRoomGrid();
+  const FreeSpaceGrid grid = TwoRoomGrid();
   const NavGraph graph = LeftRoomGraph();
   const RoomSegmentation s = SegmentRooms(grid, graph, RoomPartition(), RoomSegmentationOptions());
   EXPECT_EQ(s.map_doorways, 1);
@@ -102,14 +102,14 @@ TEST(SegmentRoomsTest, IdsOfVanishedExtraRoomsAreNeverReused) {
   ASSERT_EQ(first.areas.extra_rooms.size(), 1u);
   // The doorway closes: the right room is free space no node reaches, still
   // an extra room, the same one.
-  OccupancyGrid closed = TwoRoomGrid();
+  FreeSpaceGrid closed = TwoRoomGrid();
   for (int y = 6; y <= 13; ++y) closed.free[y * closed.width + 20] = 0;
   const RoomSegmentation second =
       SegmentRooms(closed, graph, first.partition, options, &first.areas);
   ASSERT_EQ(second.areas.extra_rooms.size(), 1u);
   EXPECT_EQ(second.areas.extra_rooms[0], first.areas.extra_rooms[0]);
   // The right room is filled in: its room goes ...
-  OccupancyGrid filled = closed;
+  FreeSpaceGrid filled = closed;
   for (int y = 0; y < 20; ++y) {
     for (int x = 20; x < 40; ++x) filled.free[y * filled.width + x] = 0;
   }

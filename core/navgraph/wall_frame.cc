@@ -19,7 +19,7 @@ Eigen::Vector2d Rotate(const Eigen::Vector2d& v, double angle) {
 
 }  // namespace
 
-double DominantWallAngle(const OccupancyGrid& grid) {
+double DominantWallAngle(const FreeSpaceGrid& grid) {
   if (grid.width < 3 || grid.height < 3) return 0.0;
   // Gradient of the smoothed free mask (row = cell y): smoothing first
   // removes most of the pull of a rasterised edge's stairs towards the axes.
@@ -51,7 +51,7 @@ double DominantWallAngle(const OccupancyGrid& grid) {
   return angle;
 }
 
-WallFrame::WallFrame(const OccupancyGrid& grid, double min_angle_rad)
+WallFrame::WallFrame(const FreeSpaceGrid& grid, double min_angle_rad)
     : original_(grid), angle_(DominantWallAngle(grid)) {
   if (std::abs(angle_) < min_angle_rad || grid.width <= 0 || grid.height <= 0) return;
   rotated_ = true;

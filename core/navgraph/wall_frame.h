@@ -18,7 +18,7 @@ namespace seekmap::navgraph {
 
 // The dominant wall direction, radians in (-pi/4, pi/4]; 0 when the grid
 // has no boundary or no dominant direction (concentration below 0.2).
-double DominantWallAngle(const OccupancyGrid& grid);
+double DominantWallAngle(const FreeSpaceGrid& grid);
 
 class WallFrame {
  public:
@@ -30,7 +30,7 @@ class WallFrame {
 
   // Keeps a reference to `grid` (which must outlive this) when it is used
   // as it is.
-  explicit WallFrame(const OccupancyGrid& grid, double min_angle_rad = kDefaultMinAngleRad);
+  explicit WallFrame(const FreeSpaceGrid& grid, double min_angle_rad = kDefaultMinAngleRad);
   WallFrame(const WallFrame&) = delete;
   WallFrame& operator=(const WallFrame&) = delete;
 
@@ -39,7 +39,7 @@ class WallFrame {
   // The grid with axis-aligned walls (the input itself when not rotated):
   // turned by -angle about the input's centre, enlarged to hold all of it,
   // cells from outside the input occupied.
-  const OccupancyGrid& grid() const { return rotated_ ? turned_ : original_; }
+  const FreeSpaceGrid& grid() const { return rotated_ ? turned_ : original_; }
   // A point or cuts of grid() in the input grid's frame.
   Eigen::Vector2d ToMap(const Eigen::Vector2d& p) const;
   // A point of the input grid in grid()'s frame (the inverse of ToMap).
@@ -47,11 +47,11 @@ class WallFrame {
   std::vector<DoorCut> ToMap(std::vector<DoorCut> cuts) const;
 
  private:
-  const OccupancyGrid& original_;
+  const FreeSpaceGrid& original_;
   double angle_ = 0.0;
   bool rotated_ = false;
   Eigen::Vector2d centre_ = Eigen::Vector2d::Zero();
-  OccupancyGrid turned_;
+  FreeSpaceGrid turned_;
 };
 
 }  // namespace seekmap::navgraph

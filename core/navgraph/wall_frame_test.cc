@@ -21,8 +21,8 @@ bool FreeLocal(double u, double v) {
   return true;
 }
 
-OccupancyGrid TurnedRooms(double angle) {
-  OccupancyGrid g;
+FreeSpaceGrid TurnedRooms(double angle) {
+  FreeSpaceGrid g;
   g.width = g.height = 280;
   g.resolution_m = 0.05;
   g.free.assign(280 * 280, 0);
@@ -50,16 +50,16 @@ int CutsNear(const std::vector<DoorCut>& cuts, const Eigen::Vector2d& p) {
 
 TEST(WallFrameTest, FindsTheWallDirection) {
   for (double deg : {0.0, 10.0, 30.0, -25.0, 44.0}) {
-    const OccupancyGrid g = TurnedRooms(deg * kDeg);
+    const FreeSpaceGrid g = TurnedRooms(deg * kDeg);
     EXPECT_NEAR(DominantWallAngle(g) / kDeg, deg, 1.0) << deg;
   }
   // 60 degrees is 60 - 90 = -30 modulo the right angle.
   EXPECT_NEAR(DominantWallAngle(TurnedRooms(60.0 * kDeg)) / kDeg, -30.0, 1.0);
-  EXPECT_EQ(DominantWallAngle(OccupancyGrid()), 0.0);
+  EXPECT_EQ(DominantWallAngle(FreeSpaceGrid()), 0.0);
 }
 
 TEST(WallFrameTest, AxisAlignedGridIsUsedAsItIs) {
-  const OccupancyGrid g = TurnedRooms(0.0);
+  const FreeSpaceGrid g = TurnedRooms(0.0);
   const WallFrame frame(g);
   EXPECT_FALSE(frame.rotated());
   EXPECT_EQ(&frame.grid(), &g);
@@ -68,7 +68,7 @@ TEST(WallFrameTest, AxisAlignedGridIsUsedAsItIs) {
 
 TEST(WallFrameTest, DoorwayOfATurnedMapIsFoundInTheWallFrame) {
   const double angle = 30.0 * kDeg;
-  const OccupancyGrid g = TurnedRooms(angle);
+  const FreeSpaceGrid g = TurnedRooms(angle);
   // Along rows and columns the turned doorway is no narrowing.
   EXPECT_EQ(CutsNear(FindGridDoorways(g), DoorCentre(angle)), 0);
   const WallFrame frame(g);
@@ -85,10 +85,10 @@ TEST(WallFrameTest, DoorwayOfATurnedMapIsFoundInTheWallFrame) {
 }
 
 TEST(WallFrameTest, TurnedGridMapsBackOntoTheInput) {
-  const OccupancyGrid g = TurnedRooms(20.0 * kDeg);
+  const FreeSpaceGrid g = TurnedRooms(20.0 * kDeg);
   const WallFrame frame(g);
   ASSERT_TRUE(frame.rotated());
-  const OccupancyGrid& t = frame.grid();
+  const FreeSpaceGrid& t = frame.grid();
   // Every turned cell is free exactly when the input cell under it is.
   int checked = 0;
   for (int cy = 0; cy < t.height; cy += 7) {
@@ -101,7 +101,7 @@ TEST(WallFrameTest, TurnedGridMapsBackOntoTheInput) {
   }
   EXPECT_GT(checked, 1000);
   // Nothing is lost: the free area is kept to within a few percent.
-  const auto free_cells = [](const OccupancyGrid& grid) {
+  const auto free_cells = [](const FreeSpaceGrid& grid) {
     int n = 0;
     for (uint8_t v : grid.free) n += v != 0;
     return n;

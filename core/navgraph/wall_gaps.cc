@@ -62,7 +62,7 @@ std::vector<Run> FindGapRuns(int len_u, int len_v, FreeFn free, const WallGapOpt
 
 }  // namespace
 
-std::vector<DoorCut> FindWallGaps(const OccupancyGrid& grid, const WallGapOptions& options) {
+std::vector<DoorCut> FindWallGaps(const FreeSpaceGrid& grid, const WallGapOptions& options) {
   std::vector<DoorCut> cuts;
   const double res = grid.resolution_m;
   for (const Run& r : FindGapRuns(

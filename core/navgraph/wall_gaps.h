@@ -30,7 +30,7 @@ struct WallGapOptions {
 };
 
 // The cuts: one per free run of each band row inside a wall line.
-std::vector<DoorCut> FindWallGaps(const OccupancyGrid& grid,
+std::vector<DoorCut> FindWallGaps(const FreeSpaceGrid& grid,
                                   const WallGapOptions& options = WallGapOptions());
 
 }  // namespace seekmap::navgraph

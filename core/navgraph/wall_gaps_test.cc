@@ -12,10 +12,10 @@ using testing::Block;
 using testing::Components;
 
 // 8 x 4 m at 0.05 m, outer walls two cells thick.
-OccupancyGrid EmptyGrid() { return testing::WalledGrid(160, 80); }
+FreeSpaceGrid EmptyGrid() { return testing::WalledGrid(160, 80); }
 
 TEST(WallGapsTest, BrokenWallIsClosed) {
-  OccupancyGrid g = EmptyGrid();
+  FreeSpaceGrid g = EmptyGrid();
   // A wall along row 40, x 2..157, in pieces: 0.5 m of wall, 0.4 m gap
   // (wall fill about 55 %), one gap 1.5 m wide (a wide opening).
   for (int x = 2; x < 158; x += 18) Block(&g, x, 40, std::min(x + 9, 157), 41);
@@ -28,7 +28,7 @@ TEST(WallGapsTest, BrokenWallIsClosed) {
 }
 
 TEST(WallGapsTest, GapWiderThanMaxGapStaysOpen) {
-  OccupancyGrid g = EmptyGrid();
+  FreeSpaceGrid g = EmptyGrid();
   Block(&g, 2, 40, 60, 41);
   Block(&g, 110, 40, 157, 41);  // 2.5 m gap between the two pieces
   WallGapOptions o;
@@ -39,7 +39,7 @@ TEST(WallGapsTest, GapWiderThanMaxGapStaysOpen) {
 }
 
 TEST(WallGapsTest, SparseClutterAndThickBlocksAreNoWalls) {
-  OccupancyGrid g = EmptyGrid();
+  FreeSpaceGrid g = EmptyGrid();
   // Chair legs along a row: 2 cells every 20 (10 % fill).
   for (int x = 4; x < 156; x += 20) Block(&g, x, 30, x + 1, 31);
   // A row of thick cabinets (1 m deep) with 0.3 m gaps.
@@ -49,7 +49,7 @@ TEST(WallGapsTest, SparseClutterAndThickBlocksAreNoWalls) {
 
 TEST(WallGapsTest, OuterBoundaryGivesNoCuts) {
   // The map's ragged edge: obstacles with free space on one side only.
-  OccupancyGrid g = EmptyGrid();
+  FreeSpaceGrid g = EmptyGrid();
   for (int x = 2; x < 158; x += 7) Block(&g, x, 2, x + 2, 4);
   EXPECT_TRUE(FindWallGaps(g).empty());
 }

@@ -81,7 +81,7 @@ double Cover(const std::map<int, std::vector<uint8_t>>& walls, int pos, int from
 
 }  // namespace
 
-WallLayout FindWallLayout(const OccupancyGrid& grid, const WallLayoutOptions& o) {
+WallLayout FindWallLayout(const FreeSpaceGrid& grid, const WallLayoutOptions& o) {
   WallLayout out;
   const int w = grid.width, h = grid.height;
   if (w <= 0 || h <= 0) return out;

@@ -45,7 +45,7 @@ struct WallLayout {
   std::vector<DoorCut> cuts;
 };
 
-WallLayout FindWallLayout(const OccupancyGrid& grid,
+WallLayout FindWallLayout(const FreeSpaceGrid& grid,
                           const WallLayoutOptions& options = WallLayoutOptions());
 
 }  // namespace seekmap::navgraph

@@ -12,7 +12,7 @@ namespace {
 using testing::Block;
 using testing::Components;
 
-OccupancyGrid Box(int w, int h) { return testing::WalledGrid(w, h); }
+FreeSpaceGrid Box(int w, int h) { return testing::WalledGrid(w, h); }
 
 int LayoutRooms(const WallLayout& layout) {
   int rooms = 0;
@@ -24,7 +24,7 @@ int LayoutRooms(const WallLayout& layout) {
 // 7 m) has a 1 m door gap and a 0.6 m break: one wall line bridging both,
 // so the layout has two rooms and its cut closes the gaps.
 TEST(WallLayoutTest, ADoorInALongWallSeparatesTwoRooms) {
-  OccupancyGrid g = Box(244, 144);
+  FreeSpaceGrid g = Box(244, 144);
   Block(&g, 121, 0, 122, 143);
   for (int y = 60; y < 80; ++y) g.free[y * g.width + 121] = g.free[y * g.width + 122] = 1;
   for (int y = 100; y < 112; ++y) g.free[y * g.width + 121] = g.free[y * g.width + 122] = 1;
@@ -38,7 +38,7 @@ TEST(WallLayoutTest, ADoorInALongWallSeparatesTwoRooms) {
 // One 10 x 7 m room with furniture: tables, a 2 m shelf row, chairs. None
 // of it forms a 5 m wall line: one layout room, no cut.
 TEST(WallLayoutTest, FurnitureDoesNotSplitARoom) {
-  OccupancyGrid g = Box(204, 144);
+  FreeSpaceGrid g = Box(204, 144);
   Block(&g, 30, 30, 60, 45);    // table 1.5 x 0.75 m
   Block(&g, 100, 80, 130, 95);  // table
   Block(&g, 20, 110, 60, 118);  // shelf row 2 m
@@ -52,7 +52,7 @@ TEST(WallLayoutTest, FurnitureDoesNotSplitARoom) {
 // A wall with a 2.5 m opening (wider than max_gap, 1 m) and 2 m stubs: no
 // line, so the two halves stay one layout room (an open plan).
 TEST(WallLayoutTest, AWideOpeningWithShortStubsIsNoWall) {
-  OccupancyGrid g = Box(244, 144);
+  FreeSpaceGrid g = Box(244, 144);
   Block(&g, 121, 0, 122, 40);     // 2 m stub from the top wall
   Block(&g, 121, 103, 122, 143);  // 2 m stub from the bottom wall
   const WallLayout layout = FindWallLayout(g);
@@ -61,7 +61,7 @@ TEST(WallLayoutTest, AWideOpeningWithShortStubsIsNoWall) {
 }
 
 TEST(WallLayoutTest, EmptyGridGivesNothing) {
-  const WallLayout layout = FindWallLayout(OccupancyGrid());
+  const WallLayout layout = FindWallLayout(FreeSpaceGrid());
   EXPECT_TRUE(layout.cuts.empty());
   EXPECT_TRUE(layout.room.empty());
 }

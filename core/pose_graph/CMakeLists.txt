@@ -4,7 +4,7 @@ add_library(seekmap_pose_graph STATIC
   pose_graph_optimizer.cc)
 target_include_directories(seekmap_pose_graph PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seekmap_pose_graph
-  PUBLIC Eigen3::Eigen
+  PUBLIC seekmap_common Eigen3::Eigen
   PRIVATE absl::str_format seekmap_flags)
 
 # Seeded synthetic graphs shared by the tests and the benchmark.

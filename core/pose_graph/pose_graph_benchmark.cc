@@ -145,8 +145,7 @@ void BM_SubmapGraphWarmSolve(benchmark::State& state) {
     for (int i = 0; i < cut; ++i) opt->AddNode(solved.pose(NodeId{i}));
     // New nodes: the last solved pose plus dead-reckoned motion.
     for (int i = cut; i < n; ++i) {
-      opt->AddNode(opt->pose(NodeId{i - 1}) *
-                   slam::Between(graph.initial[i - 1], graph.initial[i]));
+      opt->AddNode(opt->pose(NodeId{i - 1}) * Between(graph.initial[i - 1], graph.initial[i]));
     }
     opt->SetFixed(NodeId{0}, true);
     for (const Constraint& c : graph.constraints) opt->AddConstraint(c);

@@ -12,22 +12,10 @@
 #include "Eigen/SparseCholesky"
 #include "Eigen/SparseCore"
 #include "absl/strings/str_format.h"
+#include "core/common/check.h"
 
 namespace seekmap::pose_graph {
 namespace {
-
-using slam::NormalizeAngle;
-using slam::Rigid2;
-
-// Always-on invariant check: a programmer error aborts with a message.
-#define SEEKMAP_PG_CHECK(condition, message)                                                \
-  do {                                                                                      \
-    if (!(condition)) {                                                                     \
-      std::fprintf(stderr, "%s:%d: check failed: %s: %s\n", __FILE__, __LINE__, #condition, \
-                   std::string(message).c_str());                                           \
-      std::abort();                                                                         \
-    }                                                                                       \
-  } while (false)
 
 // Lower bound of the Marquardt scaling of a diagonal entry, so that nodes
 // whose normal-matrix diagonal is zero (unconstrained) stay solvable.
@@ -57,7 +45,7 @@ double Rho(const RobustLoss& loss, double s, double* derivative) {
       return b * std::log(x);
     }
   }
-  std::abort();
+  SEEKMAP_CHECK(false, "unknown loss type %d", static_cast<int>(loss.type));
 }
 
 // SPA eq. (1): e = h(x_i, x_j) - z with h the pose of j in the frame of i;
@@ -331,7 +319,7 @@ double PoseGraphOptimizer::Impl::Linearize(Eigen::VectorXd* gradient) {
 PoseGraphOptimizer::PoseGraphOptimizer(const PoseGraphOptimizerOptions& options)
     : impl_(std::make_unique<Impl>(options)) {
   std::string error;
-  SEEKMAP_PG_CHECK(options.IsValid(&error), "PoseGraphOptimizerOptions: " + error);
+  SEEKMAP_CHECK(options.IsValid(&error), "PoseGraphOptimizerOptions: %s", error.c_str());
 }
 
 PoseGraphOptimizer::~PoseGraphOptimizer() = default;
@@ -339,9 +327,9 @@ PoseGraphOptimizer::PoseGraphOptimizer(PoseGraphOptimizer&&) noexcept = default;
 PoseGraphOptimizer& PoseGraphOptimizer::operator=(PoseGraphOptimizer&&) noexcept = default;
 
 NodeId PoseGraphOptimizer::AddNode(const Rigid2& initial_pose, NodeKind kind) {
-  SEEKMAP_PG_CHECK(std::isfinite(initial_pose.x) && std::isfinite(initial_pose.y) &&
-                       std::isfinite(initial_pose.theta),
-                   "non-finite initial pose");
+  SEEKMAP_CHECK(std::isfinite(initial_pose.x) && std::isfinite(initial_pose.y) &&
+                    std::isfinite(initial_pose.theta),
+                "non-finite initial pose");
   impl_->poses.push_back({initial_pose.x, initial_pose.y, NormalizeAngle(initial_pose.theta)});
   impl_->kinds.push_back(kind);
   impl_->fixed.push_back(0);
@@ -351,33 +339,33 @@ NodeId PoseGraphOptimizer::AddNode(const Rigid2& initial_pose, NodeKind kind) {
 
 ConstraintId PoseGraphOptimizer::AddConstraint(const Constraint& constraint) {
   const int64_t n = static_cast<int64_t>(impl_->poses.size());
-  SEEKMAP_PG_CHECK(constraint.from.value >= 0 && constraint.from.value < n,
-                   absl::StrFormat("unknown node id %d", constraint.from.value));
-  SEEKMAP_PG_CHECK(constraint.to.value >= 0 && constraint.to.value < n,
-                   absl::StrFormat("unknown node id %d", constraint.to.value));
-  SEEKMAP_PG_CHECK(constraint.from != constraint.to, "constraint from a node to itself");
+  SEEKMAP_CHECK(constraint.from.value >= 0 && constraint.from.value < n, "unknown node id %lld",
+                static_cast<long long>(constraint.from.value));
+  SEEKMAP_CHECK(constraint.to.value >= 0 && constraint.to.value < n, "unknown node id %lld",
+                static_cast<long long>(constraint.to.value));
+  SEEKMAP_CHECK(constraint.from != constraint.to, "constraint from a node to itself");
   const Rigid2& z = constraint.measurement;
-  SEEKMAP_PG_CHECK(std::isfinite(z.x) && std::isfinite(z.y) && std::isfinite(z.theta),
-                   "non-finite measurement");
+  SEEKMAP_CHECK(std::isfinite(z.x) && std::isfinite(z.y) && std::isfinite(z.theta),
+                "non-finite measurement");
   const Eigen::Matrix3d& info = constraint.information;
-  SEEKMAP_PG_CHECK(info.allFinite(), "non-finite information matrix");
+  SEEKMAP_CHECK(info.allFinite(), "non-finite information matrix");
   const double scale = std::max(1.0, info.cwiseAbs().maxCoeff());
-  SEEKMAP_PG_CHECK((info - info.transpose()).cwiseAbs().maxCoeff() <= 1e-9 * scale,
-                   "information matrix not symmetric");
-  SEEKMAP_PG_CHECK(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(info, Eigen::EigenvaluesOnly)
-                           .eigenvalues()
-                           .minCoeff() >= -1e-9 * scale,
-                   "information matrix not positive semi-definite");
-  SEEKMAP_PG_CHECK(constraint.loss.type == LossType::kNone ||
-                       (constraint.loss.scale > 0.0 && std::isfinite(constraint.loss.scale)),
-                   "robust loss scale must be finite and > 0");
+  SEEKMAP_CHECK((info - info.transpose()).cwiseAbs().maxCoeff() <= 1e-9 * scale,
+                "information matrix not symmetric");
+  SEEKMAP_CHECK(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(info, Eigen::EigenvaluesOnly)
+                        .eigenvalues()
+                        .minCoeff() >= -1e-9 * scale,
+                "information matrix not positive semi-definite");
+  SEEKMAP_CHECK(constraint.loss.type == LossType::kNone ||
+                    (constraint.loss.scale > 0.0 && std::isfinite(constraint.loss.scale)),
+                "robust loss scale must be finite and > 0");
   impl_->constraints.push_back(constraint);
   impl_->structure_dirty = true;
   return ConstraintId{static_cast<int64_t>(impl_->constraints.size()) - 1};
 }
 
 void PoseGraphOptimizer::SetFixed(NodeId id, bool fixed) {
-  SEEKMAP_PG_CHECK(id.value >= 0 && id.value < num_nodes(), "unknown node id");
+  SEEKMAP_CHECK(id.value >= 0 && id.value < num_nodes(), "unknown node id");
   uint8_t& f = impl_->fixed[id.value];
   if ((f != 0) == fixed) return;
   f = fixed ? 1 : 0;
@@ -386,27 +374,27 @@ void PoseGraphOptimizer::SetFixed(NodeId id, bool fixed) {
 }
 
 bool PoseGraphOptimizer::IsFixed(NodeId id) const {
-  SEEKMAP_PG_CHECK(id.value >= 0 && id.value < num_nodes(), "unknown node id");
+  SEEKMAP_CHECK(id.value >= 0 && id.value < num_nodes(), "unknown node id");
   return impl_->fixed[id.value] != 0;
 }
 
 void PoseGraphOptimizer::SetPose(NodeId id, const Rigid2& pose) {
-  SEEKMAP_PG_CHECK(id.value >= 0 && id.value < num_nodes(), "unknown node id");
+  SEEKMAP_CHECK(id.value >= 0 && id.value < num_nodes(), "unknown node id");
   impl_->poses[id.value] = {pose.x, pose.y, NormalizeAngle(pose.theta)};
 }
 
 const Rigid2& PoseGraphOptimizer::pose(NodeId id) const {
-  SEEKMAP_PG_CHECK(id.value >= 0 && id.value < num_nodes(), "unknown node id");
+  SEEKMAP_CHECK(id.value >= 0 && id.value < num_nodes(), "unknown node id");
   return impl_->poses[id.value];
 }
 
 NodeKind PoseGraphOptimizer::kind(NodeId id) const {
-  SEEKMAP_PG_CHECK(id.value >= 0 && id.value < num_nodes(), "unknown node id");
+  SEEKMAP_CHECK(id.value >= 0 && id.value < num_nodes(), "unknown node id");
   return impl_->kinds[id.value];
 }
 
 const Constraint& PoseGraphOptimizer::constraint(ConstraintId id) const {
-  SEEKMAP_PG_CHECK(id.value >= 0 && id.value < num_constraints(), "unknown constraint id");
+  SEEKMAP_CHECK(id.value >= 0 && id.value < num_constraints(), "unknown constraint id");
   return impl_->constraints[id.value];
 }
 

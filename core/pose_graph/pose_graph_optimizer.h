@@ -20,24 +20,19 @@
 #include <vector>
 
 #include "Eigen/Core"
-#include "core/slam/rigid2.h"
+#include "core/common/ids.h"
+#include "core/common/rigid2.h"
 
 namespace seekmap::pose_graph {
 
 // Identifies a node of one PoseGraphOptimizer. Values are assigned by
 // AddNode() densely from 0 in insertion order; they never change.
-struct NodeId {
-  int64_t value = -1;
-  friend bool operator==(NodeId a, NodeId b) { return a.value == b.value; }
-  friend auto operator<=>(NodeId a, NodeId b) { return a.value <=> b.value; }
-};
+struct NodeIdTag {};
+using NodeId = StrongId<NodeIdTag, int64_t>;
 
 // Identifies a constraint; assigned densely from 0 by AddConstraint().
-struct ConstraintId {
-  int64_t value = -1;
-  friend bool operator==(ConstraintId a, ConstraintId b) { return a.value == b.value; }
-  friend auto operator<=>(ConstraintId a, ConstraintId b) { return a.value <=> b.value; }
-};
+struct ConstraintIdTag {};
+using ConstraintId = StrongId<ConstraintIdTag, int64_t>;
 
 // What a node stands for. The optimizer treats both the same; the kind is
 // metadata for the caller (e.g. Cartographer-style graphs connect trajectory
@@ -65,7 +60,7 @@ struct Constraint {
   NodeId to;
   // The pose of `to` in the frame of `from`: ideally inv(pose(from)) *
   // pose(to). x, y in metres, theta in radians (any value; wrapped).
-  slam::Rigid2 measurement;
+  Rigid2 measurement;
   // Information (inverse covariance) of the residual, ordered (x, y, theta),
   // expressed in the frame of `from` like the measurement; units 1/m^2,
   // 1/(m rad), 1/rad^2. Symmetric positive semi-definite.
@@ -148,7 +143,7 @@ class PoseGraphOptimizer {
   PoseGraphOptimizer& operator=(PoseGraphOptimizer&&) noexcept;
 
   // Adds a free node with initial estimate `initial_pose`.
-  NodeId AddNode(const slam::Rigid2& initial_pose, NodeKind kind = NodeKind::kTrajectory);
+  NodeId AddNode(const Rigid2& initial_pose, NodeKind kind = NodeKind::kTrajectory);
 
   // Adds a constraint. Aborts on unknown node ids, from == to, a non-finite
   // measurement, a non-symmetric or indefinite information matrix, or a
@@ -161,8 +156,8 @@ class PoseGraphOptimizer {
   bool IsFixed(NodeId id) const;
 
   // Overwrites the current estimate (e.g. to re-seed).
-  void SetPose(NodeId id, const slam::Rigid2& pose);
-  const slam::Rigid2& pose(NodeId id) const;
+  void SetPose(NodeId id, const Rigid2& pose);
+  const Rigid2& pose(NodeId id) const;
   NodeKind kind(NodeId id) const;
   const Constraint& constraint(ConstraintId id) const;
 

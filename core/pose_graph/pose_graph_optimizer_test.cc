@@ -5,16 +5,12 @@
 #include <string>
 #include <vector>
 
+#include "core/common/rigid2.h"
 #include "core/pose_graph/testing/synthetic_graph.h"
-#include "core/slam/rigid2.h"
 #include "gtest/gtest.h"
 
 namespace seekmap::pose_graph {
 namespace {
-
-using slam::Between;
-using slam::NormalizeAngle;
-using slam::Rigid2;
 
 constexpr double kSigmaXy = 0.02;
 constexpr double kSigmaTheta = 0.005;

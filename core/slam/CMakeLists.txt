@@ -15,7 +15,7 @@ add_library(seekmap_slam STATIC
   submap.cc)
 target_include_directories(seekmap_slam PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seekmap_slam
-  PUBLIC seekmap_sensors Eigen3::Eigen absl::status absl::statusor
+  PUBLIC seekmap_common seekmap_sensors Eigen3::Eigen absl::status absl::statusor
   PRIVATE absl::strings seekmap_flags)
 
 if(SEEKMAP_BUILD_TESTS)

@@ -4,6 +4,7 @@
 #include <cstdlib>
 
 #include "absl/strings/str_cat.h"
+#include "core/common/check.h"
 
 namespace seekmap::slam {
 namespace {
@@ -122,8 +123,8 @@ std::vector<LineSegment> ExtractLines(const std::vector<Eigen::Vector2d>& points
                                       const std::vector<int>& beams,
                                       const LineExtractorOptions& options) {
   std::string error;
-  if (!options.IsValid(&error)) std::abort();
-  if (!beams.empty() && beams.size() != points.size()) std::abort();
+  SEEKMAP_CHECK(options.IsValid(&error), "%s", error.c_str());
+  SEEKMAP_CHECK(beams.empty() || beams.size() == points.size());
   std::vector<LineSegment> lines;
   const int n = static_cast<int>(points.size());
   int cluster_start = 0;

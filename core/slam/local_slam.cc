@@ -7,6 +7,7 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "core/common/check.h"
 
 namespace seekmap::slam {
 
@@ -31,7 +32,7 @@ LocalSlam::LocalSlam(const LocalSlamOptions& options)
       motion_filter_(options.motion_filter),
       submaps_(options.submaps) {
   std::string error;
-  if (!options_.IsValid(&error)) std::abort();
+  SEEKMAP_CHECK(options_.IsValid(&error), "%s", error.c_str());
 }
 
 absl::StatusOr<std::unique_ptr<LocalSlam>> LocalSlam::Create(const LocalSlamOptions& options) {
@@ -47,7 +48,7 @@ void LocalSlam::AddOdometry(const sensors::OdometryReading& odometry) {
 }
 
 const Node& LocalSlam::node(NodeId id) const {
-  if (id.value < 0 || id.value >= num_nodes()) std::abort();
+  SEEKMAP_CHECK(id.value >= 0 && id.value < num_nodes(), "unknown node %d", id.value);
   return nodes_[id.value];
 }
 

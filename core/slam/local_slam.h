@@ -8,13 +8,13 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "core/common/rigid2.h"
 #include "core/sensors/sensor_types.h"
 #include "core/slam/id.h"
 #include "core/slam/motion_filter.h"
 #include "core/slam/odometry_buffer.h"
 #include "core/slam/range_data.h"
 #include "core/slam/real_time_correlative_scan_matcher.h"
-#include "core/slam/rigid2.h"
 #include "core/slam/scan_refiner.h"
 #include "core/slam/submap.h"
 

@@ -23,8 +23,6 @@
 
 namespace {
 
-using seekmap::slam::Rigid2;
-
 int64_t Micros(double t) { return std::llround(t * 1e6); }
 
 }  // namespace
@@ -116,7 +114,7 @@ int main(int argc, char** argv) {
     if (parsed->has_value()) messages.push_back(std::move(**parsed));
   }
 
-  std::map<int64_t, Rigid2> poses;
+  std::map<int64_t, seekmap::Rigid2> poses;
   int num_scans = 0, num_nodes = 0;
   double first_t = 0, last_t = 0, score_sum = 0;
   const auto start = std::chrono::steady_clock::now();
@@ -164,9 +162,9 @@ int main(int argc, char** argv) {
         ++missing;
         continue;
       }
-      const Rigid2 delta = seekmap::slam::Between(a->second, b->second);
+      const seekmap::Rigid2 delta = seekmap::Between(a->second, b->second);
       const double et = std::hypot(delta.x - x, delta.y - y);
-      const double er = std::abs(seekmap::slam::NormalizeAngle(delta.theta - yaw)) * 180.0 / M_PI;
+      const double er = std::abs(seekmap::NormalizeAngle(delta.theta - yaw)) * 180.0 / M_PI;
       sum_t += et;
       sum_t2 += et * et;
       sum_r += er;

@@ -4,6 +4,7 @@
 #include <cstdlib>
 
 #include "absl/strings/str_cat.h"
+#include "core/common/check.h"
 
 namespace seekmap::slam {
 
@@ -24,7 +25,7 @@ bool MotionFilterOptions::IsValid(std::string* error) const {
 
 MotionFilter::MotionFilter(const MotionFilterOptions& options) : options_(options) {
   std::string error;
-  if (!options_.IsValid(&error)) std::abort();
+  SEEKMAP_CHECK(options_.IsValid(&error), "%s", error.c_str());
 }
 
 bool MotionFilter::IsSimilar(double time_s, const Rigid2& pose) {

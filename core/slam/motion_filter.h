@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "core/slam/rigid2.h"
+#include "core/common/rigid2.h"
 
 namespace seekmap::slam {
 

@@ -4,8 +4,8 @@
 #include <deque>
 #include <optional>
 
+#include "core/common/rigid2.h"
 #include "core/sensors/sensor_types.h"
-#include "core/slam/rigid2.h"
 
 namespace seekmap::slam {
 

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "absl/strings/str_cat.h"
+#include "core/common/check.h"
 
 namespace seekmap::slam {
 namespace {
@@ -53,7 +54,7 @@ ProbabilityGrid::ProbabilityGrid(double resolution_m, const Eigen::Vector2f& cen
       width_(std::max(initial_size_cells, 2)),
       height_(std::max(initial_size_cells, 2)),
       cells_(static_cast<size_t>(width_) * height_, kUnknownValue) {
-  if (!(resolution_m > 0.0)) std::abort();
+  SEEKMAP_CHECK(resolution_m > 0.0);
   // Align the origin to a multiple of the resolution so that grids of the
   // same resolution share cell boundaries.
   origin_ = Eigen::Vector2d(std::floor(center.x() / resolution_m) - width_ / 2,
@@ -84,7 +85,7 @@ void ProbabilityGrid::FinishUpdate() {
 
 Eigen::Array2i ProbabilityGrid::GrowToInclude(const Eigen::Vector2f& min_corner,
                                               const Eigen::Vector2f& max_corner, int margin_cells) {
-  if (!update_indices_.empty()) std::abort();  // Growing would invalidate them.
+  SEEKMAP_CHECK(update_indices_.empty(), "growing would invalidate the update indices");
   const Eigen::Array2i lo = CellIndex(min_corner) - margin_cells;
   const Eigen::Array2i hi = CellIndex(max_corner) + margin_cells;
   int off_x = 0, off_y = 0, new_width = width_, new_height = height_;
@@ -110,7 +111,7 @@ Eigen::Array2i ProbabilityGrid::GrowToInclude(const Eigen::Vector2f& min_corner,
 }
 
 void ProbabilityGrid::CropToKnownCells(int margin_cells) {
-  if (!update_indices_.empty()) std::abort();
+  SEEKMAP_CHECK(update_indices_.empty());
   int min_x = width_, min_y = height_, max_x = -1, max_y = -1;
   for (int j = 0; j < height_; ++j) {
     const uint16_t* row = cells_.data() + static_cast<size_t>(j) * width_;

@@ -5,8 +5,8 @@
 #include <vector>
 
 #include "Eigen/Core"
+#include "core/common/rigid2.h"
 #include "core/sensors/sensor_types.h"
-#include "core/slam/rigid2.h"
 
 namespace seekmap::slam {
 

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "absl/strings/str_cat.h"
+#include "core/common/check.h"
 
 namespace seekmap::slam {
 namespace {
@@ -58,7 +59,7 @@ RealTimeCorrelativeScanMatcher::RealTimeCorrelativeScanMatcher(
     const RealTimeCorrelativeScanMatcherOptions& options)
     : options_(options) {
   std::string error;
-  if (!options_.IsValid(&error)) std::abort();
+  SEEKMAP_CHECK(options_.IsValid(&error), "%s", error.c_str());
 }
 
 RealTimeCorrelativeScanMatcher::SearchWindow RealTimeCorrelativeScanMatcher::ComputeSearchWindow(
@@ -110,7 +111,7 @@ void RealTimeCorrelativeScanMatcher::AccumulateRuns(const uint16_t* data, int wi
 ScanMatchResult RealTimeCorrelativeScanMatcher::Match(const Rigid2& initial_pose,
                                                       const PointCloud& points,
                                                       const ProbabilityGrid& grid) {
-  if (points.empty()) std::abort();
+  SEEKMAP_CHECK(!points.empty());
   const SearchWindow window = ComputeSearchWindow(points, grid);
   const int w = window.linear_bound_cells;
   const int side = 2 * w + 1;
@@ -200,7 +201,7 @@ ScanMatchResult RealTimeCorrelativeScanMatcher::Match(const Rigid2& initial_pose
 ScanMatchResult RealTimeCorrelativeScanMatcher::MatchExhaustive(const Rigid2& initial_pose,
                                                                 const PointCloud& points,
                                                                 const ProbabilityGrid& grid) const {
-  if (points.empty()) std::abort();
+  SEEKMAP_CHECK(!points.empty());
   const SearchWindow window = ComputeSearchWindow(points, grid);
   const int w = window.linear_bound_cells;
   const double resolution = grid.resolution_m();

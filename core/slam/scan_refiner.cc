@@ -5,6 +5,7 @@
 
 #include "Eigen/Cholesky"
 #include "absl/strings/str_cat.h"
+#include "core/common/check.h"
 
 namespace seekmap::slam {
 namespace {
@@ -91,13 +92,13 @@ bool ScanRefinerOptions::IsValid(std::string* error) const {
 
 ScanRefiner::ScanRefiner(const ScanRefinerOptions& options) : options_(options) {
   std::string error;
-  if (!options_.IsValid(&error)) std::abort();
+  SEEKMAP_CHECK(options_.IsValid(&error), "%s", error.c_str());
 }
 
 Rigid2 ScanRefiner::Refine(const Rigid2& prior, const Rigid2& initial_pose,
                            const PointCloud& points, const ProbabilityGrid& grid,
                            ScanRefinerSummary* summary) const {
-  if (points.empty()) std::abort();
+  SEEKMAP_CHECK(!points.empty());
   Rigid2 pose = initial_pose;
   Eigen::Matrix3d jtj;
   Eigen::Vector3d jtr;

@@ -3,9 +3,9 @@
 
 #include <string>
 
+#include "core/common/rigid2.h"
 #include "core/slam/probability_grid.h"
 #include "core/slam/range_data.h"
-#include "core/slam/rigid2.h"
 
 namespace seekmap::slam {
 

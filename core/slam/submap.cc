@@ -3,6 +3,7 @@
 #include <cstdlib>
 
 #include "absl/strings/str_cat.h"
+#include "core/common/check.h"
 
 namespace seekmap::slam {
 
@@ -31,7 +32,7 @@ Submap::Submap(const Rigid2& local_pose, double resolution_m)
             Eigen::Vector2f(static_cast<float>(local_pose.x), static_cast<float>(local_pose.y))) {}
 
 void Submap::InsertRangeData(const RangeData& range_data, const RangeDataInserter& inserter) {
-  if (finished_) std::abort();
+  SEEKMAP_CHECK(!finished_, "insertion into a finished submap");
   inserter.Insert(range_data, &grid_);
   ++num_range_data_;
 }
@@ -43,14 +44,14 @@ void Submap::Finish() {
 
 Submaps::Submaps(const SubmapOptions& options) : options_(options), inserter_(options.inserter) {
   std::string error;
-  if (!options_.IsValid(&error)) std::abort();
+  SEEKMAP_CHECK(options_.IsValid(&error), "%s", error.c_str());
 }
 
 SubmapInsertion Submaps::InsertRangeData(const RangeData& range_data) {
   if (active_.empty() ||
       submaps_[active_.back().value].num_range_data() == options_.num_range_data) {
     if (active_.size() >= 2) {
-      if (!submaps_[active_.front().value].finished()) std::abort();
+      SEEKMAP_CHECK(submaps_[active_.front().value].finished());
       active_.erase(active_.begin());
     }
     submaps_.emplace_back(Rigid2{range_data.origin.x(), range_data.origin.y(), 0.0},
@@ -76,7 +77,7 @@ std::optional<SubmapId> Submaps::matching_submap() const {
 }
 
 const Submap& Submaps::submap(SubmapId id) const {
-  if (id.value < 0 || id.value >= num_submaps()) std::abort();
+  SEEKMAP_CHECK(id.value >= 0 && id.value < num_submaps(), "unknown submap %d", id.value);
   return submaps_[id.value];
 }
 

@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
+#include "core/common/rigid2.h"
 #include "core/slam/id.h"
 #include "core/slam/probability_grid.h"
 #include "core/slam/range_data.h"
-#include "core/slam/rigid2.h"
 
 namespace seekmap::slam {
 

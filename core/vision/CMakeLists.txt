@@ -11,7 +11,7 @@ add_library(seekmap_vision STATIC
   shape_score.cc)
 target_include_directories(seekmap_vision PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seekmap_vision
-  PUBLIC seekmap::opencv_imgproc absl::status absl::statusor
+  PUBLIC seekmap_common seekmap::opencv_imgproc absl::status absl::statusor
   PRIVATE absl::strings Threads::Threads seekmap_flags)
 
 if(SEEKMAP_BUILD_TESTS)

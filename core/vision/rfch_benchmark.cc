@@ -16,6 +16,7 @@
 #include <string>
 
 #include "benchmark/benchmark.h"
+#include "core/common/check.h"
 #include "core/common/heap_policy.h"
 #include "core/vision/rfch_detector.h"
 #include "core/vision/shape_score.h"
@@ -91,7 +92,7 @@ const ObjectModel& Model(int index, int width = 320) {
       }
       absl::StatusOr<ObjectModel> m = TrainObjectModel("object" + std::to_string(i), train, mask,
                                                        *ParseDescriptorSet("6d"), options);
-      if (!m.ok()) std::abort();
+      SEEKMAP_CHECK_OK(m.status());
       list.push_back(*std::move(m));
     }
   }
@@ -225,7 +226,7 @@ const ShapeModel& Shape0() {
       mask(cv::Rect(320 / 3, 320 / 4, 320 / 3, 320 / 4)).setTo(255);
     }
     absl::StatusOr<ShapeModel> m = TrainShapeModel(train, mask);
-    if (!m.ok()) std::abort();
+    SEEKMAP_CHECK_OK(m.status());
     return *std::move(m);
   }();
   return shape;
@@ -272,7 +273,7 @@ void BM_TenObjects640(benchmark::State& state) {
   RfchDetector detector{DetectorOptions()};
   std::vector<std::string> names;
   for (int i = 0; i < 10; ++i) {
-    if (!detector.AddObject(Model(i, 640)).ok()) std::abort();
+    SEEKMAP_CHECK_OK(detector.AddObject(Model(i, 640)));
     names.push_back(Model(i, 640).name);
   }
   for (auto _ : state) {

@@ -13,6 +13,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "core/common/check.h"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -340,8 +341,7 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   int max_dx = 0;
   for (int dy = 0; dy <= max_dy; ++dy) {
     if (dx_count[dy] != dx_hi[dy] - dx_lo[dy] + 1) {
-      std::fprintf(stderr, "ComputeVotes: pair offsets of row %d are not an interval\n", dy);
-      std::abort();
+      SEEKMAP_CHECK(false, "ComputeVotes: pair offsets of row %d are not an interval", dy);
     }
     max_dx = std::max({max_dx, dx_hi[dy], -dx_lo[dy]});
   }
@@ -390,11 +390,9 @@ VoteMatrix ComputeVotes(const LabelImage& labels, const ObjectModel& model,
   const int slot_shift = SlotShift(n);
   const int slot_stride = 1 << slot_shift, trash = nbins;
   // Slots are int32 indices (CheckVoteScratch).
-  if (VoteScratchSlots(n, model.d_max_px, step) > kMaxVoteScratchSlots) {
-    std::fprintf(stderr, "ComputeVotes: too many clusters for d_max / step (%d, %d / %d)\n", n,
-                 model.d_max_px, step);
-    std::abort();
-  }
+  SEEKMAP_CHECK(VoteScratchSlots(n, model.d_max_px, step) <= kMaxVoteScratchSlots,
+                "ComputeVotes: too many clusters for d_max / step (%d, %d / %d)", n, model.d_max_px,
+                step);
   std::vector<int32_t> scratch(static_cast<size_t>(num_rel) * slot_stride, 0);
   std::vector<int32_t> touched(static_cast<size_t>(num_rel) * slot_stride + 1);
   int32_t num_touched = 0;

@@ -9,7 +9,7 @@ add_library(seekmap_sim STATIC
   world.cc)
 target_include_directories(seekmap_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seekmap_sim
-  PUBLIC seekmap_sensors Eigen3::Eigen seekmap::opencv_imgcodecs absl::status absl::statusor
+  PUBLIC seekmap_common seekmap_sensors Eigen3::Eigen seekmap::opencv_imgcodecs absl::status absl::statusor
   PRIVATE absl::strings absl::str_format seekmap_flags)
 
 if(SEEKMAP_BUILD_TESTS)

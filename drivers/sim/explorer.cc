@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "core/common/check.h"
 #include "drivers/sim/sim_robot.h"
 
 namespace seekmap::drivers::sim {
@@ -115,10 +116,8 @@ absl::Status ExplorerOptions::Validate() const {
 
 Explorer::Explorer(const World* world, const ExplorerOptions& options, const sensors::Pose2& start)
     : world_(world), options_(options) {
-  if (world_ == nullptr || !options_.Validate().ok()) {
-    std::cerr << "Explorer: null world or invalid options: " << options_.Validate() << "\n";
-    std::abort();
-  }
+  SEEKMAP_CHECK(world_ != nullptr, "Explorer: null world");
+  SEEKMAP_CHECK_OK(options_.Validate());
   const size_t cells = static_cast<size_t>(world_->width_cells()) * world_->height_cells();
   reachable_.assign(cells, 0);
   target_.assign(cells, 0);

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "absl/strings/str_cat.h"
+#include "core/common/check.h"
 
 namespace seekmap::drivers::sim {
 namespace {
@@ -52,10 +53,8 @@ LaserSim::LaserSim(const World* world, const LaserSimOptions& options, uint64_t 
       num_beams_(static_cast<int>(std::lround(kFieldOfViewDeg / options.angular_resolution_deg)) +
                  1),
       rng_(seed) {
-  if (world_ == nullptr || !options_.Validate().ok()) {
-    std::cerr << "LaserSim: null world or invalid options: " << options_.Validate() << "\n";
-    std::abort();
-  }
+  SEEKMAP_CHECK(world_ != nullptr, "LaserSim: null world");
+  SEEKMAP_CHECK_OK(options_.Validate());
 }
 
 double LaserSim::angle_min_rad() const { return -0.5 * kFieldOfViewDeg * kDegToRad; }

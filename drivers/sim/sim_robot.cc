@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "absl/strings/str_cat.h"
+#include "core/common/check.h"
 
 namespace seekmap::drivers::sim {
 namespace {
@@ -81,10 +82,8 @@ absl::Status SimRobotOptions::Validate() const {
 SimRobot::SimRobot(const World* world, const SimRobotOptions& options, const sensors::Pose2& start,
                    uint64_t seed)
     : world_(world), options_(options), rng_(seed), true_pose_(start), odometry_pose_(start) {
-  if (world_ == nullptr || !options_.Validate().ok()) {
-    std::cerr << "SimRobot: null world or invalid options: " << options_.Validate() << "\n";
-    std::abort();
-  }
+  SEEKMAP_CHECK(world_ != nullptr, "SimRobot: null world");
+  SEEKMAP_CHECK_OK(options_.Validate());
   true_pose_.theta = WrapAngle(true_pose_.theta);
   odometry_pose_.theta = true_pose_.theta;
 }

@@ -13,6 +13,7 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "core/common/check.h"
 
 namespace seekmap::drivers::sim {
 namespace {
@@ -29,12 +30,10 @@ World::World(std::string name, int width_cells, int height_cells, double resolut
       height_(height_cells),
       resolution_m_(resolution_m),
       occupied_(std::move(occupied)) {
-  if (width_ <= 0 || height_ <= 0 || !(resolution_m_ > 0.0) ||
-      occupied_.size() != static_cast<size_t>(width_) * height_) {
-    std::cerr << "World: bad grid " << width_ << "x" << height_ << " res " << resolution_m_
-              << " cells " << occupied_.size() << "\n";
-    std::abort();
-  }
+  SEEKMAP_CHECK(width_ > 0 && height_ > 0 && resolution_m_ > 0.0 &&
+                    occupied_.size() == static_cast<size_t>(width_) * height_,
+                "World: bad grid %d x %d, resolution %g, %zu cells", width_, height_, resolution_m_,
+                occupied_.size());
   // Distance transform over the grid padded by one occupied cell on each
   // side (outside is occupied); zero pixels are the obstacles.
   cv::Mat free_mask(height_ + 2, width_ + 2, CV_8U, cv::Scalar(0));

@@ -15,7 +15,7 @@ add_library(seekmap_eval_lib STATIC
   slam_command.cc)
 target_include_directories(seekmap_eval_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seekmap_eval_lib
-  PUBLIC seekmap_proto gRPC::grpc++ Eigen3::Eigen absl::status absl::statusor
+  PUBLIC seekmap_common seekmap_proto gRPC::grpc++ Eigen3::Eigen absl::status absl::statusor
   PRIVATE seekmap_daemon seekmap_mapping seekmap_replay absl::strings absl::str_format Threads::Threads
           seekmap_flags)
 target_link_libraries(seekmap_eval_lib PRIVATE seekmap_rooms seekmap_vision seekmap_eval_baselines

@@ -7,13 +7,13 @@
 #include <cstdlib>
 #include <utility>
 
+#include "core/common/check.h"
+
 namespace seekmap::eval {
 
 std::optional<int64_t> NearestRankPercentile(std::span<const int64_t> sorted, double percent) {
-  if (!(percent >= 0.0 && percent <= 100.0)) {  // Also catches NaN.
-    std::fprintf(stderr, "NearestRankPercentile: percent %g is outside [0, 100]\n", percent);
-    std::abort();
-  }
+  // Also catches NaN.
+  SEEKMAP_CHECK(percent >= 0.0 && percent <= 100.0, "percent %g is outside [0, 100]", percent);
   assert(std::is_sorted(sorted.begin(), sorted.end()));
   if (sorted.empty()) return std::nullopt;
   const auto n = static_cast<double>(sorted.size());

@@ -239,8 +239,7 @@ int RunLocalize(int argc, char** argv) {
         ++checks;
         if (found.has_value() &&
             std::hypot(found->pose.x - snap->pose.x, found->pose.y - snap->pose.y) < 0.3 &&
-            std::abs(slam::NormalizeAngle(found->pose.theta - snap->pose.theta)) <
-                3.0 * M_PI / 180.0) {
+            std::abs(NormalizeAngle(found->pose.theta - snap->pose.theta)) < 3.0 * M_PI / 180.0) {
           ++check_ok;
         }
       }

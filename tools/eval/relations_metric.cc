@@ -14,8 +14,6 @@
 namespace seekmap::eval {
 namespace {
 
-using slam::Rigid2;
-
 constexpr double kRadToDeg = 180.0 / M_PI;
 
 std::vector<std::string_view> SplitFields(std::string_view line) {
@@ -198,11 +196,11 @@ absl::StatusOr<RelationsResult> EvaluateRelations(const std::vector<Relation>& r
     }
     result.num_exact_matches += (exact1 ? 1 : 0) + (exact2 ? 1 : 0);
     result.num_tolerance_matches += (exact1 ? 0 : 1) + (exact2 ? 0 : 1);
-    const Rigid2 delta = slam::Between(poses[i1].pose, poses[i2].pose);
+    const Rigid2 delta = Between(poses[i1].pose, poses[i2].pose);
     // |t(delta) - t(relation)| equals the translation norm of
     // inv(relation) * delta (rotations preserve length).
     const double t = std::hypot(delta.x - r.motion.x, delta.y - r.motion.y);
-    const double a = std::abs(slam::NormalizeAngle(delta.theta - r.motion.theta)) * kRadToDeg;
+    const double a = std::abs(NormalizeAngle(delta.theta - r.motion.theta)) * kRadToDeg;
     translational.push_back(t);
     translational2.push_back(t * t);
     rotational.push_back(a);

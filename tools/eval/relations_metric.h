@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "core/slam/rigid2.h"
+#include "core/common/rigid2.h"
 
 namespace seekmap::eval {
 
@@ -27,8 +27,8 @@ struct Relation {
   std::string t2_text;
   double t1 = 0.0;  // Seconds.
   double t2 = 0.0;
-  slam::Rigid2 motion;  // True inv(X(t1)) * X(t2): x, y metres, yaw radians.
-  int line = 0;         // 1-based line number in the file.
+  Rigid2 motion;  // True inv(X(t1)) * X(t2): x, y metres, yaw radians.
+  int line = 0;   // 1-based line number in the file.
 };
 
 // One line `timestamp x y theta` of a poses file (the estimated robot pose
@@ -36,7 +36,7 @@ struct Relation {
 struct TimedPose {
   std::string timestamp_text;
   double timestamp = 0.0;  // Seconds.
-  slam::Rigid2 pose;       // Metres, radians.
+  Rigid2 pose;             // Metres, radians.
   int line = 0;
 };
 

@@ -85,7 +85,7 @@ absl::StatusOr<SimulatedRoomsResult> RunSimulatedRooms(const SimulatedRoomsOptio
       scan.has_poses = true;
       scan.robot_pose = truth;
       scan.laser_pose = laser_pose;
-      builder.AddPose(t, slam::Rigid2{truth.x, truth.y, truth.theta}, &scan);
+      builder.AddPose(t, Rigid2{truth.x, truth.y, truth.theta}, &scan);
     }
     const drivers::sim::Explorer::Command c =
         explorer.Update(robot.true_pose(), t, robot.collided());
@@ -94,7 +94,7 @@ absl::StatusOr<SimulatedRoomsResult> RunSimulatedRooms(const SimulatedRoomsOptio
   }
 
   // The occupancy grid is the floor plan's free space.
-  navgraph::OccupancyGrid grid;
+  navgraph::FreeSpaceGrid grid;
   grid.width = world->width_cells();
   grid.height = world->height_cells();
   grid.resolution_m = world->resolution_m();

@@ -7,11 +7,7 @@
 #include <utility>
 
 namespace seekmap::pose_graph::testing {
-namespace {
-
-using slam::Rigid2;
-
-}  // namespace
+namespace {}  // namespace
 
 SyntheticGraph MakeManhattanGraph(const SyntheticGraphOptions& options) {
   std::mt19937 rng(options.seed);
@@ -50,7 +46,7 @@ SyntheticGraph MakeManhattanGraph(const SyntheticGraphOptions& options) {
     if (std::abs(next.x) > world / 2 || std::abs(next.y) > world / 2) {
       next = last * Rigid2{0.0, 0.0, M_PI} * Rigid2{1.0, 0.0, 0.0};
     }
-    const Rigid2 motion = slam::Between(last, next);
+    const Rigid2 motion = Between(last, next);
     const Rigid2 measured = noisy(motion);
     graph.ground_truth.push_back(next);
     graph.initial.push_back(graph.initial.back() * measured);
@@ -83,8 +79,7 @@ SyntheticGraph MakeManhattanGraph(const SyntheticGraphOptions& options) {
     const int n = std::min<int>(candidates.size(), options.max_loop_closures_per_node);
     for (int k = 0; k < n; ++k) {
       const int j = candidates[k];
-      graph.constraints.push_back(
-          make_constraint(j, i, noisy(slam::Between(graph.ground_truth[j], p))));
+      graph.constraints.push_back(make_constraint(j, i, noisy(Between(graph.ground_truth[j], p))));
     }
     cells[{cx, cy}].push_back(i);
   }
@@ -136,7 +131,7 @@ SubmapGraph MakeSubmapGraph(const SubmapGraphOptions& options) {
     const int first = std::max<int>(0, static_cast<int>(submaps.size()) - 2);
     for (size_t s = first; s < submaps.size(); ++s) {
       add_constraint(submaps[s], node,
-                     noisy(slam::Between(g.ground_truth[submaps[s]], g.ground_truth[node])));
+                     noisy(Between(g.ground_truth[submaps[s]], g.ground_truth[node])));
     }
     // Loop closures to older submaps nearby.
     std::vector<int> candidates;
@@ -151,7 +146,7 @@ SubmapGraph MakeSubmapGraph(const SubmapGraphOptions& options) {
     const int n = std::min<int>(candidates.size(), o.max_loop_closures_per_node);
     for (int k = 0; k < n; ++k) {
       add_constraint(candidates[k], node,
-                     noisy(slam::Between(g.ground_truth[candidates[k]], g.ground_truth[node])));
+                     noisy(Between(g.ground_truth[candidates[k]], g.ground_truth[node])));
     }
   }
   return result;
@@ -163,8 +158,7 @@ void LoadInto(const SyntheticGraph& graph, PoseGraphOptimizer* optimizer) {
   optimizer->SetFixed(NodeId{0}, true);
 }
 
-double PositionRmse(const PoseGraphOptimizer& optimizer,
-                    const std::vector<slam::Rigid2>& ground_truth) {
+double PositionRmse(const PoseGraphOptimizer& optimizer, const std::vector<Rigid2>& ground_truth) {
   double sum = 0.0;
   for (size_t i = 0; i < ground_truth.size(); ++i) {
     const Rigid2& p = optimizer.pose(NodeId{static_cast<int64_t>(i)});

@@ -8,8 +8,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/common/rigid2.h"
 #include "core/pose_graph/pose_graph_optimizer.h"
-#include "core/slam/rigid2.h"
 
 namespace seekmap::pose_graph::testing {
 
@@ -32,9 +32,9 @@ struct SyntheticGraphOptions {
 };
 
 struct SyntheticGraph {
-  std::vector<slam::Rigid2> ground_truth;
+  std::vector<Rigid2> ground_truth;
   // Dead reckoning: the noisy odometry integrated from ground_truth[0].
-  std::vector<slam::Rigid2> initial;
+  std::vector<Rigid2> initial;
   // Constraints between node indices (NodeId values equal indices when
   // loaded into an empty optimizer); odometry first, in node order.
   std::vector<Constraint> constraints;
@@ -67,8 +67,7 @@ SubmapGraph MakeSubmapGraph(const SubmapGraphOptions& options);
 void LoadInto(const SyntheticGraph& graph, PoseGraphOptimizer* optimizer);
 
 // Root mean square of the position error against ground truth, metres.
-double PositionRmse(const PoseGraphOptimizer& optimizer,
-                    const std::vector<slam::Rigid2>& ground_truth);
+double PositionRmse(const PoseGraphOptimizer& optimizer, const std::vector<Rigid2>& ground_truth);
 
 }  // namespace seekmap::pose_graph::testing
 

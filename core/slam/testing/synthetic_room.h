@@ -9,10 +9,10 @@
 #include <vector>
 
 #include "Eigen/Core"
+#include "core/common/rigid2.h"
 #include "core/sensors/sensor_types.h"
 #include "core/slam/probability_grid.h"
 #include "core/slam/range_data.h"
-#include "core/slam/rigid2.h"
 
 namespace seekmap::slam::testing {
 

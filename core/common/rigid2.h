@@ -1,11 +1,11 @@
-#ifndef SEEKMAP_CORE_SLAM_RIGID2_H_
-#define SEEKMAP_CORE_SLAM_RIGID2_H_
+#ifndef SEEKMAP_CORE_COMMON_RIGID2_H_
+#define SEEKMAP_CORE_COMMON_RIGID2_H_
 
 #include <cmath>
 
 #include "Eigen/Core"
 
-namespace seekmap::slam {
+namespace seekmap {
 
 // Wraps an angle into (-pi, pi].
 inline double NormalizeAngle(double a) {
@@ -48,6 +48,6 @@ struct Rigid2 {
 // The relative motion from `a` to `b` in a's frame: inv(a) * b.
 inline Rigid2 Between(const Rigid2& a, const Rigid2& b) { return a.Inverse() * b; }
 
-}  // namespace seekmap::slam
+}  // namespace seekmap
 
-#endif  // SEEKMAP_CORE_SLAM_RIGID2_H_
+#endif  // SEEKMAP_CORE_COMMON_RIGID2_H_
