@@ -593,10 +593,16 @@ grpc::Status SeekmapApi::SaveMap(const v1::SaveMapRequest& req, v1::MapInfo* res
     }
     absl::MutexLock lock(&maps_mu_);
     // Copy the state on the mapping thread (cheap); serialise here.
-    auto future = deps_.mapping->commands().Post<MappingState>(
-        [](MappingState& s) -> absl::StatusOr<MappingState> { return s; });
-    auto state = AwaitCommand(future, deps_.command_timeout, "mapping");
-    if (!state.ok()) return ToGrpc(state.status());
+    Mapping* mapping = deps_.mapping;
+    auto future = mapping->commands().Post<std::pair<MappingState, mapping::MapBuilderView>>(
+        [mapping](
+            MappingState& s) -> absl::StatusOr<std::pair<MappingState, mapping::MapBuilderView>> {
+          const auto builder = mapping->map_builder();
+          return std::pair{s, builder ? builder->View() : mapping::MapBuilderView()};
+        });
+    auto taken = AwaitCommand(future, deps_.command_timeout, "mapping");
+    if (!taken.ok()) return ToGrpc(taken.status());
+    MappingState* state = &taken->first;
     {
       // Extra-room ids the latest products gave out (a label may already
       // name one) are never given again after a restart.
@@ -612,11 +618,10 @@ grpc::Status SeekmapApi::SaveMap(const v1::SaveMapRequest& req, v1::MapInfo* res
       }
     }
     if (!state->slam_map && !state->localizer) {
-      // Mapping: the SLAM map as it stands (thread-safe copy of the nodes).
-      if (const auto builder = deps_.mapping->map_builder()) {
-        auto frozen = std::make_shared<mapping::FrozenMap>(builder->Freeze());
-        if (!frozen->nodes.empty()) state->slam_map = std::move(frozen);
-      }
+      // Mapping: the SLAM map as it stands (the view shares the builder's
+      // nodes; copied here, off the loop).
+      auto frozen = std::make_shared<mapping::FrozenMap>(taken->second.Freeze());
+      if (!frozen->nodes.empty()) state->slam_map = std::move(frozen);
     }
     const std::string blob = SerializeMappingState(*state);
     if (deps_.max_map_bytes > 0 && blob.size() > deps_.max_map_bytes) {
@@ -748,9 +753,15 @@ grpc::Status SeekmapApi::GetTrajectory(const v1::GetTrajectoryRequest& req,
     std::vector<std::pair<double, sensors::Pose2>> poses;
     const auto builder = deps_.mapping->map_builder();
     if (builder != nullptr && !deps_.mapping->Get()->localizing) {
-      // MapBuilder::Trajectory is thread-safe; it holds the builder's lock
-      // only for the copy (about 1 ms for the whole Intel log).
-      for (const auto& p : builder->Trajectory()) {
+      Mapping* mapping = deps_.mapping;
+      auto viewed = mapping->commands().Post<mapping::MapBuilderView>(
+          [mapping](MappingState&) -> absl::StatusOr<mapping::MapBuilderView> {
+            const auto b = mapping->map_builder();
+            return b ? b->View() : mapping::MapBuilderView();
+          });
+      auto view = AwaitCommand(viewed, deps_.command_timeout, "mapping");
+      if (!view.ok()) return ToGrpc(view.status());
+      for (const auto& p : view->Trajectory()) {
         poses.push_back({p.timestamp_s, {p.pose.x, p.pose.y, p.pose.theta}});
       }
       resp->set_optimised(true);

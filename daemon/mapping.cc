@@ -480,7 +480,7 @@ void Mapping::MaybeScheduleProducts(std::chrono::steady_clock::time_point now) {
   if (state_.localizer) {
     grid = [localizer = state_.localizer] { return localizer->occupancy_grid(); };
   } else if (builder_ && state_.laser_scans > 0) {
-    grid = [builder = builder_] { return builder->RenderOccupancyGrid(kGridResolutionM); };
+    grid = [view = builder_->View()] { return view.RenderOccupancyGrid(kGridResolutionM); };
   }
   products_busy_->store(true);
   products_([this, inputs = std::move(inputs), grid = std::move(grid), version,

@@ -16,6 +16,14 @@ Eigen::Matrix3d Information(double translation_weight, double rotation_weight) {
   return info;
 }
 
+// The local -> map correction of `node` from an optimisation's corrections
+// (null or empty: none yet). Nodes newer than the optimisation take its
+// newest correction, as the worker carries it over to them.
+Rigid2 NodeCorrection(const std::vector<Rigid2>* corrections, int node) {
+  if (node < 0 || corrections == nullptr || corrections->empty()) return Rigid2();
+  return (*corrections)[std::min<size_t>(static_cast<size_t>(node), corrections->size() - 1)];
+}
+
 }  // namespace
 
 bool MapBuilderOptions::IsValid(std::string* error) const {
@@ -128,10 +136,7 @@ absl::Status MapBuilder::AddScan(const sensors::LaserScan& scan) {
         map_node.lines.push_back(line.Transformed(laser_to_tracking));
       }
     }
-    {
-      absl::MutexLock lock(&mu_);
-      map_nodes_.push_back(std::move(map_node));
-    }
+    map_nodes_.push_back(std::move(map_node));
     last_node_ = insertion.node_id.value;
     RunOrSchedule([this, data = std::move(data)]() mutable { AddNodeToGraph(std::move(data)); });
     if (insertion.finished_submap.has_value()) {
@@ -142,8 +147,8 @@ absl::Status MapBuilder::AddScan(const sensors::LaserScan& scan) {
       RunOrSchedule([this, id, finished] { OnSubmapFinished(id, finished); });
     }
   }
-  absl::MutexLock lock(&mu_);
   scans_.push_back({result->timestamp_s, result->timestamp_text, result->local_pose, last_node_});
+  absl::MutexLock lock(&stats_mu_);
   ++stats_.scans;
   return absl::OkStatus();
 }
@@ -211,8 +216,7 @@ void MapBuilder::AddNodeToGraph(NodeData data) {
   nodes_.push_back(std::move(node));
   const int index = static_cast<int>(nodes_.size()) - 1;
   {
-    absl::MutexLock lock(&mu_);
-    node_corrections_.push_back(correction);
+    absl::MutexLock lock(&stats_mu_);
     ++stats_.nodes;
     stats_.submaps = static_cast<int>(submaps_.size());
   }
@@ -233,7 +237,7 @@ void MapBuilder::OnSubmapFinished(int id, const slam::Submap* finished) {
   GlobalSubmap& submap = submaps_.at(id);
   submap.submap = finished;
   {
-    absl::MutexLock lock(&mu_);
+    absl::MutexLock lock(&stats_mu_);
     ++stats_.finished_submaps;
     stats_.finished_submap_bytes += finished->grid().MemoryBytes();
   }
@@ -263,7 +267,7 @@ const slam::FastCorrelativeScanMatcher& MapBuilder::MatcherFor(int s) {
     matcher_lru_.pop_back();
   }
   {
-    absl::MutexLock lock(&mu_);
+    absl::MutexLock lock(&stats_mu_);
     ++stats_.matcher_builds;
     stats_.matcher_cache_bytes = matcher_bytes_;
   }
@@ -280,7 +284,7 @@ void MapBuilder::TryLoopClosure(int n, int s) {
     return;
   }
   {
-    absl::MutexLock lock(&mu_);
+    absl::MutexLock lock(&stats_mu_);
     ++stats_.loop_closure_searches;
   }
   // The node's pose in the submap's grid (local) frame under the current
@@ -289,7 +293,7 @@ void MapBuilder::TryLoopClosure(int n, int s) {
   const auto t0 = std::chrono::steady_clock::now();
   auto match = MatcherFor(s).Match(initial, node.search_points);
   {
-    absl::MutexLock lock(&mu_);
+    absl::MutexLock lock(&stats_mu_);
     stats_.loop_closure_seconds +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
@@ -321,7 +325,7 @@ void MapBuilder::TryLoopClosure(int n, int s) {
   }
   c.loss = {pose_graph::LossType::kHuber, options_.huber_scale};
   optimizer_.AddConstraint(c);
-  absl::MutexLock lock(&mu_);
+  absl::MutexLock lock(&stats_mu_);
   ++stats_.loop_closures;
 }
 
@@ -335,88 +339,75 @@ void MapBuilder::Optimize() {
   for (const GlobalNode& node : nodes_) {
     corrections.push_back(GlobalPose(node.graph_id) * node.local_pose.Inverse());
   }
-  absl::MutexLock lock(&mu_);
-  node_corrections_ = std::move(corrections);
+  // Published whole: readers holding the previous vector keep it.
+  corrections_.store(std::make_shared<const std::vector<Rigid2>>(std::move(corrections)));
+  absl::MutexLock lock(&stats_mu_);
   ++stats_.optimizations;
   stats_.optimization_seconds += summary.solve_time_seconds;
 }
 
-Rigid2 MapBuilder::PoseOf(const ScanRecord& scan) const {
-  Rigid2 correction;
-  if (scan.node >= 0 && !node_corrections_.empty()) {
-    // Nodes the worker has not reached yet use the newest correction.
-    correction = node_corrections_[std::min<size_t>(static_cast<size_t>(scan.node),
-                                                    node_corrections_.size() - 1)];
-  }
-  return correction * scan.local_pose;
+Rigid2 MapBuilderView::CorrectionOfNode(int node) const {
+  return NodeCorrection(corrections_.get(), node);
 }
 
-std::vector<TrajectoryPose> MapBuilder::Trajectory() const {
-  absl::MutexLock lock(&mu_);
+std::vector<TrajectoryPose> MapBuilderView::Trajectory() const {
   std::vector<TrajectoryPose> out;
   out.reserve(scans_.size());
   for (const ScanRecord& scan : scans_) {
-    out.push_back({scan.timestamp_s, scan.timestamp_text, PoseOf(scan)});
+    out.push_back(
+        {scan.timestamp_s, scan.timestamp_text, CorrectionOfNode(scan.node) * scan.local_pose});
   }
   return out;
 }
 
-Rigid2 MapBuilder::LatestPose() const {
-  absl::MutexLock lock(&mu_);
-  return scans_.empty() ? Rigid2() : PoseOf(scans_.back());
-}
-
-OccupancyGrid MapBuilder::RenderOccupancyGrid(double resolution_m) const {
+OccupancyGrid MapBuilderView::RenderOccupancyGrid(double resolution_m) const {
   std::vector<std::pair<const slam::RangeData*, Rigid2>> input;
-  {
-    absl::MutexLock lock(&mu_);
-    input.reserve(map_nodes_.size());
-    for (size_t n = 0; n < map_nodes_.size(); ++n) {
-      const Rigid2 correction = node_corrections_.empty()
-                                    ? Rigid2()
-                                    : node_corrections_[std::min(n, node_corrections_.size() - 1)];
-      input.emplace_back(&map_nodes_[n].range_data, correction * map_nodes_[n].local_pose);
-    }
+  input.reserve(nodes_.size());
+  for (size_t n = 0; n < nodes_.size(); ++n) {
+    input.emplace_back(&nodes_[n].range_data,
+                       CorrectionOfNode(static_cast<int>(n)) * nodes_[n].local_pose);
   }
-  // map_nodes_ only grows (deque: stable references) and appended nodes
-  // never change, so reading them without the lock is safe.
-  return mapping::RenderOccupancyGrid(input, resolution_m, options_.local.submaps.inserter);
+  return mapping::RenderOccupancyGrid(input, resolution_m, inserter_);
 }
 
-FrozenMap MapBuilder::Freeze() const {
+FrozenMap MapBuilderView::Freeze() const {
   FrozenMap map;
   map.lines = Lines();
-  absl::MutexLock lock(&mu_);
-  map.nodes.reserve(map_nodes_.size());
-  for (size_t n = 0; n < map_nodes_.size(); ++n) {
-    const Rigid2 correction = node_corrections_.empty()
-                                  ? Rigid2()
-                                  : node_corrections_[std::min(n, node_corrections_.size() - 1)];
+  map.nodes.reserve(nodes_.size());
+  for (size_t n = 0; n < nodes_.size(); ++n) {
     FrozenMapNode& node = map.nodes.emplace_back();
-    node.timestamp_s = map_nodes_[n].timestamp_s;
-    node.pose = correction * map_nodes_[n].local_pose;
-    node.range_data = map_nodes_[n].range_data;
+    node.timestamp_s = nodes_[n].timestamp_s;
+    node.pose = CorrectionOfNode(static_cast<int>(n)) * nodes_[n].local_pose;
+    node.range_data = nodes_[n].range_data;
   }
   return map;
 }
 
-std::vector<slam::LineSegment> MapBuilder::Lines() const {
-  absl::MutexLock lock(&mu_);
+std::vector<slam::LineSegment> MapBuilderView::Lines() const {
   std::vector<slam::LineSegment> lines;
-  for (size_t n = 0; n < map_nodes_.size(); ++n) {
-    const Rigid2 correction = node_corrections_.empty()
-                                  ? Rigid2()
-                                  : node_corrections_[std::min(n, node_corrections_.size() - 1)];
-    const Rigid2 pose = correction * map_nodes_[n].local_pose;
-    for (const slam::LineSegment& line : map_nodes_[n].lines) {
-      lines.push_back(line.Transformed(pose));
-    }
+  for (size_t n = 0; n < nodes_.size(); ++n) {
+    const Rigid2 pose = CorrectionOfNode(static_cast<int>(n)) * nodes_[n].local_pose;
+    for (const slam::LineSegment& line : nodes_[n].lines) lines.push_back(line.Transformed(pose));
   }
   return lines;
 }
 
+MapBuilderView MapBuilder::View() const {
+  MapBuilderView view;
+  view.scans_ = scans_.Snapshot();
+  view.nodes_ = map_nodes_.Snapshot();
+  view.corrections_ = corrections_.load();
+  view.inserter_ = options_.local.submaps.inserter;
+  return view;
+}
+
+Rigid2 MapBuilder::LatestPose() const {
+  if (scans_.empty()) return Rigid2();
+  return NodeCorrection(corrections_.load().get(), scans_.back().node) * scans_.back().local_pose;
+}
+
 MapBuilderStats MapBuilder::Stats() const {
-  absl::MutexLock lock(&mu_);
+  absl::MutexLock lock(&stats_mu_);
   return stats_;
 }
 

@@ -1,7 +1,7 @@
 #ifndef SEEKMAP_CORE_MAPPING_MAP_BUILDER_H_
 #define SEEKMAP_CORE_MAPPING_MAP_BUILDER_H_
 
-#include <deque>
+#include <atomic>
 #include <functional>
 #include <list>
 #include <map>
@@ -13,6 +13,7 @@
 #include "absl/base/thread_annotations.h"
 #include "absl/status/statusor.h"
 #include "absl/synchronization/mutex.h"
+#include "core/common/append_only_log.h"
 #include "core/common/rigid2.h"
 #include "core/mapping/frozen_map.h"
 #include "core/mapping/occupancy_grid.h"
@@ -141,15 +142,61 @@ struct MapBuilderStats {
   int matcher_builds = 0;
 };
 
-// Graph SLAM: local SLAM (core/slam) on the caller's thread, global SLAM
-// (loop-closure search and pose-graph optimisation, Hess et al. 2016,
-// Sec. V) as tasks handed to `schedule`, which must run them one after
-// another in submission order on one thread (a serial worker) so that the
-// local loop keeps its rate. MapBuilder creates no threads; with a null
-// `schedule` the tasks run inline in AddScan.
-//
-// Thread-safety: AddScan/AddOdometry/Finish from one thread; Trajectory
-// and Stats from any thread.
+// What the map keeps of a scan that local SLAM inserted (a node): its time,
+// local pose and range data (tracking frame, voxel filtered) and its lines.
+// Immutable once appended.
+struct MapNode {
+  double timestamp_s = 0.0;
+  Rigid2 local_pose;
+  slam::RangeData range_data;
+  std::vector<slam::LineSegment> lines;  // tracking frame
+};
+
+// One integrated scan: its time and local pose, and the newest node at or
+// before it (-1: none yet), whose correction takes it to the map frame.
+struct ScanRecord {
+  double timestamp_s = 0.0;
+  std::string timestamp_text;
+  Rigid2 local_pose;
+  int node = -1;
+};
+
+// An immutable view of a MapBuilder's map and trajectory: the scans and
+// nodes integrated when it was taken, and the local-to-map corrections of
+// the last optimisation that global SLAM published before. It shares the
+// builder's storage (taking one copies a few pointers) and may be read on
+// any thread while the builder goes on; the heavy work (composing poses,
+// copying range data, rendering) happens on the reading thread.
+class MapBuilderView {
+ public:
+  MapBuilderView() = default;
+
+  size_t num_scans() const { return scans_.size(); }
+  size_t num_nodes() const { return nodes_.size(); }
+  // Every scan's robot pose in the map frame (local pose corrected by the
+  // published optimisation; nodes newer than it take its newest correction).
+  std::vector<TrajectoryPose> Trajectory() const;
+  // Every node at its map-frame pose with its range data, and the lines:
+  // what a stored map keeps and localisation matches against. Copies the
+  // range data (tens of MB for a large building).
+  FrozenMap Freeze() const;
+  // The line features of every node in the map frame, in insertion order.
+  std::vector<slam::LineSegment> Lines() const;
+  // The occupancy grid of every node at its map-frame pose, `resolution_m`
+  // per cell, cropped to the known cells (about 1 s for intel.clf's 6800
+  // nodes at 0.05 m).
+  OccupancyGrid RenderOccupancyGrid(double resolution_m) const;
+
+ private:
+  friend class MapBuilder;
+  Rigid2 CorrectionOfNode(int node) const;
+
+  AppendOnlyLog<ScanRecord>::View scans_;
+  AppendOnlyLog<MapNode>::View nodes_;
+  std::shared_ptr<const std::vector<Rigid2>> corrections_;
+  slam::RangeDataInserterOptions inserter_;
+};
+
 class MapBuilder {
  public:
   using Schedule = std::function<void(std::function<void()>)>;
@@ -167,28 +214,21 @@ class MapBuilder {
   // dry before reading the final Trajectory().
   void Finish();
 
-  // The best estimate of every scan's robot pose so far, in the map frame
-  // (= local frame corrected by the last optimisation).
-  std::vector<TrajectoryPose> Trajectory() const;
   // The newest scan's pose (identity before the first scan); cheap.
   Rigid2 LatestPose() const;
   MapBuilderStats Stats() const;
 
-  // The occupancy grid of every inserted scan at its current (optimised)
-  // pose, `resolution_m` per cell, cropped to the known cells. Callable
-  // from any thread; renders outside the lock (about 1 s for intel.clf's
-  // 6800 nodes at 0.05 m). Call after the schedule ran dry for the final map.
-  OccupancyGrid RenderOccupancyGrid(double resolution_m) const;
-
-  // Every node at its current (optimised) pose with its range data, and
-  // the lines: what a stored map keeps and localisation matches against.
-  // Callable from any thread; copies the range data (tens of MB for a
-  // large building).
-  FrozenMap Freeze() const;
-
-  // The line features of every inserted scan in the map frame at the
-  // current poses (extract_lines), in insertion order.
-  std::vector<slam::LineSegment> Lines() const;
+  // An immutable view of everything added so far (see MapBuilderView);
+  // costs a few pointer copies.
+  MapBuilderView View() const;
+  // View().Trajectory() etc., for callers on the owner thread (tools that
+  // wait for the schedule to run dry first for the final map).
+  std::vector<TrajectoryPose> Trajectory() const { return View().Trajectory(); }
+  OccupancyGrid RenderOccupancyGrid(double resolution_m) const {
+    return View().RenderOccupancyGrid(resolution_m);
+  }
+  FrozenMap Freeze() const { return View().Freeze(); }
+  std::vector<slam::LineSegment> Lines() const { return View().Lines(); }
 
  private:
   struct NodeData {
@@ -214,22 +254,6 @@ class MapBuilder {
     std::unique_ptr<slam::FastCorrelativeScanMatcher> matcher;
     std::list<int>::iterator lru_position;
   };
-  // What the map keeps of an inserted scan (caller-thread written, under
-  // mu_; elements never change once appended).
-  struct MapNode {
-    double timestamp_s = 0.0;
-    Rigid2 local_pose;
-    slam::RangeData range_data;            // tracking frame, voxel filtered
-    std::vector<slam::LineSegment> lines;  // tracking frame
-  };
-  struct ScanRecord {
-    double timestamp_s;
-    std::string timestamp_text;
-    Rigid2 local_pose;
-    int node;  // latest node at or before this scan (-1: none yet)
-  };
-  Rigid2 PoseOf(const ScanRecord& scan) const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
-
   MapBuilder(const MapBuilderOptions& options, Schedule schedule,
              std::unique_ptr<slam::LocalSlam> local);
   void RunOrSchedule(std::function<void()> task);
@@ -260,14 +284,16 @@ class MapBuilder {
   int nodes_since_optimization_ = 0;
   uint64_t sample_state_ = 0;
 
-  // Shared between the two.
-  mutable absl::Mutex mu_;
-  std::vector<ScanRecord> scans_ ABSL_GUARDED_BY(mu_);
-  // Index = node; a deque so that references stay valid while it grows.
-  std::deque<MapNode> map_nodes_ ABSL_GUARDED_BY(mu_);
-  // Correction local -> global per node from the last optimisation.
-  std::vector<Rigid2> node_corrections_ ABSL_GUARDED_BY(mu_);
-  MapBuilderStats stats_ ABSL_GUARDED_BY(mu_);
+  // Owner-thread state, read by others through View().
+  AppendOnlyLog<ScanRecord> scans_;
+  AppendOnlyLog<MapNode> map_nodes_;
+  // Correction local -> map per node from the last optimisation: written by
+  // the worker, read by the owner (LatestPose, View).
+  std::atomic<std::shared_ptr<const std::vector<Rigid2>>> corrections_{
+      std::make_shared<const std::vector<Rigid2>>()};
+
+  mutable absl::Mutex stats_mu_;
+  MapBuilderStats stats_ ABSL_GUARDED_BY(stats_mu_);
 };
 
 }  // namespace seekmap::mapping
