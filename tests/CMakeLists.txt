@@ -29,7 +29,7 @@ add_custom_command(
 add_library(seekmap_testing STATIC testing/daemon_process.cc ${refl_srcs})
 target_include_directories(seekmap_testing SYSTEM PUBLIC ${refl_gen})
 target_include_directories(seekmap_testing PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(seekmap_testing PUBLIC seekmap_proto gRPC::grpc++ absl::statusor GTest::gtest
+target_link_libraries(seekmap_testing PUBLIC seekmap_proto seekmap_proto_grpc gRPC::grpc++ absl::statusor GTest::gtest
                       PRIVATE seekmap_flags)
 
 # Integration tests need the binaries built first.

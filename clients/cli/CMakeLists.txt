@@ -7,13 +7,13 @@ add_library(seekmap_cli STATIC
   cli_format.cc)
 target_include_directories(seekmap_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seekmap_cli
-  PUBLIC seekmap_proto gRPC::grpc++
+  PUBLIC seekmap_proto seekmap_proto_grpc gRPC::grpc++
   PRIVATE seekmap_common seekmap_flags)
 
 add_executable(seekmap main.cc)
 target_compile_definitions(seekmap PRIVATE SEEKMAP_VERSION_STRING="${SEEKMAP_VERSION_STRING}")
 target_link_libraries(seekmap
-  PRIVATE seekmap_cli seekmap_proto gRPC::grpc++ seekmap_flags)
+  PRIVATE seekmap_cli seekmap_proto_grpc gRPC::grpc++ seekmap_flags)
 install(TARGETS seekmap RUNTIME DESTINATION bin)
 
 if(SEEKMAP_BUILD_TESTS)

@@ -38,23 +38,28 @@ KnownScore ScoreOnKnownCells(const Rigid2& pose, const slam::PointCloud& points,
 
 }  // namespace
 
-LocalizerOptions::LocalizerOptions() {
-  const MapBuilderOptions mapping;
-  range_data = mapping.local.range_data;
-  resolution_m = mapping.local.submaps.resolution_m;
-  inserter = mapping.local.submaps.inserter;
-  tracking_matcher = mapping.local.correlative_scan_matcher;
-  refiner = mapping.local.scan_refiner;
+LocalizerOptions::LocalizerOptions() : LocalizerOptions(FromMapping(MapBuilderOptions())) {}
+
+LocalizerOptions LocalizerOptions::FromMapping(const MapBuilderOptions& mapping) {
+  // Not the default constructor (which delegates here): the aggregate's own
+  // member defaults, then mapping's.
+  LocalizerOptions o(Uninitialized{});
+  o.range_data = mapping.local.range_data;
+  o.resolution_m = mapping.local.submaps.resolution_m;
+  o.inserter = mapping.local.submaps.inserter;
+  o.tracking_matcher = mapping.local.correlative_scan_matcher;
+  o.refiner = mapping.local.scan_refiner;
   // The whole map, every heading; one level deeper than loop closure's
   // search (the window is the map, not 3 m).
-  relocalization_matcher.branch_and_bound_depth = 8;
-  relocalization_matcher.angular_search_window_rad = M_PI;
-  relocalization_matcher.min_score = 0.6;
-  relocalization_voxel_filter = mapping.loop_closure_voxel_filter;
+  o.relocalization_matcher.branch_and_bound_depth = 8;
+  o.relocalization_matcher.angular_search_window_rad = M_PI;
+  o.relocalization_matcher.min_score = 0.6;
+  o.relocalization_voxel_filter = mapping.loop_closure_voxel_filter;
   // Loop closure's search, wider in angle.
-  local_relocalization_matcher = mapping.loop_closure_matcher;
-  local_relocalization_matcher.angular_search_window_rad = 30.0 * M_PI / 180.0;
-  local_relocalization_matcher.min_score = relocalization_matcher.min_score;
+  o.local_relocalization_matcher = mapping.loop_closure_matcher;
+  o.local_relocalization_matcher.angular_search_window_rad = 30.0 * M_PI / 180.0;
+  o.local_relocalization_matcher.min_score = o.relocalization_matcher.min_score;
+  return o;
 }
 
 bool LocalizerOptions::IsValid(std::string* error) const {

@@ -20,10 +20,19 @@
 
 namespace seekmap::mapping {
 
+struct MapBuilderOptions;
+
 // Defaults: local SLAM's (MapBuilderOptions) for everything that also
 // exists while mapping, so a map is matched the way it was built.
 struct LocalizerOptions {
+  // FromMapping(MapBuilderOptions()).
   LocalizerOptions();
+  // The defaults for a map built with `mapping`: range data, grid
+  // resolution, inserter, tracking matcher and refiner are mapping's local
+  // SLAM's, the relocalisation voxel filter its loop closure's, the local
+  // relocalisation search its loop closure search widened to +-30 deg; the
+  // global search covers the whole map and every heading.
+  static LocalizerOptions FromMapping(const MapBuilderOptions& mapping);
   slam::RangeDataOptions range_data;
   // The whole map as one probability grid, rendered from the frozen nodes
   // with mapping's inserter.
@@ -68,6 +77,11 @@ struct LocalizerOptions {
   int confirm_after_good_scans = 3;
 
   bool IsValid(std::string* error) const;
+
+ private:
+  // The members' own initialisers only (FromMapping fills in the rest).
+  struct Uninitialized {};
+  explicit LocalizerOptions(Uninitialized) {}
 };
 
 struct LocalizationResult {

@@ -26,39 +26,33 @@
 
 namespace seekmap::mapping {
 
-// Defaults: Cartographer 2D's where they stand alone; where measured on
-// intel.clf (seekmap-eval slam --set ..., then relations) a different value
-// did better, the comment says so. One parameter set for every log.
+// Options of graph SLAM. The defaults are the system's one parameter set
+// for every log (Cartographer 2D's where nothing better was measured; the
+// measurements behind the others are in docs/slam.md, "The defaults").
+// The daemon's configuration (block `mapping`) overrides them field by field.
 struct MapBuilderOptions {
-  MapBuilderOptions() {
-    // Hits at 0.6 instead of Cartographer's 0.55: with 0.55 the misses of
-    // later rays erode the near side of walls seen ahead, which moves them
-    // away from a forward-looking laser, and local SLAM under-estimated
-    // forward motion on intel.clf's straight runs by 2.9% (1.8% with 0.6;
-    // 0.7 was no better); with the loop then closing, Intel 0.024 m mean
-    // relations error instead of 0.055 m (with the local-pose weights below).
-    local.submaps.inserter.hit_probability = 0.6;
-    // Refinement regularised towards the odometry prediction (as
-    // Cartographer) with weight 2 instead of towards the correlative match
-    // with 0.5: along ACES's long corridors scan matching alone under-
-    // estimated forward motion by 6% (2.4% now) and relations under 10 s
-    // apart improved from 0.044 to 0.034 m (ACES) and 0.0151 to 0.0147 m
-    // (intel prefix).
-    local.regularize_towards_prediction = true;
-    local.scan_refiner.translation_weight = 2.0;
-    // 3 m / 15 deg instead of Cartographer's 7 m / 30 deg: 6x cheaper per
-    // search (2.3 vs ~18 ms on intel) at sampling 0.1 the whole log runs at
-    // ~50x real time; the wide window made the worker fall minutes behind.
-    loop_closure_matcher.linear_search_window_m = 3.0;
-    loop_closure_matcher.angular_search_window_rad = 15.0 * M_PI / 180.0;
-  }
-  slam::LocalSlamOptions local;
+  // Local SLAM, with mapping's own choices over LocalSlamOptions' defaults:
+  // hits at 0.6 (Cartographer 0.55) and the refinement regularised towards
+  // the odometry prediction with translation weight 2.
+  slam::LocalSlamOptions local = [] {
+    slam::LocalSlamOptions o;
+    o.submaps.inserter.hit_probability = 0.6;
+    o.regularize_towards_prediction = true;
+    o.scan_refiner.translation_weight = 2.0;
+    return o;
+  }();
   // Optimise the pose graph after every this many new nodes (Cartographer
   // 2D: 90). 0 = only in Finish().
   int optimize_every_n_nodes = 90;
   // Loop-closure search of a node against a finished submap (Hess et al.
-  // 2016, Sec. V): branch and bound, then continuous refinement.
-  slam::FastCorrelativeScanMatcherOptions loop_closure_matcher;
+  // 2016, Sec. V): branch and bound, then continuous refinement. Window
+  // +-3 m / +-15 deg (Cartographer: 7 m / 30 deg).
+  slam::FastCorrelativeScanMatcherOptions loop_closure_matcher = [] {
+    slam::FastCorrelativeScanMatcherOptions o;
+    o.linear_search_window_m = 3.0;
+    o.angular_search_window_rad = 15.0 * M_PI / 180.0;
+    return o;
+  }();
   // The cloud branch and bound searches with, thinned from the node's range
   // data (Cartographer's loop_closure_adaptive_voxel_filter: 0.9 m, 100
   // points, 50 m); the search costs in proportion to its size. The
@@ -74,13 +68,8 @@ struct MapBuilderOptions {
   // Only submaps whose origin is within this distance of the node's current
   // global estimate are searched (Cartographer: 15 m).
   double max_constraint_distance_m = 15.0;
-  // Fraction of (node, submap) pairs searched (Cartographer: 0.3). 0.3
-  // gives more loop closures and a slightly more consistent map, seen only
-  // in relations more than 30 s apart (intel 0.0197 -> 0.0190 m, ACES
-  // 0.0544 -> 0.0526 m; means 0.0154 -> 0.0152 m and 0.0357 -> 0.0356 m),
-  // but Intel then runs at 19-29x real time instead of 56-89x under load.
-  // 0.1 keeps the CPU for the robot's other loops (vision) for a 0.1 mm
-  // difference; --set sampling_ratio=0.3 reproduces the other side.
+  // Fraction of (node, submap) pairs searched (Cartographer: 0.3), drawn by
+  // a seeded generator so that runs repeat.
   double sampling_ratio = 0.1;
   // Square-root information weights (residual multipliers) of the graph's
   // constraints, as Cartographer's *_weight options.
@@ -89,10 +78,7 @@ struct MapBuilderOptions {
   double loop_closure_translation_weight = 1.1e4;
   double loop_closure_rotation_weight = 1e5;
   // Between consecutive nodes: their relative local SLAM pose
-  // (Cartographer: 1e5 each). Below the loop-closure weights (1e3 was
-  // tried) a single noisy closure drags its node away from its neighbours:
-  // on intel's prefix relations under 10 s apart, 0.030 m with 1e3 and
-  // 0.020 m with 1e5.
+  // (Cartographer: 1e5 each).
   double local_pose_translation_weight = 1e5;
   double local_pose_rotation_weight = 1e5;
   // Shape the translational information of a loop closure by the

@@ -1,4 +1,4 @@
-# seekmap_sensors: sensor message types, the sensor-source interface and the
+# seekmap_sensors: sensor message types and the
 # CARMEN log line parser (pure: no files, no threads).
 add_library(seekmap_sensors STATIC
   carmen_parser.cc)

@@ -14,10 +14,13 @@ add_library(seekmap_eval_lib STATIC
   rooms_score_command.cc
   slam_command.cc)
 target_include_directories(seekmap_eval_lib PUBLIC ${PROJECT_SOURCE_DIR})
+# The runtime and the conversions, never the servers: the load command is a
+# gRPC client (seekmap_proto_grpc), tests/layers_test.sh checks the link.
 target_link_libraries(seekmap_eval_lib
-  PUBLIC seekmap_common seekmap_proto gRPC::grpc++ Eigen3::Eigen absl::status absl::statusor
-  PRIVATE seekmap_daemon seekmap_mapping seekmap_replay absl::strings absl::str_format Threads::Threads
-          seekmap_flags)
+  PUBLIC seekmap_common seekmap_proto seekmap_proto_grpc gRPC::grpc++ Eigen3::Eigen absl::status
+         absl::statusor
+  PRIVATE seekmap_runtime seekmap_convert seekmap_mapping seekmap_replay absl::strings
+          absl::str_format Threads::Threads seekmap_flags)
 target_link_libraries(seekmap_eval_lib PRIVATE seekmap_rooms seekmap_vision seekmap_eval_baselines
                                                seekmap::opencv_imgcodecs)
 target_link_libraries(seekmap_eval_lib PUBLIC seekmap_navgraph seekmap::opencv_core PRIVATE seekmap_sim)

@@ -13,11 +13,12 @@
 
 #include "absl/strings/str_format.h"
 #include "core/mapping/localizer.h"
-#include "daemon/mapping.h"
-#include "daemon/message_queue.h"
-#include "daemon/sensor_intake.h"
-#include "daemon/serial_worker.h"
-#include "drivers/replay/carmen_replay_source.h"
+#include "daemon/convert/mapping_state.h"
+#include "daemon/runtime/mapper.h"
+#include "daemon/runtime/sensor_intake.h"
+#include "daemon/runtime/sensor_queue.h"
+#include "daemon/runtime/serial_worker.h"
+#include "drivers/replay/replay_devices.h"
 #include "tools/eval/peak_rss.h"
 
 namespace seekmap::eval {
@@ -125,7 +126,8 @@ int RunLocalize(int argc, char** argv) {
   }
   std::stringstream blob;
   blob << state_in.rdbuf();
-  auto state = daemon::ParseMappingState(daemon::kMappingFormatVersion, blob.str());
+  auto state = convert::ParseMappingState(convert::kMappingFormatVersion, blob.str(),
+                                          navgraph::NavGraphOptions());
   if (!state.ok()) {
     std::cerr << "seekmap-eval localize: " << state_path << ": " << state.status().message()
               << "\n";
@@ -140,22 +142,28 @@ int RunLocalize(int argc, char** argv) {
   replay_options.path = log_path;
   replay_options.speed = 0.0;
   replay_options.skip_malformed = skip_malformed;
-  auto source = drivers::CarmenReplaySource::Open(replay_options);
-  if (!source.ok()) {
-    std::cerr << "seekmap-eval localize: " << source.status().message() << "\n";
-    return 1;
+  drivers::DeviceSet devices = drivers::CreateReplayDevices(replay_options);
+  for (drivers::DeviceInterface* d : devices.Devices()) {
+    absl::Status s = d->Configure();
+    if (s.ok()) s = d->Activate(std::chrono::steady_clock::now());
+    if (!s.ok()) {
+      std::cerr << "seekmap-eval localize: " << s.message() << "\n";
+      return 1;
+    }
   }
-  drivers::CarmenReplaySource* replay = source->get();
+  drivers::SensorStreamInterface* replay = devices.laser->stream();
 
   // The daemon's path: intake -> queue -> mapping loop (here in
   // localisation mode), relocalisation on a serial worker.
-  auto worker = std::make_unique<daemon::SerialWorker>("global_slam");
-  daemon::SerialWorker* w = worker.get();
-  daemon::MessageQueue intake_queue(4096);
-  daemon::MessageQueue loop_queue(16);
-  daemon::SensorIntake intake(std::move(*source), &intake_queue);
+  auto worker = std::make_unique<runtime::SerialWorker>("global_slam");
+  runtime::SerialWorker* w = worker.get();
+  runtime::SensorQueue intake_queue(4096);
+  runtime::SensorQueue loop_queue(16);
+  runtime::SensorIntake intake(devices.Streams(), &intake_queue);
   const auto t_create = std::chrono::steady_clock::now();
-  daemon::Mapping mapping_loop(&loop_queue, {}, nullptr, nullptr,
+  runtime::MapperOptions mapper_options;
+  mapper_options.slam_enabled = false;
+  runtime::Mapper mapping_loop(mapper_options, &loop_queue, {}, nullptr,
                                [w](std::function<void()> task) { w->Schedule(std::move(task)); });
   auto localizer = mapping::Localizer::Create(
       options, state->slam_map, [w](std::function<void()> task) { w->Schedule(std::move(task)); });
@@ -167,15 +175,9 @@ int RunLocalize(int argc, char** argv) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_create).count();
   std::shared_ptr<mapping::Localizer> loc = std::move(*localizer);
   state->localizer = loc;
-  auto install =
-      mapping_loop.commands().Post<bool>([&state](daemon::MappingState& s) -> absl::StatusOr<bool> {
-        s = std::move(*state);
-        return true;
-      });
-  mapping_loop.Cycle();
-  if (!install.get().ok()) return 1;
+  mapping_loop.Swap({*std::move(state), nullptr});  // this thread is the loop's
   struct StopWorker {
-    std::unique_ptr<daemon::SerialWorker>* worker;
+    std::unique_ptr<runtime::SerialWorker>* worker;
     ~StopWorker() { worker->reset(); }
   } stop_worker{&worker};
 
@@ -197,7 +199,7 @@ int RunLocalize(int argc, char** argv) {
   while (true) {
     intake.Cycle();
     intake_queue.PopUpTo(4096, &batch);
-    const bool skipping = replay->Progress().fraction < from;
+    const bool skipping = replay->status().fraction < from;
     for (auto& message : batch) {
       if (skipping) continue;
       const auto* scan = std::get_if<sensors::LaserScan>(&message);
@@ -208,7 +210,7 @@ int RunLocalize(int argc, char** argv) {
       if (scan == nullptr) continue;
       ++scans;
       if (first_log_time < 0) first_log_time = scan->timestamp_s;
-      const auto snap = mapping_loop.Get();
+      const auto snap = mapping_loop.status();
       if (trace) {
         trace << scan->timestamp_text
               << absl::StrFormat(" %d %.3f %.4f %.4f %.4f\n", snap->localized ? 1 : 0,
@@ -245,7 +247,7 @@ int RunLocalize(int argc, char** argv) {
       }
     }
     batch.clear();
-    const auto progress = replay->Progress();
+    const auto progress = replay->status();
     const auto now = std::chrono::steady_clock::now();
     if (now - last_progress > std::chrono::seconds(2)) {
       const auto stats = loc->Stats();
@@ -256,11 +258,11 @@ int RunLocalize(int argc, char** argv) {
           stats.relocalizations, stats.relocalization_searches, check_ok, checks);
       last_progress = now;
     }
-    if (progress.state == sensors::SourceState::kFailed) {
+    if (progress.state == drivers::StreamState::kFailed) {
       std::cerr << "seekmap-eval localize: " << progress.error << "\n";
       return 1;
     }
-    if (progress.state == sensors::SourceState::kFinished && intake_queue.FreeSpace() == 4096) {
+    if (progress.state == drivers::StreamState::kFinished && intake_queue.FreeSpace() == 4096) {
       break;
     }
   }
@@ -268,8 +270,8 @@ int RunLocalize(int argc, char** argv) {
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const auto stats = loc->Stats();
-  const auto progress = replay->Progress();
-  const double log_s = (1.0 - from) * progress.log_duration_s;
+  const auto progress = replay->status();
+  const double log_s = (1.0 - from) * progress.duration_s;
   std::cout << absl::StrFormat("map: %zu nodes, grid %d x %d cells, built in %.2f s\n",
                                loc->map()->nodes.size(), loc->occupancy_grid().width,
                                loc->occupancy_grid().height, create_s);

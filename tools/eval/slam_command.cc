@@ -12,11 +12,12 @@
 #include "absl/strings/str_format.h"
 #include "core/mapping/map_builder.h"
 #include "core/mapping/map_server.h"
-#include "daemon/mapping.h"
-#include "daemon/message_queue.h"
-#include "daemon/sensor_intake.h"
-#include "daemon/serial_worker.h"
-#include "drivers/replay/carmen_replay_source.h"
+#include "daemon/convert/mapping_state.h"
+#include "daemon/runtime/mapper.h"
+#include "daemon/runtime/sensor_intake.h"
+#include "daemon/runtime/sensor_queue.h"
+#include "daemon/runtime/serial_worker.h"
+#include "drivers/replay/replay_devices.h"
 #include "tools/eval/peak_rss.h"
 
 namespace seekmap::eval {
@@ -184,18 +185,22 @@ int RunSlam(int argc, char** argv) {
   replay_options.path = log_path;
   replay_options.speed = 0.0;
   replay_options.skip_malformed = skip_malformed;
-  auto source = drivers::CarmenReplaySource::Open(replay_options);
-  if (!source.ok()) {
-    std::cerr << "seekmap-eval slam: " << source.status().message() << "\n";
-    return 1;
+  drivers::DeviceSet devices = drivers::CreateReplayDevices(replay_options);
+  for (drivers::DeviceInterface* d : devices.Devices()) {
+    absl::Status s = d->Configure();
+    if (s.ok()) s = d->Activate(std::chrono::steady_clock::now());
+    if (!s.ok()) {
+      std::cerr << "seekmap-eval slam: " << s.message() << "\n";
+      return 1;
+    }
   }
-  drivers::CarmenReplaySource* replay = source->get();
+  drivers::SensorStreamInterface* replay = devices.laser->stream();
 
   // The daemon's own mapping path: sensor intake -> queue -> mapping loop
   // (MapBuilder) with global SLAM on a serial worker; here the two loops'
   // cycles run back to back instead of on their periods.
-  auto worker = std::make_unique<daemon::SerialWorker>("global_slam");
-  daemon::SerialWorker* w = worker.get();
+  auto worker = std::make_unique<runtime::SerialWorker>("global_slam");
+  runtime::SerialWorker* w = worker.get();
   auto builder = mapping::MapBuilder::Create(
       options, [w](std::function<void()> task) { w->Schedule(std::move(task)); });
   if (!builder.ok()) {
@@ -203,26 +208,29 @@ int RunSlam(int argc, char** argv) {
     return 1;
   }
   mapping::MapBuilder* map_builder = builder->get();
-  daemon::MessageQueue queue(4096);
-  daemon::SensorIntake intake(std::move(*source), &queue);
-  daemon::Mapping mapping_loop(&queue, {}, std::move(*builder));
+  runtime::SensorQueue queue(4096);
+  runtime::SensorIntake intake(devices.Streams(), &queue);
+  runtime::MapperOptions mapper_options;
+  mapper_options.mapping = options;
+  runtime::Mapper mapping_loop(mapper_options, &queue,
+                               {runtime::MappingState{}, std::move(*builder)});
   // Stops the worker before mapping_loop (and its MapBuilder) goes away.
   struct StopWorker {
-    std::unique_ptr<daemon::SerialWorker>* worker;
+    std::unique_ptr<runtime::SerialWorker>* worker;
     ~StopWorker() { worker->reset(); }
   } stop_worker{&worker};
 
   const auto start = std::chrono::steady_clock::now();
   auto last_progress = start;
   while (true) {
-    if (until < 1.0 && replay->Progress().fraction >= until) {
+    if (until < 1.0 && replay->status().fraction >= until) {
       // Stop reading; integrate what is queued.
       while (queue.FreeSpace() != 4096) mapping_loop.Cycle();
       break;
     }
     intake.Cycle();
     mapping_loop.Cycle();
-    const auto progress = replay->Progress();
+    const auto progress = replay->status();
     const auto now = std::chrono::steady_clock::now();
     if (now - last_progress > std::chrono::seconds(2)) {
       const auto stats = map_builder->Stats();
@@ -234,16 +242,16 @@ int RunSlam(int argc, char** argv) {
           stats.optimization_seconds, w->Pending());
       last_progress = now;
     }
-    if (progress.state == sensors::SourceState::kFailed) {
+    if (progress.state == drivers::StreamState::kFailed) {
       std::cerr << "seekmap-eval slam: " << progress.error << "\n";
       return 1;
     }
-    if (progress.state == sensors::SourceState::kFinished && queue.FreeSpace() == 4096) break;
+    if (progress.state == drivers::StreamState::kFinished && queue.FreeSpace() == 4096) break;
   }
   map_builder->Finish();
   w->WaitIdle();
   const auto end = std::chrono::steady_clock::now();
-  const int scan_errors = static_cast<int>(mapping_loop.rejected_scans());
+  const int scan_errors = static_cast<int>(mapping_loop.status()->rejected_scans);
 
   std::ofstream out(out_path);
   if (!out) {
@@ -272,10 +280,10 @@ int RunSlam(int argc, char** argv) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
   if (!state_path.empty()) {
-    daemon::MappingState state;
+    runtime::MappingState state;
     state.slam_map = std::make_shared<mapping::FrozenMap>(map_builder->Freeze());
     state.laser_scans = static_cast<uint64_t>(map_builder->Stats().scans);
-    const std::string blob = daemon::SerializeMappingState(state);
+    const std::string blob = convert::SerializeMappingState(state);
     std::ofstream state_out(state_path, std::ios::binary);
     state_out << blob;
     state_out.close();
@@ -285,24 +293,23 @@ int RunSlam(int argc, char** argv) {
     }
     std::cout << absl::StrFormat("state: %s, %zu nodes, %.1f MiB (format %u)\n", state_path,
                                  state.slam_map->nodes.size(), blob.size() / 1048576.0,
-                                 daemon::kMappingFormatVersion);
+                                 convert::kMappingFormatVersion);
   }
   const auto stats = map_builder->Stats();
-  const auto progress = replay->Progress();
+  const auto progress = replay->status();
   const double wall = std::chrono::duration<double>(end - start).count();
   std::cout << absl::StrFormat(
       "slam: %d scans (%d rejected), %d nodes, %d submaps, %d loop-closure searches, %d loop "
       "closures, %d optimisations (%.1f s), skipped lines %d, peak RSS %.0f MiB\n",
       stats.scans, scan_errors, stats.nodes, stats.submaps, stats.loop_closure_searches,
       stats.loop_closures, stats.optimizations, stats.optimization_seconds,
-      static_cast<int>(progress.skipped_lines), PeakRssMiB());
+      static_cast<int>(progress.skipped), PeakRssMiB());
   std::cout << absl::StrFormat(
       "memory: finished submap grids %.1f MiB, B&B precomputation cache %.1f MiB (%d builds)\n",
       stats.finished_submap_bytes / 1048576.0, stats.matcher_cache_bytes / 1048576.0,
       stats.matcher_builds);
   std::cout << absl::StrFormat("wall time %.1f s, log %.1f s, real-time factor %.1fx\n", wall,
-                               progress.log_duration_s,
-                               wall > 0 ? progress.log_duration_s / wall : 0.0);
+                               progress.duration_s, wall > 0 ? progress.duration_s / wall : 0.0);
   return 0;
 }
 

@@ -1,0 +1,122 @@
+#include "daemon/runtime/runtime.h"
+
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "daemon/runtime/log.h"
+
+namespace seekmap::runtime {
+
+using std::chrono::milliseconds;
+
+Runtime::Runtime(const RuntimeOptions& options) : options_(options) {}
+
+Runtime::~Runtime() { Stop(); }
+
+absl::StatusOr<std::unique_ptr<Runtime>> Runtime::Create(
+    const RuntimeOptions& options, drivers::DeviceSet devices,
+    std::vector<std::unique_ptr<TaskInterface>> tasks, MappingState initial) {
+  std::unique_ptr<Runtime> r(new Runtime(options));
+  r->devices_ = std::move(devices);
+  for (drivers::DeviceInterface* device : r->devices_.Devices()) {
+    if (absl::Status s = device->Configure(); !s.ok()) {
+      return absl::Status(s.code(), absl::StrCat(r->devices_.kind, " ", device->Health().name, ": ",
+                                                 std::string(s.message())));
+    }
+  }
+  r->intake_ = std::make_unique<SensorIntake>(r->devices_.Streams(), &r->queue_);
+  r->slam_worker_ = std::make_unique<SerialWorker>("global_slam");
+  r->products_worker_ = std::make_unique<SerialWorker>("map_products");
+  SerialWorker* global = r->slam_worker_.get();
+  SerialWorker* products = r->products_worker_.get();
+  const Mapper::Schedule global_schedule = [global](std::function<void()> task) {
+    global->Schedule(std::move(task));
+  };
+  MapSession session{std::move(initial), nullptr};
+  if (options.mapper.slam_enabled && !session.state.slam_map) {
+    auto builder = mapping::MapBuilder::Create(options.mapper.mapping, global_schedule);
+    if (!builder.ok()) return builder.status();
+    session.builder = std::move(*builder);
+  }
+  r->mapper_ = std::make_unique<Mapper>(
+      options.mapper, &r->queue_, std::move(session),
+      [products](std::function<void()> task) { products->Schedule(std::move(task)); },
+      global_schedule);
+  if (!tasks.empty()) r->tasks_ = std::make_unique<TaskRunner>(std::move(tasks));
+
+  SensorIntake* intake = r->intake_.get();
+  Mapper* mapper = r->mapper_.get();
+  r->loops_.push_back(std::make_unique<PeriodicLoop>("sensor_intake", options.sensor_intake_period,
+                                                     [intake] { intake->Cycle(); }));
+  r->loops_.push_back(std::make_unique<PeriodicLoop>("mapping", options.mapping_period,
+                                                     [mapper] { mapper->Cycle(); }));
+  if (r->tasks_) {
+    TaskRunner* runner = r->tasks_.get();
+    r->loops_.push_back(std::make_unique<PeriodicLoop>("tasks", options.tasks_period, [runner] {
+      runner->Cycle(std::chrono::steady_clock::now());
+    }));
+  }
+  return r;
+}
+
+absl::Status Runtime::Start() {
+  const auto now = std::chrono::steady_clock::now();
+  for (drivers::DeviceInterface* device : devices_.Devices()) {
+    if (absl::Status s = device->Activate(now); !s.ok()) {
+      return absl::Status(s.code(), absl::StrCat(devices_.kind, " ", device->Health().name, ": ",
+                                                 std::string(s.message())));
+    }
+  }
+  for (auto& loop : loops_) {
+    std::string rt_error;
+    loop->Start(options_.realtime_priority, &rt_error);
+    if (!rt_error.empty()) {
+      LogWarning(
+          absl::StrCat("loop ", loop->name(), ": ", rt_error, "; running at normal priority"));
+    }
+  }
+  started_ = true;
+  return absl::OkStatus();
+}
+
+bool Runtime::Stop() {
+  if (stopped_) return clean_stop_;
+  stopped_ = true;
+  // Commands nobody will run any more fail instead of hanging.
+  if (mapper_) mapper_->commands().Close();
+  for (auto it = loops_.rbegin(); it != loops_.rend(); ++it) {
+    if (!(*it)->Stop(milliseconds(1000))) {
+      LogError(absl::StrCat("loop ", (*it)->name(),
+                            " did not stop within 1 s (stuck in its cycle); abandoning it"));
+      clean_stop_ = false;
+    }
+  }
+  if (!clean_stop_) return false;  // a stuck loop may still use the devices
+  if (devices_.base) (void)devices_.base->Stop();
+  for (drivers::DeviceInterface* device : devices_.Devices()) device->Shutdown();
+  return true;
+}
+
+std::vector<LoopStats> Runtime::LoopStatsNow() const {
+  const auto now = std::chrono::steady_clock::now();
+  std::vector<LoopStats> out;
+  out.reserve(loops_.size());
+  for (const auto& loop : loops_) out.push_back(loop->Stats(now, options_.stall_timeout));
+  return out;
+}
+
+std::vector<std::string> Runtime::UnhealthyLoops() const {
+  std::vector<std::string> out;
+  for (const auto& s : LoopStatsNow()) {
+    if (!s.healthy) out.push_back(s.name);
+  }
+  return out;
+}
+
+std::vector<drivers::DeviceHealth> Runtime::DevicesHealth() const {
+  std::vector<drivers::DeviceHealth> out;
+  for (drivers::DeviceInterface* device : devices_.Devices()) out.push_back(device->Health());
+  return out;
+}
+
+}  // namespace seekmap::runtime

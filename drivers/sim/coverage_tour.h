@@ -1,0 +1,56 @@
+#ifndef SEEKMAP_DRIVERS_SIM_COVERAGE_TOUR_H_
+#define SEEKMAP_DRIVERS_SIM_COVERAGE_TOUR_H_
+
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "drivers/interfaces/mobile_base.h"
+#include "drivers/sim/explorer.h"
+#include "drivers/sim/simulator.h"
+
+namespace seekmap::drivers::sim {
+
+// The simulator's driver: tours the simulated world with the coverage
+// explorer (sim::Explorer), steering the robot through its base's
+// MobileBaseInterface as any client would. It plans on the world and follows
+// the true pose (Simulator's truth), which only the simulator's stand-in for
+// whoever steers the robot may do; the system under test sees only odometry
+// and scans. When the tour is done it stops the base and ends the scenario
+// (the simulation's status turns finished).
+//
+// Thread-safety: Cycle from one thread (the runtime's task loop, or a
+// test's); the Simulator synchronises with its intake thread.
+class CoverageTour {
+ public:
+  // `simulator` and `base` must outlive the tour; `base` is the simulator's.
+  // explorer.robot_radius_m is overridden with the simulated robot's radius.
+  CoverageTour(std::shared_ptr<Simulator> simulator, MobileBaseInterface* base,
+               ExplorerOptions explorer);
+
+  // One control step at `now`: credits the scans emitted since the last
+  // step, then commands the base. Does nothing before the simulator is
+  // configured and once finished.
+  void Cycle(SteadyTime now);
+
+  bool finished() const { return finished_; }
+  // Seen / target cells, [0, 1].
+  double coverage() const { return explorer_ ? explorer_->coverage() : 0.0; }
+  // Null before the first Cycle after configuration.
+  const Explorer* explorer() const { return explorer_ ? &*explorer_ : nullptr; }
+
+ private:
+  std::shared_ptr<Simulator> simulator_;
+  MobileBaseInterface* base_;
+  ExplorerOptions options_;
+  std::optional<Explorer> explorer_;
+  std::vector<SimObservation> observations_;
+  bool finished_ = false;
+  bool have_command_ = false;
+  double last_update_s_ = 0.0;
+  VelocityCommand last_command_;
+};
+
+}  // namespace seekmap::drivers::sim
+
+#endif  // SEEKMAP_DRIVERS_SIM_COVERAGE_TOUR_H_
