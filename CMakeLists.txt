@@ -74,6 +74,8 @@ add_subdirectory(tools/eval)
 if(SEEKMAP_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
+# The link closures tests/layers_test.sh checks (after every target exists).
+include(cmake/SeekmapLayers.cmake)
 
 # Packaging: the unit, sysusers/tmpfiles snippets and the example config
 # (docs/systemd.md explains them). With CMAKE_INSTALL_PREFIX=/usr these land

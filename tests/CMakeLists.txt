@@ -6,6 +6,13 @@ add_test(NAME scripts_coverage_test
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/scripts_coverage_test.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(scripts_coverage_test PROPERTIES LABELS fast)
 
+# The layer rule (docs/architecture.md) on the sources and the link closures
+# CMake writes at configure time; and that the check catches violations.
+add_test(NAME layers_test
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/layers_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/layers)
+add_test(NAME layers_self_test COMMAND bash ${PROJECT_SOURCE_DIR}/tests/layers_test.sh --self-test)
+set_tests_properties(layers_test layers_self_test PROPERTIES LABELS fast)
+
 # The rest are integration tests (not labelled fast).
 if(SEEKMAP_FAST_TESTS_ONLY)
   return()

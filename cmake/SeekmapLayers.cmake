@@ -1,0 +1,51 @@
+# Writes the link closure (every library a target links, directly or
+# through others) of the targets tests/layers_test.sh checks, one file per
+# target under ${CMAKE_BINARY_DIR}/layers/, at configure time. Include it
+# after every target is defined.
+function(seekmap_link_closure target out)
+  set(seen "")
+  set(queue ${target})
+  while(queue)
+    list(POP_FRONT queue current)
+    if(current IN_LIST seen)
+      continue()
+    endif()
+    list(APPEND seen ${current})
+    if(NOT TARGET ${current})
+      continue()
+    endif()
+    get_target_property(imported ${current} IMPORTED)
+    set(deps "")
+    if(NOT imported)
+      get_target_property(direct ${current} LINK_LIBRARIES)
+      if(direct)
+        list(APPEND deps ${direct})
+      endif()
+    endif()
+    get_target_property(interface ${current} INTERFACE_LINK_LIBRARIES)
+    if(interface)
+      list(APPEND deps ${interface})
+    endif()
+    foreach(dep ${deps})
+      # $<LINK_ONLY:x> and other generator expressions: the name inside.
+      string(REGEX REPLACE "^\\$<LINK_ONLY:(.*)>$" "\\1" dep "${dep}")
+      if(dep MATCHES "^\\$<" OR dep MATCHES "^-")
+        continue()
+      endif()
+      list(APPEND queue ${dep})
+    endforeach()
+  endwhile()
+  list(REMOVE_ITEM seen ${target})
+  set(${out} "${seen}" PARENT_SCOPE)
+endfunction()
+
+set(SEEKMAP_LAYER_TARGETS
+  seekmap-eval seekmap_runtime seekmap_common seekmap_sensors seekmap_slam seekmap_pose_graph
+  seekmap_mapping seekmap_navgraph seekmap_rooms seekmap_vision seekmap_device_interfaces
+  seekmap_replay seekmap_sim)
+foreach(target ${SEEKMAP_LAYER_TARGETS})
+  if(TARGET ${target})
+    seekmap_link_closure(${target} closure)
+    file(WRITE ${CMAKE_BINARY_DIR}/layers/${target}.txt "${closure}")
+  endif()
+endforeach()
