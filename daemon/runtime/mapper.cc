@@ -11,9 +11,10 @@
 namespace seekmap::runtime {
 namespace {
 
-// Messages integrated per cycle at most: bounds the cycle's work when a
-// replay runs far ahead of real time.
+// Messages integrated per cycle at most, and per look at the clock: bound
+// the cycle's work when a replay runs far ahead of real time.
 constexpr size_t kMaxMessagesPerCycle = 2000;
+constexpr size_t kMessagesPerBatch = 16;
 
 }  // namespace
 
@@ -43,7 +44,7 @@ Mapper::Mapper(const MapperOptions& options, SensorQueue* in, MapSession initial
   }
   Adopt();
   PublishStatus();
-  batch_.reserve(kMaxMessagesPerCycle);
+  batch_.reserve(kMessagesPerBatch);
 }
 
 Mapper::~Mapper() = default;
@@ -163,9 +164,15 @@ void Mapper::Integrate(const sensors::SensorMessage& message) {
 }
 
 void Mapper::Cycle() {
-  in_->PopUpTo(kMaxMessagesPerCycle, &batch_);
-  for (const auto& m : batch_) Integrate(m);
-  batch_.clear();
+  const auto start = std::chrono::steady_clock::now();
+  for (size_t integrated = 0; integrated < kMaxMessagesPerCycle;) {
+    in_->PopUpTo(std::min(kMessagesPerBatch, kMaxMessagesPerCycle - integrated), &batch_);
+    if (batch_.empty()) break;
+    for (const auto& m : batch_) Integrate(m);
+    integrated += batch_.size();
+    batch_.clear();
+    if (std::chrono::steady_clock::now() - start >= options_.cycle_budget) break;
+  }
   commands_.Drain(*this, 4);
   MaybeScheduleProducts(std::chrono::steady_clock::now());
   PublishStatus();

@@ -120,6 +120,12 @@ struct MapperOptions {
   std::chrono::milliseconds products_period{2000};
   // Occupancy grid resolution of the products, metres.
   double grid_resolution_m = 0.05;
+  // A cycle integrates queued messages until this much time has passed (and
+  // at most 2000 of them): the rest wait in the queue, which pushes back on
+  // the source (a replay at speed 0 waits). Keeps every cycle within the
+  // loop's period however fast the source runs. The runtime sets half the
+  // mapping period.
+  std::chrono::microseconds cycle_budget{std::chrono::milliseconds(25)};
 };
 
 // The mapping loop's owner: consumes sensor messages, runs the session's

@@ -32,6 +32,8 @@ absl::StatusOr<std::unique_ptr<Runtime>> Runtime::Create(
   const Mapper::Schedule global_schedule = [global](std::function<void()> task) {
     global->Schedule(std::move(task));
   };
+  MapperOptions mapper_options = options.mapper;
+  mapper_options.cycle_budget = options.mapping_period / 2;
   MapSession session{std::move(initial), nullptr};
   if (options.mapper.slam_enabled && !session.state.slam_map) {
     auto builder = mapping::MapBuilder::Create(options.mapper.mapping, global_schedule);
@@ -39,7 +41,7 @@ absl::StatusOr<std::unique_ptr<Runtime>> Runtime::Create(
     session.builder = std::move(*builder);
   }
   r->mapper_ = std::make_unique<Mapper>(
-      options.mapper, &r->queue_, std::move(session),
+      mapper_options, &r->queue_, std::move(session),
       [products](std::function<void()> task) { products->Schedule(std::move(task)); },
       global_schedule);
   if (!tasks.empty()) r->tasks_ = std::make_unique<TaskRunner>(std::move(tasks));

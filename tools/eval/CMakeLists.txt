@@ -12,7 +12,8 @@ add_library(seekmap_eval_lib STATIC
   relations_metric.cc
   rooms_command.cc
   rooms_score_command.cc
-  slam_command.cc)
+  slam_command.cc
+  spawned_daemon.cc)
 target_include_directories(seekmap_eval_lib PUBLIC ${PROJECT_SOURCE_DIR})
 # The runtime and the conversions, never the servers: the load command is a
 # gRPC client (seekmap_proto_grpc), tests/layers_test.sh checks the link.

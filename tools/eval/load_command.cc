@@ -44,9 +44,9 @@
 #include "seekmap/v1/object_service.grpc.pb.h"
 #include "seekmap/v1/robot_service.grpc.pb.h"
 #include "seekmap/v1/room_service.grpc.pb.h"
+#include "tools/eval/json_writer.h"
 #include "tools/eval/latency_stats.h"
-
-extern char** environ;  // NOLINT(readability-redundant-declaration): POSIX, for execve.
+#include "tools/eval/spawned_daemon.h"
 
 namespace seekmap::eval {
 namespace {
@@ -65,27 +65,41 @@ constexpr double kMaxSeconds = 600;
 constexpr std::chrono::seconds kCallDeadline{5};
 // Room ids 1..kSeedRooms get a label before the run when they have none.
 constexpr uint64_t kSeedRooms = 20;
-constexpr std::chrono::seconds kDaemonStartTimeout{15};
-constexpr std::chrono::seconds kDaemonStopTimeout{5};
-constexpr char kListeningPrefix[] = "seekmapd: listening grpc=";
+constexpr int kDaemonStopTimeoutS = 5;
 
-// The RPCs the load can call: read-only ones, so a run changes nothing.
-enum class Rpc { kGetStatus, kListRooms, kListMaps, kListObjects };
+// The RPCs the load can call. SaveMap writes (the active map's state, over
+// and over): only against a daemon this tool spawned.
+enum class Rpc {
+  kGetStatus,
+  kListRooms,
+  kListMaps,
+  kListObjects,
+  kGetMap,
+  kGetTrajectory,
+  kSaveMap
+};
 
 struct RpcName {
   Rpc rpc;
   const char* name;
+  bool writes;
 };
 
-constexpr std::array<RpcName, 4> kRpcNames = {{
-    {Rpc::kGetStatus, "GetStatus"},
-    {Rpc::kListRooms, "ListRooms"},
-    {Rpc::kListMaps, "ListMaps"},
-    {Rpc::kListObjects, "ListObjects"},
+constexpr std::array<RpcName, 7> kRpcNames = {{
+    {Rpc::kGetStatus, "GetStatus", false},
+    {Rpc::kListRooms, "ListRooms", false},
+    {Rpc::kListMaps, "ListMaps", false},
+    {Rpc::kListObjects, "ListObjects", false},
+    {Rpc::kGetMap, "GetMap", false},
+    {Rpc::kGetTrajectory, "GetTrajectory", false},
+    {Rpc::kSaveMap, "SaveMap", true},
 }};
 
-// errno as text (std::strerror is not thread-safe).
-std::string ErrnoText() { return std::error_code(errno, std::generic_category()).message(); }
+std::string AllRpcNames() {
+  std::string names;
+  for (const RpcName& r : kRpcNames) absl::StrAppend(&names, names.empty() ? "" : ", ", r.name);
+  return names;
+}
 
 const char* NameOf(Rpc rpc) {
   for (const RpcName& r : kRpcNames) {
@@ -136,6 +150,11 @@ struct LoadOptions {
   std::string server = kDefaultServer;
   bool server_given = false;
   bool spawn_daemon = false;
+  // With --spawn-daemon: the seekmapd binaries to load one after another
+  // (empty: the one next to this executable).
+  std::vector<std::string> daemon_bins;
+  // Seconds between the daemon's start and the run.
+  double warmup_s = 0;
   std::string replay_file;
   // As given on the command line (passed on verbatim); empty = not given.
   std::string replay_speed;
@@ -164,8 +183,7 @@ std::optional<std::vector<Rpc>> ParseRpcList(const std::string& text, std::strin
     const auto* const found = std::find_if(kRpcNames.begin(), kRpcNames.end(),
                                            [&](const RpcName& r) { return item == r.name; });
     if (found == kRpcNames.end()) {
-      *error = absl::StrCat("--rpcs: unknown RPC '", item,
-                            "' (choose from GetStatus, ListRooms, ListMaps, ListObjects)");
+      *error = absl::StrCat("--rpcs: unknown RPC '", item, "' (choose from ", AllRpcNames(), ")");
       return std::nullopt;
     }
     if (!seen.insert(found->rpc).second) {
@@ -218,6 +236,19 @@ int ParseLoadArgs(int argc, char** argv, LoadOptions* options) {
     } else if (arg == "--spawn-daemon") {
       if (!no_value()) return UsageError("--spawn-daemon takes no value");
       options->spawn_daemon = true;
+    } else if (arg == "--daemon-bin") {
+      if (!need_value()) return UsageError("--daemon-bin needs a value");
+      if (value.empty()) return UsageError("--daemon-bin: empty path");
+      options->daemon_bins.push_back(value);
+      options->spawn_daemon = true;
+    } else if (arg == "--warmup") {
+      if (!need_value()) return UsageError("--warmup needs a value");
+      const auto warmup = ParseNumber<double>(value);
+      if (!warmup || !(*warmup >= 0 && *warmup <= kMaxSeconds)) {
+        return UsageError(
+            absl::StrCat("--warmup: '", value, "' is not a number in [0, ", kMaxSeconds, "]"));
+      }
+      options->warmup_s = *warmup;
     } else if (arg == "--replay") {
       if (!need_value()) return UsageError("--replay needs a value");
       if (value.empty()) return UsageError("--replay: empty file name");
@@ -271,243 +302,18 @@ int ParseLoadArgs(int argc, char** argv, LoadOptions* options) {
   if (replay_speed_given && options->replay_file.empty()) {
     return UsageError("--replay-speed needs --replay");
   }
+  for (const Rpc rpc : options->rpcs) {
+    const auto* r = std::find_if(kRpcNames.begin(), kRpcNames.end(),
+                                 [rpc](const RpcName& n) { return n.rpc == rpc; });
+    if (r->writes && !options->spawn_daemon) {
+      return UsageError(absl::StrCat("--rpcs: ", r->name,
+                                     " writes; it needs a daemon of this tool's (--spawn-daemon)"));
+    }
+  }
+  if (options->warmup_s > 0 && !options->spawn_daemon) {
+    return UsageError("--warmup needs --spawn-daemon");
+  }
   return 0;
-}
-
-// ---------------------------------------------------------------------------
-// The spawned daemon.
-
-// seekmapd as a child process: its own process group (a terminal's Ctrl-C
-// reaches only seekmap-eval, which then stops the daemon in order) and
-// PR_SET_PDEATHSIG (it gets SIGTERM should seekmap-eval die first). Its
-// stdout is read for the listening line and then drained; its stderr goes
-// to a log in the temporary state directory, shown when it fails.
-class SpawnedDaemon {
- public:
-  static absl::StatusOr<std::unique_ptr<SpawnedDaemon>> Start(const LoadOptions& options);
-  SpawnedDaemon(const SpawnedDaemon&) = delete;
-  SpawnedDaemon& operator=(const SpawnedDaemon&) = delete;
-  // Stop() unless done.
-  ~SpawnedDaemon() { Stop(); }
-
-  const std::string& grpc_address() const { return grpc_address_; }
-  pid_t pid() const { return pid_; }
-  const std::string& state_dir() const { return state_dir_; }
-
-  // SIGTERM, up to kDaemonStopTimeout for the exit, then SIGKILL; then
-  // removes the state directory. Returns how the daemon ended, for the
-  // report; on an unclean end also prints the tail of its stderr.
-  std::string Stop();
-
- private:
-  SpawnedDaemon() = default;
-  std::string StderrTail() const;
-
-  pid_t pid_ = -1;
-  bool reaped_ = false;
-  std::string state_dir_;
-  std::string stderr_path_;
-  std::string grpc_address_;
-  std::string exit_description_;
-  std::thread stdout_drainer_;
-};
-
-// The directory of this executable (/proc/self/exe).
-absl::StatusOr<std::filesystem::path> OwnDirectory() {
-  std::error_code ec;
-  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (ec) return absl::InternalError(absl::StrCat("cannot read /proc/self/exe: ", ec.message()));
-  return exe.parent_path();
-}
-
-absl::StatusOr<std::string> MakeTempDir() {
-  const char* tmpdir = std::getenv("TMPDIR");  // NOLINT(concurrency-mt-unsafe): no threads yet.
-  std::string pattern = absl::StrCat((tmpdir != nullptr && *tmpdir != '\0') ? tmpdir : "/tmp",
-                                     "/seekmap-eval-XXXXXX");
-  if (mkdtemp(pattern.data()) == nullptr) {
-    return absl::InternalError(absl::StrCat("mkdtemp ", pattern, ": ", ErrnoText()));
-  }
-  return pattern;
-}
-
-std::vector<char*> CStrings(std::vector<std::string>& strings) {
-  std::vector<char*> out;
-  out.reserve(strings.size() + 1);
-  for (std::string& s : strings) out.push_back(s.data());
-  out.push_back(nullptr);
-  return out;
-}
-
-absl::StatusOr<std::unique_ptr<SpawnedDaemon>> SpawnedDaemon::Start(const LoadOptions& options) {
-  auto dir = OwnDirectory();
-  if (!dir.ok()) return dir.status();
-  const std::string binary = (*dir / "seekmapd").string();
-  if (access(binary.c_str(), X_OK) != 0) {
-    return absl::NotFoundError(absl::StrCat(binary, ": not found or not executable (", ErrnoText(),
-                                            "); build the seekmapd target"));
-  }
-  auto temp = MakeTempDir();
-  if (!temp.ok()) return temp.status();
-
-  std::unique_ptr<SpawnedDaemon> d(new SpawnedDaemon());
-  d->state_dir_ = *temp;
-  d->stderr_path_ = d->state_dir_ + "/seekmapd.stderr.log";
-
-  std::vector<std::string> args = {binary,        "--state-dir",   d->state_dir_, "--listen",
-                                   "127.0.0.1:0", "--rest-listen", "127.0.0.1:0"};
-  if (!options.replay_file.empty()) {
-    args.insert(args.end(), {"--replay", options.replay_file});
-    if (!options.replay_speed.empty()) {
-      args.insert(args.end(), {"--replay-speed", options.replay_speed});
-    }
-  }
-  // Our environment minus systemd's notification variables: the child must
-  // not report readiness on behalf of whatever runs seekmap-eval.
-  std::vector<std::string> env;
-  for (char** e = environ; *e != nullptr; ++e) {
-    const std::string_view entry(*e);
-    if (entry.starts_with("NOTIFY_SOCKET=") || entry.starts_with("WATCHDOG_PID=") ||
-        entry.starts_with("WATCHDOG_USEC=")) {
-      continue;
-    }
-    env.emplace_back(entry);
-  }
-  auto argv = CStrings(args);
-  auto envp = CStrings(env);
-
-  std::array<int, 2> out = {-1, -1};
-  if (pipe2(out.data(), O_CLOEXEC) != 0) {
-    return absl::InternalError(absl::StrCat("pipe: ", ErrnoText()));
-  }
-  const int err_fd = open(d->stderr_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  const int null_fd = open("/dev/null", O_RDONLY | O_CLOEXEC);
-  const pid_t parent = getpid();
-  const pid_t pid = fork();
-  if (pid < 0) {
-    close(out[0]);
-    close(out[1]);
-    if (err_fd >= 0) close(err_fd);
-    if (null_fd >= 0) close(null_fd);
-    return absl::InternalError(absl::StrCat("fork: ", ErrnoText()));
-  }
-  if (pid == 0) {
-    // Child: async-signal-safe calls only until execve.
-    setpgid(0, 0);
-    prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (getppid() != parent) _exit(127);  // The parent died before prctl.
-    if (null_fd >= 0) dup2(null_fd, STDIN_FILENO);
-    dup2(out[1], STDOUT_FILENO);
-    if (err_fd >= 0) dup2(err_fd, STDERR_FILENO);
-    execve(argv[0], argv.data(), envp.data());
-    _exit(127);
-  }
-  close(out[1]);
-  if (err_fd >= 0) close(err_fd);
-  if (null_fd >= 0) close(null_fd);
-  d->pid_ = pid;
-
-  // Read stdout up to the end of the listening line.
-  std::string buffer;
-  const auto deadline = Clock::now() + kDaemonStartTimeout;
-  while (true) {
-    const size_t pos = buffer.find(kListeningPrefix);
-    if (pos != std::string::npos && buffer.find('\n', pos) != std::string::npos) {
-      // "seekmapd: listening grpc=ADDR rest=ADDR"
-      const size_t begin = pos + std::strlen(kListeningPrefix);
-      const size_t end = buffer.find_first_of(" \n", begin);
-      d->grpc_address_ = buffer.substr(begin, end - begin);
-      break;
-    }
-    const auto left =
-        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
-    if (left.count() <= 0 || StopRequested()) {
-      close(out[0]);
-      const std::string why = StopRequested() ? "interrupted" : "timed out";
-      d->Stop();
-      return absl::DeadlineExceededError(absl::StrCat("seekmapd did not start (", why, ")"));
-    }
-    pollfd p{out[0], POLLIN, 0};
-    if (poll(&p, 1, static_cast<int>(std::min<int64_t>(left.count(), 100))) <= 0) continue;
-    std::array<char, 512> chunk{};
-    const ssize_t n = read(out[0], chunk.data(), chunk.size());
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      close(out[0]);
-      d->Stop();
-      return absl::UnavailableError(
-          absl::StrCat("seekmapd exited before serving (", d->exit_description_, ")"));
-    }
-    buffer.append(chunk.data(), static_cast<size_t>(n));
-  }
-  // Keep draining stdout so the daemon never blocks on a full pipe; ends at
-  // EOF, i.e. when the daemon has exited.
-  d->stdout_drainer_ = std::thread([fd = out[0]] {
-    std::array<char, 256> sink{};
-    while (true) {
-      const ssize_t n = read(fd, sink.data(), sink.size());
-      if (n > 0 || (n < 0 && errno == EINTR)) continue;
-      break;
-    }
-    close(fd);
-  });
-  return d;
-}
-
-std::string SpawnedDaemon::StderrTail() const {
-  std::ifstream in(stderr_path_);
-  std::vector<std::string> lines;
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  constexpr size_t kTail = 20;
-  std::string tail;
-  for (size_t i = lines.size() > kTail ? lines.size() - kTail : 0; i < lines.size(); ++i) {
-    absl::StrAppend(&tail, "  | ", lines[i], "\n");
-  }
-  return tail;
-}
-
-std::string SpawnedDaemon::Stop() {
-  if (pid_ > 0 && !reaped_) {
-    int status = 0;
-    bool exited = waitpid(pid_, &status, WNOHANG) == pid_;
-    bool killed = false;
-    if (!exited) {
-      kill(pid_, SIGTERM);
-      const auto deadline = Clock::now() + kDaemonStopTimeout;
-      while (!exited && Clock::now() < deadline) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
-        exited = waitpid(pid_, &status, WNOHANG) == pid_;
-      }
-      if (!exited) {
-        kill(pid_, SIGKILL);
-        waitpid(pid_, &status, 0);
-        killed = true;
-      }
-    }
-    reaped_ = true;
-    bool clean = false;
-    if (killed) {
-      exit_description_ =
-          absl::StrCat("did not stop within ", kDaemonStopTimeout.count(), " s of SIGTERM; killed");
-    } else if (WIFEXITED(status)) {
-      clean = WEXITSTATUS(status) == 0;
-      exit_description_ = absl::StrCat("exit status ", WEXITSTATUS(status));
-    } else if (WIFSIGNALED(status)) {
-      exit_description_ = absl::StrCat("killed by signal ", WTERMSIG(status));
-    }
-    if (!clean) {
-      std::cerr << "load: seekmapd (pid " << pid_ << ") " << exit_description_
-                << "; its stderr ends:\n"
-                << StderrTail();
-    }
-  }
-  if (stdout_drainer_.joinable()) stdout_drainer_.join();
-  if (!state_dir_.empty()) {
-    std::error_code ec;
-    std::filesystem::remove_all(state_dir_, ec);
-    if (ec) std::cerr << "load: cannot remove " << state_dir_ << ": " << ec.message() << "\n";
-    state_dir_.clear();
-  }
-  return exit_description_;
 }
 
 // ---------------------------------------------------------------------------
@@ -559,6 +365,18 @@ grpc::Status Call(const Stubs& stubs, Rpc rpc) {
     case Rpc::kListObjects: {
       v1::ListObjectsResponse response;
       return stubs.objects->ListObjects(&context, v1::ListObjectsRequest(), &response);
+    }
+    case Rpc::kGetMap: {
+      v1::GetMapResponse response;
+      return stubs.maps->GetMap(&context, v1::GetMapRequest(), &response);
+    }
+    case Rpc::kGetTrajectory: {
+      v1::GetTrajectoryResponse response;
+      return stubs.maps->GetTrajectory(&context, v1::GetTrajectoryRequest(), &response);
+    }
+    case Rpc::kSaveMap: {
+      v1::MapInfo response;
+      return stubs.maps->SaveMap(&context, v1::SaveMapRequest(), &response);
     }
   }
   return {grpc::StatusCode::INTERNAL, "unknown rpc"};
@@ -729,6 +547,8 @@ struct LoopResult {
 struct Report {
   std::string server;
   bool spawned = false;
+  // The binary spawned ("" = the seekmapd next to this executable).
+  std::string daemon_binary;
   std::string replay_file;
   std::string replay_speed;
   std::string daemon_version;
@@ -804,7 +624,9 @@ void PrintText(const Report& report, const std::vector<Rpc>& rpcs) {
                            ? "seekmapd (version unknown)"
                            : absl::StrCat("seekmapd ", report.daemon_version);
   if (report.spawned) {
-    absl::StrAppend(&daemon, ", spawned by seekmap-eval");
+    absl::StrAppend(
+        &daemon, ", spawned by seekmap-eval",
+        report.daemon_binary.empty() ? "" : absl::StrCat(" from ", report.daemon_binary));
     if (!report.replay_file.empty()) {
       absl::StrAppend(&daemon, ", replay ", report.replay_file, " at ",
                       report.replay_speed.empty() ? "default" : report.replay_speed, "x");
@@ -857,93 +679,6 @@ void PrintText(const Report& report, const std::vector<Rpc>& rpcs) {
         s.error().empty() ? "" : absl::StrCat("; error: ", s.error()));
   }
 }
-
-// Minimal JSON writer (2-space indentation) for the --json report.
-class JsonWriter {
- public:
-  void BeginObject() { Open('{'); }
-  void EndObject() { Close('}'); }
-  void BeginArray() { Open('['); }
-  void EndArray() { Close(']'); }
-  void Key(const std::string& key) {
-    Separate();
-    out_ += Quote(key);
-    out_ += ": ";
-    after_key_ = true;
-  }
-  void String(const std::string& value) { Raw(Quote(value)); }
-  void Uint(uint64_t value) { Raw(absl::StrCat(value)); }
-  void Int(int64_t value) { Raw(absl::StrCat(value)); }
-  void Fixed(double value, int decimals) { Raw(absl::StrFormat("%.*f", decimals, value)); }
-  void Bool(bool value) { Raw(value ? "true" : "false"); }
-  void Null() { Raw("null"); }
-  const std::string& str() const { return out_; }
-
- private:
-  static std::string Quote(const std::string& s) {
-    std::string q = "\"";
-    for (const char c : s) {
-      switch (c) {
-        case '"':
-          q += "\\\"";
-          break;
-        case '\\':
-          q += "\\\\";
-          break;
-        case '\n':
-          q += "\\n";
-          break;
-        case '\r':
-          q += "\\r";
-          break;
-        case '\t':
-          q += "\\t";
-          break;
-        default:
-          if (static_cast<unsigned char>(c) < 0x20) {
-            q += absl::StrFormat("\\u%04x", static_cast<unsigned>(c));
-          } else {
-            q += c;
-          }
-      }
-    }
-    q += '"';
-    return q;
-  }
-  // Comma and newline before an element, unless it follows its key.
-  void Separate() {
-    if (after_key_) {
-      after_key_ = false;
-      return;
-    }
-    if (counts_.empty()) return;
-    if (counts_.back()++ > 0) out_ += ',';
-    out_ += '\n';
-    out_.append(2 * counts_.size(), ' ');
-  }
-  void Raw(const std::string& text) {
-    Separate();
-    out_ += text;
-  }
-  void Open(char bracket) {
-    Separate();
-    out_ += bracket;
-    counts_.push_back(0);
-  }
-  void Close(char bracket) {
-    const bool had_elements = counts_.back() > 0;
-    counts_.pop_back();
-    if (had_elements) {
-      out_ += '\n';
-      out_.append(2 * counts_.size(), ' ');
-    }
-    out_ += bracket;
-  }
-
-  std::string out_;
-  std::vector<int> counts_;
-  bool after_key_ = false;
-};
 
 void WriteRpcJson(JsonWriter& j, const RpcResult& r) {
   j.BeginObject();
@@ -1087,6 +822,7 @@ RpcResult MakeRpcResult(std::string name, const std::vector<const RpcRecord*>& r
 std::string LoadUsage() {
   return absl::StrFormat(
       R"(usage: seekmap-eval load [--server ADDR | --spawn-daemon [--replay FILE] [--replay-speed X]]
+                         [--daemon-bin SEEKMAPD]... [--warmup S]
                          [--clients N] [--seconds S] [--rpcs RPC,...] [--no-seed] [--json]
 
 Load test of seekmapd's gRPC API. N client threads, each on its own channel
@@ -1103,13 +839,23 @@ Target (one of):
                       (SIGTERM, SIGKILL after %d s) and the directory removed
   --replay FILE       with --spawn-daemon: replay this CARMEN log (.clf)
   --replay-speed X    with --replay: speed factor 0..1000 (daemon default 1)
+  --daemon-bin PATH   spawn this seekmapd instead (implies --spawn-daemon);
+                      given more than once, the same load runs against each
+                      binary in turn (e.g. two commits' builds) and a
+                      comparison of the loops' maximum cycle time, deadline
+                      misses and each RPC's p99 follows, with the ratio of
+                      the last binary's maximum cycle to the first's
+  --warmup S          with a spawned daemon: wait S seconds after it is up
+                      before the run (a replay builds a map to load)
 
 Load:
   --clients N         client threads, 1..%d (default 8)
   --seconds S         duration in seconds, > 0 and <= %g (default 10)
-  --rpcs LIST         comma-separated read-only RPCs, called round-robin
-                      (default GetStatus,ListRooms); any of GetStatus,
-                      ListRooms, ListMaps, ListObjects
+  --rpcs LIST         comma-separated RPCs, called round-robin (default
+                      GetStatus,ListRooms); any of GetStatus, ListRooms,
+                      ListMaps, ListObjects, GetMap, GetTrajectory, and
+                      SaveMap, which writes the active map and so needs a
+                      spawned daemon
   --no-seed           do not label rooms before the run
   --json              print the report as one JSON object instead of tables
 
@@ -1129,28 +875,36 @@ Exit status: 0 the run completed without RPC errors; 1 RPC errors (report
 still printed), connection or daemon start failure, or interrupted; 2 usage
 error.
 )",
-      static_cast<int>(kCallDeadline.count()), kDefaultServer,
-      static_cast<int>(kDaemonStopTimeout.count()), kMaxClients, kMaxSeconds,
-      static_cast<int>(kSeedRooms));
+      static_cast<int>(kCallDeadline.count()), kDefaultServer, kDaemonStopTimeoutS, kMaxClients,
+      kMaxSeconds, static_cast<int>(kSeedRooms));
 }
 
-int RunLoad(int argc, char** argv) {
-  LoadOptions options;
-  if (const int rc = ParseLoadArgs(argc, argv, &options); rc != 0) return rc < 0 ? kExitOk : rc;
-  const ScopedStopSignals stop_signals;
+namespace {
 
-  // Fork before any gRPC object exists (gRPC starts threads).
+// One load run against options.server, or against `binary` spawned for it.
+// Fills `report`; returns the exit status of the run.
+int RunOnce(LoadOptions options, const std::string& binary, Report* report) {
+  // Fork before any gRPC object exists in this run (gRPC starts threads;
+  // the channels of an earlier run are gone).
   std::unique_ptr<SpawnedDaemon> daemon;
   if (options.spawn_daemon) {
-    auto started = SpawnedDaemon::Start(options);
+    std::vector<std::string> args;
+    if (!options.replay_file.empty()) {
+      args.insert(args.end(), {"--replay", options.replay_file});
+      if (!options.replay_speed.empty()) {
+        args.insert(args.end(), {"--replay-speed", options.replay_speed});
+      }
+    }
+    auto started = SpawnedDaemon::Start(binary, args, StopRequested);
     if (!started.ok()) {
       std::cerr << "seekmap-eval load: " << std::string(started.status().message()) << "\n";
       return kExitFailure;
     }
     daemon = *std::move(started);
     options.server = daemon->grpc_address();
-    std::cerr << "load: started seekmapd (pid " << daemon->pid() << ") at " << options.server
-              << ", state in " << daemon->state_dir() << "\n";
+    std::cerr << "load: started " << (binary.empty() ? "seekmapd" : binary) << " (pid "
+              << daemon->pid() << ") at " << options.server << ", state in " << daemon->state_dir()
+              << "\n";
   }
   // Stops the daemon on every return path (its destructor does too, but
   // this keeps the order: clients gone first).
@@ -1167,6 +921,14 @@ int RunLoad(int argc, char** argv) {
   }
   const Stubs control(control_channel);
   if (options.seed) SeedRoomLabels(control);
+  if (options.warmup_s > 0) {
+    std::cerr << "load: warming up for " << options.warmup_s << " s\n";
+    const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                          std::chrono::duration<double>(options.warmup_s));
+    while (Clock::now() < until && !StopRequested()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  }
 
   std::vector<ClientState> clients(static_cast<size_t>(options.clients));
   for (size_t i = 0; i < clients.size(); ++i) {
@@ -1212,28 +974,28 @@ int RunLoad(int argc, char** argv) {
   const bool interrupted = StopRequested();
   if (interrupted) std::cerr << absl::StrFormat("load: interrupted after %.3f s\n", elapsed_s);
 
-  Report report;
-  report.server = options.server;
-  report.spawned = options.spawn_daemon;
-  report.replay_file = options.replay_file;
-  report.replay_speed = options.replay_speed;
-  report.clients = options.clients;
-  report.seconds = options.seconds;
-  report.elapsed_s = elapsed_s;
-  report.interrupted = interrupted;
+  report->server = options.server;
+  report->spawned = options.spawn_daemon;
+  report->daemon_binary = binary;
+  report->replay_file = options.replay_file;
+  report->replay_speed = options.replay_speed;
+  report->clients = options.clients;
+  report->seconds = options.seconds;
+  report->elapsed_s = elapsed_s;
+  report->interrupted = interrupted;
 
   auto after = FetchStatus(control);
   if (after.ok()) {
-    report.daemon_version = after->version();
-    report.loops = LoopResults(*before, *after);
-    report.source = after->source();
-    report.laser_scans_during =
+    report->daemon_version = after->version();
+    report->loops = LoopResults(*before, *after);
+    report->source = after->source();
+    report->laser_scans_during =
         Delta(after->source().laser_scans(), before->source().laser_scans());
   } else {
-    report.daemon_version = before->version();
-    report.status_error = std::string(after.status().message());
+    report->daemon_version = before->version();
+    report->status_error = std::string(after.status().message());
   }
-  if (daemon) report.daemon_exit = daemon->Stop();
+  if (daemon) report->daemon_exit = daemon->Stop();
 
   std::vector<const RpcRecord*> all_records;
   bool any_errors = false;
@@ -1242,19 +1004,97 @@ int RunLoad(int argc, char** argv) {
     records.reserve(clients.size());
     for (const ClientState& c : clients) records.push_back(&c.records[k]);
     all_records.insert(all_records.end(), records.begin(), records.end());
-    report.rpcs.push_back(MakeRpcResult(NameOf(options.rpcs[k]), records, elapsed_s));
-    any_errors = any_errors || report.rpcs.back().errors > 0;
+    report->rpcs.push_back(MakeRpcResult(NameOf(options.rpcs[k]), records, elapsed_s));
+    any_errors = any_errors || report->rpcs.back().errors > 0;
   }
-  report.all = MakeRpcResult("all", all_records, elapsed_s);
-
-  if (options.json) {
-    PrintJson(report, options.rpcs);
-  } else {
-    PrintText(report, options.rpcs);
-  }
-  std::cout.flush();
-  if (any_errors || interrupted || !report.status_error.empty()) return kExitFailure;
+  report->all = MakeRpcResult("all", all_records, elapsed_s);
+  if (any_errors || interrupted || !report->status_error.empty()) return kExitFailure;
   return kExitOk;
+}
+
+const LoopResult* FindLoop(const Report& report, const std::string& name) {
+  for (const LoopResult& l : report.loops) {
+    if (l.name == name) return &l;
+  }
+  return nullptr;
+}
+
+// The runs of several binaries side by side: each real-time loop's maximum
+// cycle time and deadline misses, and each RPC's p99, with the ratio of the
+// last run to the first.
+void PrintComparison(const std::vector<Report>& reports) {
+  std::cout << "\ncomparison (same load, one binary after the other):\n";
+  for (size_t i = 0; i < reports.size(); ++i) {
+    std::cout << absl::StrFormat("  [%d] %s (seekmapd %s)\n", i, reports[i].daemon_binary,
+                                 reports[i].daemon_version);
+  }
+  std::cout << absl::StrFormat("%-16s", "loop");
+  for (size_t i = 0; i < reports.size(); ++i) {
+    std::cout << absl::StrFormat(" %14s %10s", absl::StrCat("[", i, "] max ms"),
+                                 absl::StrCat("[", i, "] miss"));
+  }
+  std::cout << absl::StrFormat(" %12s\n", "max ratio");
+  for (const LoopResult& first : reports.front().loops) {
+    std::cout << absl::StrFormat("%-16s", first.name);
+    const LoopResult* last = nullptr;
+    for (const Report& r : reports) {
+      const LoopResult* l = FindLoop(r, first.name);
+      last = l;
+      if (l == nullptr) {
+        std::cout << absl::StrFormat(" %14s %10s", "-", "-");
+        continue;
+      }
+      std::cout << absl::StrFormat(" %14s %10d", Ms(static_cast<int64_t>(l->max_latency_us)),
+                                   l->misses_during);
+    }
+    if (last != nullptr && first.max_latency_us > 0) {
+      std::cout << absl::StrFormat(
+          " %12.3f\n", static_cast<double>(last->max_latency_us) / first.max_latency_us);
+    } else {
+      std::cout << absl::StrFormat(" %12s\n", "-");
+    }
+  }
+  std::cout << absl::StrFormat("%-16s", "rpc p99 ms");
+  std::cout << "\n";
+  for (size_t k = 0; k < reports.front().rpcs.size(); ++k) {
+    std::cout << absl::StrFormat("%-16s", reports.front().rpcs[k].name);
+    for (const Report& r : reports) {
+      const RpcResult& rpc = r.rpcs[k];
+      std::cout << absl::StrFormat(" %14s %10d", rpc.latency ? Ms(rpc.latency->p99_us) : "-",
+                                   rpc.errors);
+    }
+    std::cout << "\n";
+  }
+  std::cout << "(max: the largest cycle since the daemon started, which was spawned for the run; "
+               "miss: deadline misses during the run; rpc columns: p99 ms and errors)\n";
+}
+
+}  // namespace
+
+int RunLoad(int argc, char** argv) {
+  LoadOptions options;
+  if (const int rc = ParseLoadArgs(argc, argv, &options); rc != 0) return rc < 0 ? kExitOk : rc;
+  const ScopedStopSignals stop_signals;
+  std::vector<std::string> binaries = options.daemon_bins;
+  if (binaries.empty()) binaries.push_back("");
+  std::vector<Report> reports;
+  int status = kExitOk;
+  for (const std::string& binary : binaries) {
+    Report report;
+    const int rc = RunOnce(options, binary, &report);
+    if (rc != kExitOk) status = rc;
+    if (report.server.empty()) return rc;  // the run did not start
+    if (options.json) {
+      PrintJson(report, options.rpcs);
+    } else {
+      PrintText(report, options.rpcs);
+    }
+    std::cout.flush();
+    reports.push_back(std::move(report));
+    if (StopRequested()) break;
+  }
+  if (reports.size() > 1 && !options.json) PrintComparison(reports);
+  return status;
 }
 
 }  // namespace seekmap::eval
