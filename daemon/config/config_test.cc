@@ -1,7 +1,11 @@
 #include "daemon/config/config.h"
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -242,6 +246,46 @@ TEST(ConfigTest, RobotSourceIsValidatedDeviceByDevice) {
       "robot.conf", {});
   ASSERT_FALSE(baud.ok());
   EXPECT_THAT(Message(baud.status()), HasSubstr("robot.conf:4: robot.laser.baud"));
+}
+
+// systemd/seekmapd.conf.example parses, and so does each block it shows
+// commented out (one at a time, uncommented).
+TEST(ConfigTest, TheExampleConfigAndItsCommentedBlocksAreValid) {
+  const char* source_dir = std::getenv("SEEKMAP_SOURCE_DIR");
+  ASSERT_NE(source_dir, nullptr);
+  std::ifstream in(std::string(source_dir) + "/systemd/seekmapd.conf.example");
+  ASSERT_TRUE(in.good());
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  auto c = ParseConfig(text, "seekmapd.conf.example", {});
+  ASSERT_TRUE(c.ok()) << c.status();
+  // A block starts at a line "# name {" and ends where its braces balance.
+  std::vector<std::string> blocks;
+  std::string block;
+  int depth = 0;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("# ", 0) != 0) continue;
+    const std::string body = line.substr(2);
+    if (depth == 0) {
+      const size_t brace = body.find(" {");
+      const bool starts = brace != std::string::npos && brace > 0 &&
+                          body.find_first_not_of("abcdefghijklmnopqrstuvwxyz_") == brace;
+      if (!starts) continue;
+    }
+    block += body + "\n";
+    for (char ch : body) depth += ch == '{' ? 1 : ch == '}' ? -1 : 0;
+    if (depth == 0) {
+      blocks.push_back(block);
+      block.clear();
+    }
+  }
+  EXPECT_GE(blocks.size(), 5u) << "replay, sim, robot, none and a mapping example";
+  for (const std::string& b : blocks) {
+    auto parsed = ParseConfig(b, "block", {});
+    EXPECT_TRUE(parsed.ok()) << b << parsed.status();
+  }
 }
 
 }  // namespace
