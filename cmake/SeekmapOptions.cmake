@@ -5,7 +5,8 @@ target_compile_options(seekmap_flags INTERFACE -Wall -Wextra -Wpedantic)
 if(SEEKMAP_WERROR)
   target_compile_options(seekmap_flags INTERFACE -Werror)
 endif()
-target_compile_definitions(seekmap_flags INTERFACE SEEKMAP_DATA_DEFAULT="${CMAKE_SOURCE_DIR}/../shared/data")
+target_compile_definitions(seekmap_flags INTERFACE SEEKMAP_DATA_DEFAULT="${CMAKE_SOURCE_DIR}/../shared/data"
+                           SEEKMAP_SOURCE_DIR_DEFAULT="${CMAKE_SOURCE_DIR}")
 
 if(SEEKMAP_SANITIZE)
   # Applied globally so that every object, tests included, is instrumented.

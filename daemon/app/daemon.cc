@@ -9,30 +9,13 @@
 #include "absl/strings/str_join.h"
 #include "daemon/config/config.h"
 #include "daemon/config/source_factory.h"
+#include "daemon/convert/config.h"
 #include "daemon/convert/mapping_state.h"
 #include "daemon/runtime/log.h"
 
 namespace seekmap::daemon {
-namespace {
 
 using std::chrono::milliseconds;
-
-runtime::RuntimeOptions RuntimeOptionsOf(const v1::DaemonConfig& config,
-                                         const config::ComponentOptions& components) {
-  runtime::RuntimeOptions o;
-  o.sensor_intake_period = milliseconds(config.loops().sensor_intake_period_ms());
-  o.mapping_period = milliseconds(config.loops().mapping_period_ms());
-  o.tasks_period = milliseconds(config.loops().tasks_period_ms());
-  o.stall_timeout = milliseconds(config.loops().stall_timeout_ms());
-  o.realtime_priority = static_cast<int>(config.loops().realtime_priority());
-  o.mapper.slam_enabled = config.slam_enabled();
-  o.mapper.mapping = components.mapping;
-  o.mapper.localizer = components.localizer;
-  o.mapper.navgraph = components.navgraph;
-  return o;
-}
-
-}  // namespace
 
 Daemon::~Daemon() { Shutdown(); }
 
@@ -68,9 +51,8 @@ absl::StatusOr<std::unique_ptr<Daemon>> Daemon::Create(const v1::DaemonConfig& c
   auto source = config::CreateSource(config);
   if (!source.ok()) return source.status();
   d->source_summary_ = source->summary;
-  auto rt =
-      runtime::Runtime::Create(RuntimeOptionsOf(config, components), std::move(source->devices),
-                               std::move(source->tasks), std::move(initial));
+  auto rt = runtime::Runtime::Create(convert::ToRuntimeOptions(config), std::move(source->devices),
+                                     std::move(source->tasks), std::move(initial));
   if (!rt.ok()) return rt.status();
   d->runtime_ = std::move(*rt);
 

@@ -9,6 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "core/common/check.h"
 #include "core/common/status_macros.h"
+#include "daemon/convert/config.h"
 #include "daemon/convert/options.h"
 #include "google/protobuf/io/tokenizer.h"
 #include "google/protobuf/text_format.h"
@@ -390,20 +391,12 @@ absl::StatusOr<v1::DaemonConfig> LoadConfig(const std::string& path, bool must_e
 }
 
 ComponentOptions ComponentOptionsOf(const v1::DaemonConfig& config) {
-  // The blocks were validated (and filled) by ParseConfig.
+  // The blocks were validated by ParseConfig.
+  const runtime::RuntimeOptions runtime = convert::ToRuntimeOptions(config);
   ComponentOptions out;
-  absl::StatusOr<mapping::MapBuilderOptions> mapping =
-      convert::ToMapBuilderOptions(config.mapping());
-  SEEKMAP_CHECK_OK(mapping.status());
-  out.mapping = *std::move(mapping);
-  absl::StatusOr<mapping::LocalizerOptions> localizer =
-      convert::ToLocalizerOptions(config.localizer(), out.mapping);
-  SEEKMAP_CHECK_OK(localizer.status());
-  out.localizer = *std::move(localizer);
-  absl::StatusOr<navgraph::NavGraphOptions> navgraph =
-      convert::ToNavGraphOptions(config.navgraph());
-  SEEKMAP_CHECK_OK(navgraph.status());
-  out.navgraph = *std::move(navgraph);
+  out.mapping = runtime.mapper.mapping;
+  out.localizer = runtime.mapper.localizer;
+  out.navgraph = runtime.mapper.navgraph;
   absl::StatusOr<runtime::ObjectPipelineOptions> detector =
       convert::ToObjectPipelineOptions(config.detector());
   SEEKMAP_CHECK_OK(detector.status());

@@ -251,9 +251,9 @@ TEST(ConfigTest, RobotSourceIsValidatedDeviceByDevice) {
 // systemd/seekmapd.conf.example parses, and so does each block it shows
 // commented out (one at a time, uncommented).
 TEST(ConfigTest, TheExampleConfigAndItsCommentedBlocksAreValid) {
-  const char* source_dir = std::getenv("SEEKMAP_SOURCE_DIR");
-  ASSERT_NE(source_dir, nullptr);
-  std::ifstream in(std::string(source_dir) + "/systemd/seekmapd.conf.example");
+  const char* env = std::getenv("SEEKMAP_SOURCE_DIR");
+  const std::string source_dir = env != nullptr ? env : SEEKMAP_SOURCE_DIR_DEFAULT;
+  std::ifstream in(source_dir + "/systemd/seekmapd.conf.example");
   ASSERT_TRUE(in.good());
   std::stringstream buffer;
   buffer << in.rdbuf();

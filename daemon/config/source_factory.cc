@@ -3,6 +3,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "daemon/convert/config.h"
 #include "daemon/runtime/tasks/coverage_tour_task.h"
 #include "drivers/replay/replay_devices.h"
 #include "drivers/sim/simulator.h"
@@ -13,21 +14,13 @@ absl::StatusOr<Source> CreateSource(const v1::DaemonConfig& config) {
   Source source;
   switch (config.source_case()) {
     case v1::DaemonConfig::kReplay: {
-      drivers::CarmenReplayOptions options;
-      options.path = config.replay().file();
-      options.speed = config.replay().speed();
-      options.skip_malformed = config.replay().skip_malformed();
+      const drivers::CarmenReplayOptions options = convert::ToReplayOptions(config.replay());
       source.devices = drivers::CreateReplayDevices(options);
       source.summary = absl::StrCat("replaying ", options.path, " at ", options.speed, "x");
       return source;
     }
     case v1::DaemonConfig::kSim: {
-      drivers::SimulatorOptions options;
-      options.floor_plan_path = config.sim().floor_plan();
-      options.floor_plan_resolution_m = config.sim().floor_plan_resolution_m();
-      options.speed = config.sim().speed();
-      options.seed = config.sim().seed();
-      options.command_lead_s = config.sim().command_lead_s();
+      const drivers::SimulatorOptions options = convert::ToSimulatorOptions(config.sim());
       std::shared_ptr<drivers::Simulator> simulator;
       source.devices = drivers::CreateSimulatorDevices(options, &simulator);
       source.tasks.push_back(std::make_unique<runtime::CoverageTourTask>(

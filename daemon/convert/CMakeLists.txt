@@ -3,12 +3,14 @@
 # only: no gRPC.
 add_library(seekmap_convert STATIC
   api.cc
+  config.cc
   mapping_state.cc
   object_model.cc
   options.cc)
 target_include_directories(seekmap_convert PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seekmap_convert
-  PUBLIC seekmap_proto seekmap_runtime seekmap_store absl::status absl::statusor
+  PUBLIC seekmap_proto seekmap_runtime seekmap_store seekmap_replay seekmap_sim absl::status
+         absl::statusor
   PRIVATE absl::strings absl::flat_hash_set seekmap_flags)
 
 if(SEEKMAP_BUILD_TESTS)
