@@ -40,7 +40,7 @@ function(seekmap_link_closure target out)
 endfunction()
 
 set(SEEKMAP_LAYER_TARGETS
-  seekmap-eval seekmap_runtime seekmap_common seekmap_sensors seekmap_slam seekmap_pose_graph
+  seekmap-eval seekmap_runtime seekmap_service seekmap_convert seekmap_common seekmap_sensors seekmap_slam seekmap_pose_graph
   seekmap_mapping seekmap_navgraph seekmap_rooms seekmap_vision seekmap_device_interfaces
   seekmap_replay seekmap_sim)
 foreach(target ${SEEKMAP_LAYER_TARGETS})

@@ -72,6 +72,8 @@ check_links() {
   local servers='seekmap_grpc_server|seekmap_rest_server|seekmap_app|PkgConfig::HTTPLIB|PkgConfig::SYSTEMD'
   local transports='gRPC::grpc\+\+|gRPC::grpc|gRPC::grpc\+\+_reflection|seekmap_proto_grpc|PkgConfig::HTTPLIB|SQLite::SQLite3|seekmap_store'
   forbid_link seekmap-eval "$servers" "a server"
+  forbid_link seekmap_service "$servers|gRPC::grpc\+\+|seekmap_proto_grpc" "a server or gRPC"
+  forbid_link seekmap_convert "$servers|gRPC::grpc\+\+|seekmap_proto_grpc" "a server or gRPC"
   forbid_link seekmap_runtime "$transports" "a transport or SQLite"
   for lib in seekmap_common seekmap_sensors seekmap_slam seekmap_pose_graph seekmap_mapping \
     seekmap_navgraph seekmap_rooms seekmap_vision; do

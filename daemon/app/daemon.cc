@@ -118,6 +118,9 @@ bool Daemon::Shutdown() {
   if (shut_down_) return clean_stop_;
   shut_down_ = true;
   context_.shutting_down.store(true);
+  // Calls waiting for the mapping loop fail now instead of holding the
+  // servers' shutdown.
+  if (runtime_) runtime_->mapper().commands().Close();
   const auto grace = milliseconds(config_.shutdown_grace_ms());
   // gRPC: stop accepting, wait for in-flight calls up to the grace period,
   // then cancel what is left. REST the same, in parallel.

@@ -145,11 +145,11 @@ absl::Status ValidateSim(v1::DaemonConfig* c, const Locator& at, const FlagOverr
         absl::StrCat("must be in 0..1000 (0 = as fast as possible), got ", sim->speed()));
   }
   if (!sim->has_seed()) sim->set_seed(1);
-  if (!sim->has_command_lead_s()) sim->set_command_lead_s(0.1);
-  if (!std::isfinite(sim->command_lead_s()) || sim->command_lead_s() < 0.01 ||
-      sim->command_lead_s() > 10.0) {
-    return Invalid(at.Where(*c, "sim.command_lead_s"),
-                   absl::StrCat("must be in 0.01..10 s, got ", sim->command_lead_s()));
+  if (!sim->has_driver_period_s()) sim->set_driver_period_s(0.1);
+  if (!std::isfinite(sim->driver_period_s()) || sim->driver_period_s() < 0.01 ||
+      sim->driver_period_s() > 1.0) {
+    return Invalid(at.Where(*c, "sim.driver_period_s"),
+                   absl::StrCat("must be in 0.01..1 s, got ", sim->driver_period_s()));
   }
   return absl::OkStatus();
 }

@@ -36,7 +36,7 @@ TEST(ConfigTest, SimulatorIsTheDefaultSource) {
   ASSERT_TRUE(c.ok()) << c.status();
   EXPECT_EQ(c->source_case(), v1::DaemonConfig::kSim);
   EXPECT_EQ(c->sim().floor_plan(), "");
-  EXPECT_EQ(c->sim().command_lead_s(), 0.1);
+  EXPECT_EQ(c->sim().driver_period_s(), 0.1);
   EXPECT_EQ(c->sim().floor_plan_resolution_m(), 0.05);
   EXPECT_EQ(c->sim().speed(), 1.0);
   EXPECT_EQ(c->sim().seed(), 1u);

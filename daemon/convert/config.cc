@@ -44,7 +44,7 @@ drivers::SimulatorOptions ToSimulatorOptions(const v1::SimulatorConfig& sim) {
   o.floor_plan_resolution_m = sim.floor_plan_resolution_m();
   o.speed = sim.speed();
   o.seed = sim.seed();
-  o.command_lead_s = sim.command_lead_s();
+  o.driver_period_s = sim.driver_period_s();
   return o;
 }
 

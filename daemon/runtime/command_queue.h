@@ -62,9 +62,13 @@ class CommandQueue {
   explicit CommandQueue(size_t capacity) : capacity_(capacity) {}
 
   // Queues `fn`. The ticket completes with ResourceExhausted when the queue
-  // is full and Unavailable when it is closed.
+  // is full and Unavailable when it is closed. `Admission::kAlways` queues
+  // past the capacity (for undoing a half-done change, which must not be
+  // refused): only a closed queue refuses it.
+  enum class Admission { kBounded, kAlways };
   template <typename R>
-  CommandTicket<R> Post(std::function<absl::StatusOr<R>(State&)> fn) {
+  CommandTicket<R> Post(std::function<absl::StatusOr<R>(State&)> fn,
+                        Admission admission = Admission::kBounded) {
     CommandTicket<R> ticket;
     auto shared = std::make_shared<typename CommandTicket<R>::Shared>();
     ticket.shared_ = shared;
@@ -72,7 +76,7 @@ class CommandQueue {
     absl::MutexLock lock(&mu_);
     if (closed_) {
       shared->promise.set_value(absl::UnavailableError("the daemon is shutting down"));
-    } else if (queue_.size() >= capacity_) {
+    } else if (admission == Admission::kBounded && queue_.size() >= capacity_) {
       shared->promise.set_value(
           absl::ResourceExhaustedError("too many pending commands; retry later"));
     } else {
@@ -148,8 +152,8 @@ absl::StatusOr<R> Await(CommandTicket<R>& ticket, std::chrono::milliseconds time
 }
 
 // Waits for the command however long it takes: for commands that must not be
-// dropped (undoing a half-done change). Returns early only when the queue is
-// closed (Unavailable).
+// dropped (undoing a half-done change; post them with Admission::kAlways).
+// Returns early only when the queue is closed (Unavailable).
 template <typename R>
 absl::StatusOr<R> AwaitCompletion(CommandTicket<R>& ticket) {
   return ticket.future_.get();

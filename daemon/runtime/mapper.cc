@@ -33,15 +33,6 @@ Mapper::Mapper(const MapperOptions& options, SensorQueue* in, MapSession initial
       builder_(std::move(initial.builder)),
       products_schedule_(std::move(products)),
       global_(std::move(global)) {
-  if (state_.slam_map && !state_.localizer) {
-    auto localizer = CreateLocalizer(state_.slam_map);
-    if (localizer.ok()) {
-      state_.localizer = *std::move(localizer);
-    } else {
-      LogWarning(absl::StrCat("no localisation in the restored map: ",
-                              std::string(localizer.status().message())));
-    }
-  }
   Adopt();
   PublishStatus();
   batch_.reserve(kMessagesPerBatch);
@@ -97,6 +88,23 @@ absl::StatusOr<std::shared_ptr<mapping::MapBuilder>> Mapper::CreateBuilder() con
   auto created = mapping::MapBuilder::Create(options_.mapping, global_);
   if (!created.ok()) return created.status();
   return std::shared_ptr<mapping::MapBuilder>(std::move(*created));
+}
+
+absl::StatusOr<MapSession> Mapper::SessionFor(MappingState state) const {
+  MapSession session;
+  if (state.slam_map) {
+    if (!state.localizer) {
+      auto localizer = CreateLocalizer(state.slam_map);
+      if (!localizer.ok()) return localizer.status();
+      state.localizer = *std::move(localizer);
+    }
+  } else {
+    auto builder = CreateBuilder();
+    if (!builder.ok()) return builder.status();
+    session.builder = *std::move(builder);
+  }
+  session.state = std::move(state);
+  return session;
 }
 
 absl::StatusOr<std::shared_ptr<mapping::Localizer>> Mapper::CreateLocalizer(

@@ -146,8 +146,8 @@ class Mapper {
   // `products` (may be null: graph and rooms only, no grid, built inline)
   // runs BuildMapProducts tasks one after another off the loop; at most one
   // is pending at a time. `global` (may be null: inline) runs the
-  // MapBuilders' and localizers' global work; it must be serial. An initial
-  // session whose state has a slam_map and no localizer gets one.
+  // MapBuilders' and localizers' global work; it must be serial. `initial`
+  // runs as given (SessionFor makes one).
   Mapper(const MapperOptions& options, SensorQueue* in, MapSession initial,
          Schedule products = nullptr, Schedule global = nullptr);
   ~Mapper();
@@ -166,6 +166,11 @@ class Mapper {
   // A fresh MapBuilder whose global work runs on the `global` schedule
   // (null when SLAM is disabled). Any thread.
   absl::StatusOr<std::shared_ptr<mapping::MapBuilder>> CreateBuilder() const;
+  // The session that runs `state`: localisation in its SLAM map (its
+  // localizer built here: slow, about a second for a building; the error
+  // when the map cannot be localised in), else mapping with a fresh
+  // MapBuilder (SLAM enabled) or odometry. Any thread.
+  absl::StatusOr<MapSession> SessionFor(MappingState state) const;
   // A localizer for `map` whose searches run on the `global` schedule; slow
   // (renders the map). Any thread.
   absl::StatusOr<std::shared_ptr<mapping::Localizer>> CreateLocalizer(
@@ -192,7 +197,8 @@ class Mapper {
   // Publishes the products of state_ without a grid (its graph, rooms and
   // stored extra rooms) and makes state_'s generation the live one.
   void PublishInitialProducts();
-  // Numbers a state that has no generation yet and adopts it (Swap, start).
+  // Gives state_ a new generation and serves its stored rooms at once
+  // (construction, Swap).
   void Adopt();
 
   const MapperOptions options_;

@@ -68,7 +68,8 @@ TEST(MapperTest, TheStatusCarriesAViewOfTheSlamMap) {
   Mapper m(options, &q, {MappingState{}, std::move(*builder)});
   std::vector<sensors::SensorMessage> batch = RoomScans(20);
   q.PushAll(&batch);
-  m.Cycle();
+  // A cycle keeps to its time budget: cycle until all are integrated.
+  for (int i = 0; i < 100 && m.status()->laser_scans < 20; ++i) m.Cycle();
   const auto status = m.status();
   EXPECT_EQ(status->mode, MappingMode::kMapping);
   ASSERT_TRUE(status->slam.has_value());
@@ -209,11 +210,16 @@ std::shared_ptr<const mapping::FrozenMap> RoomMap() {
 
 TEST(MapperTest, LocalisesInARestoredSlamMap) {
   SensorQueue q(64);
-  MapSession initial;
-  initial.state.slam_map = RoomMap();
+  MappingState restored;
+  restored.slam_map = RoomMap();
   // Relocalisation inline (no worker): the state is restored, the robot's
   // start unknown.
-  Mapper m(MapperOptions(), &q, std::move(initial));
+  Mapper m(MapperOptions(), &q, {});
+  auto session = m.SessionFor(std::move(restored));
+  ASSERT_TRUE(session.ok()) << session.status();
+  EXPECT_EQ(session->builder, nullptr);
+  ASSERT_NE(session->state.localizer, nullptr);
+  m.Swap(*std::move(session));
   EXPECT_EQ(m.status()->mode, MappingMode::kLocalizing);
   const auto segments = slam::testing::RoomSegments();
   const Rigid2 odometry_frame{5.0, 5.0, 1.0};

@@ -34,16 +34,23 @@ absl::StatusOr<std::unique_ptr<Runtime>> Runtime::Create(
   };
   MapperOptions mapper_options = options.mapper;
   mapper_options.cycle_budget = options.mapping_period / 2;
-  MapSession session{std::move(initial), nullptr};
-  if (options.mapper.slam_enabled && !session.state.slam_map) {
-    auto builder = mapping::MapBuilder::Create(options.mapper.mapping, global_schedule);
-    if (!builder.ok()) return builder.status();
-    session.builder = std::move(*builder);
-  }
   r->mapper_ = std::make_unique<Mapper>(
-      mapper_options, &r->queue_, std::move(session),
+      mapper_options, &r->queue_, MapSession{},
       [products](std::function<void()> task) { products->Schedule(std::move(task)); },
       global_schedule);
+  // The restored state: localised in if it has a SLAM map, mapped on
+  // otherwise. A map that cannot be localised in is mapped anew (its nodes
+  // stay in the store until the next SaveMap).
+  const bool had_map = initial.slam_map != nullptr;
+  absl::StatusOr<MapSession> session = r->mapper_->SessionFor(initial);
+  if (!session.ok() && had_map) {
+    LogWarning(absl::StrCat("no localisation in the restored map (",
+                            std::string(session.status().message()), "); mapping anew"));
+    initial.slam_map = nullptr;
+    session = r->mapper_->SessionFor(std::move(initial));
+  }
+  if (!session.ok()) return session.status();
+  r->mapper_->Swap(*std::move(session));  // no loop runs yet: this thread owns it
   if (!tasks.empty()) r->tasks_ = std::make_unique<TaskRunner>(std::move(tasks));
 
   SensorIntake* intake = r->intake_.get();
@@ -86,15 +93,18 @@ bool Runtime::Stop() {
   stopped_ = true;
   // Commands nobody will run any more fail instead of hanging.
   if (mapper_) mapper_->commands().Close();
+  // The tasks first (what drives the robot), then the base stops at once,
+  // whatever the other loops do (Stop is thread-safe by contract).
   for (auto it = loops_.rbegin(); it != loops_.rend(); ++it) {
     if (!(*it)->Stop(milliseconds(1000))) {
       LogError(absl::StrCat("loop ", (*it)->name(),
                             " did not stop within 1 s (stuck in its cycle); abandoning it"));
       clean_stop_ = false;
     }
+    if ((*it)->name() == "tasks" && devices_.base) (void)devices_.base->Stop();
   }
-  if (!clean_stop_) return false;  // a stuck loop may still use the devices
   if (devices_.base) (void)devices_.base->Stop();
+  if (!clean_stop_) return false;  // a stuck loop may still use the devices
   for (drivers::DeviceInterface* device : devices_.Devices()) device->Shutdown();
   return true;
 }
@@ -112,12 +122,6 @@ std::vector<std::string> Runtime::UnhealthyLoops() const {
   for (const auto& s : LoopStatsNow()) {
     if (!s.healthy) out.push_back(s.name);
   }
-  return out;
-}
-
-std::vector<drivers::DeviceHealth> Runtime::DevicesHealth() const {
-  std::vector<drivers::DeviceHealth> out;
-  for (drivers::DeviceInterface* device : devices_.Devices()) out.push_back(device->Health());
   return out;
 }
 

@@ -46,9 +46,9 @@ struct RuntimeOptions {
 class Runtime {
  public:
   // Configures every device (errors name the device) and builds the loops'
-  // owners around `initial` (a state restored from the store; with SLAM
-  // enabled and no SLAM map in it, a fresh MapBuilder maps on). Nothing runs
-  // yet.
+  // owners around `initial` (a state restored from the store: localised in
+  // when it has a SLAM map, else mapped on; Mapper::SessionFor). Nothing
+  // runs yet.
   static absl::StatusOr<std::unique_ptr<Runtime>> Create(
       const RuntimeOptions& options, drivers::DeviceSet devices,
       std::vector<std::unique_ptr<TaskInterface>> tasks, MappingState initial);
@@ -59,10 +59,10 @@ class Runtime {
   // Activates the devices and starts the loops. A refused real-time
   // priority is logged, not fatal.
   absl::Status Start();
-  // Closes the command queue, stops the loops (tasks first), stops the base
-  // and shuts the devices down. Idempotent. False when a loop was stuck in
-  // its cycle and had to be abandoned: the caller must then leave the
-  // process without running destructors (std::_Exit).
+  // Closes the command queue, stops the loops (tasks first; the base is
+  // stopped right after them) and shuts the devices down. Idempotent. False when a loop was stuck
+  // in its cycle and had to be abandoned: the caller must then leave the process without running
+  // destructors (std::_Exit).
   bool Stop();
 
   Mapper& mapper() { return *mapper_; }
@@ -72,7 +72,6 @@ class Runtime {
   std::vector<LoopStats> LoopStatsNow() const;
   // Names of the loops that are not healthy now (empty when all are).
   std::vector<std::string> UnhealthyLoops() const;
-  std::vector<drivers::DeviceHealth> DevicesHealth() const;
 
  private:
   explicit Runtime(const RuntimeOptions& options);

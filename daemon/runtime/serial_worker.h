@@ -15,7 +15,9 @@ namespace seekmap::runtime {
 // for work a real-time loop hands off (global SLAM). Not a real-time loop:
 // its tasks may take long.
 //
-// Thread-safety: Schedule and WaitIdle from any thread.
+// Thread-safety: Schedule and WaitIdle from any thread. Schedule holds the
+// lock only to append to the queue (never while a task runs), so a real-time
+// loop that schedules waits at most for another thread's append.
 class SerialWorker {
  public:
   explicit SerialWorker(std::string name) : thread_([this] { Run(); }) {
@@ -23,13 +25,15 @@ class SerialWorker {
   }
   SerialWorker(const SerialWorker&) = delete;
   SerialWorker& operator=(const SerialWorker&) = delete;
-  // Lets the running task finish, drops the queued ones, joins. Callers
-  // that need every task run call WaitIdle() first.
+  // Lets the running task finish, joins, then drops the queued ones (after
+  // the join: dropping a task may release what the running one still used).
+  // Callers that need every task run call WaitIdle() first.
   ~SerialWorker() {
+    std::deque<std::function<void()>> dropped;
     {
       absl::MutexLock lock(&mu_);
       stop_ = true;
-      tasks_.clear();
+      dropped.swap(tasks_);
     }
     thread_.join();
   }

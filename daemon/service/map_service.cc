@@ -61,8 +61,11 @@ absl::StatusOr<MapSession> MapService::SwapIn(MapSession next) {
       });
   absl::StatusOr<MapSession> old = runtime::Await(swap, ctx_->command_timeout, "mapping");
   if (!old.ok()) {
-    // The swap never ran (it is dropped): retire what it would have run.
-    ctx_->mapper().Retire(std::move(next_ptr->builder));
+    // The swap never ran and never will: take the session back here, so
+    // that neither its builder (tasks queued on the worker) nor its maps
+    // are freed on the loop when the dead command is drained.
+    MapSession unused = std::move(*next_ptr);
+    ctx_->mapper().Retire(std::move(unused.builder));
   }
   return old;
 }
@@ -72,11 +75,16 @@ void MapService::SwapBack(MapSession old, const absl::Status& why) {
   auto undo = ctx_->mapper().commands().Post<MapSession>(
       [old_ptr](Mapper& mapper) -> absl::StatusOr<MapSession> {
         return mapper.Swap(std::move(*old_ptr));
-      });
+      },
+      runtime::CommandQueue<Mapper>::Admission::kAlways);
   absl::StatusOr<MapSession> undone = runtime::AwaitCompletion(undo);
   if (!undone.ok()) {
+    // Only a closed queue refuses it: the daemon is stopping. The store
+    // still names the previous map, which a restart restores.
     runtime::LogError(absl::StrCat("could not restore the previous map after '", why.message(),
                                    "': ", std::string(undone.status().message())));
+    MapSession unused = std::move(*old_ptr);
+    ctx_->mapper().Retire(std::move(unused.builder));
     return;
   }
   ctx_->mapper().Retire(std::move(undone->builder));
@@ -152,22 +160,23 @@ absl::Status MapService::LoadMap(const v1::LoadMapRequest& req, v1::MapInfo* res
       for (const store::RoomLabel& l : *labels) ids.push_back(l.room_id);
       runtime::RaiseRoomIdsAboveLabels(ids, nav, &*state);
     }
-    if (state->slam_map) {
-      // Localisation in the loaded map, built here, off the mapping loop
-      // (rendering the map takes about a second for a building).
-      auto localizer = ctx_->mapper().CreateLocalizer(state->slam_map);
-      if (!localizer.ok()) {
-        return absl::FailedPreconditionError(absl::StrCat(
-            "name: map '", req.name(), "': ", std::string(localizer.status().message())));
-      }
-      state->localizer = *std::move(localizer);
-      if (req.has_initial_pose()) state->localizer->SetPose(convert::FromProto(req.initial_pose()));
-    } else if (req.has_initial_pose()) {
+    if (!state->slam_map && req.has_initial_pose()) {
       return absl::FailedPreconditionError(
           absl::StrCat("initial_pose: map '", req.name(),
                        "' has no SLAM map to localise in (saved by an older version)"));
     }
-    SEEKMAP_ASSIGN_OR_RETURN(MapSession old, SwapIn({*std::move(state), nullptr}));
+    // Localisation in the loaded map (its localizer is built here, off the
+    // mapping loop: rendering the map takes about a second for a building),
+    // or mapping on for a map saved without one.
+    absl::StatusOr<MapSession> session = ctx_->mapper().SessionFor(*std::move(state));
+    if (!session.ok()) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("name: map '", req.name(), "': ", std::string(session.status().message())));
+    }
+    if (req.has_initial_pose()) {
+      session->state.localizer->SetPose(convert::FromProto(req.initial_pose()));
+    }
+    SEEKMAP_ASSIGN_OR_RETURN(MapSession old, SwapIn(*std::move(session)));
     absl::StatusOr<store::MapRecord> activated = ctx_->store->ActivateMap(req.name());
     if (!activated.ok()) {
       SwapBack(std::move(old), activated.status());
@@ -183,6 +192,15 @@ absl::Status MapService::NewMap(const v1::NewMapRequest& req, v1::MapInfo* resp)
   return Guard("NewMap", [&]() -> absl::Status {
     SEEKMAP_RETURN_IF_ERROR(Validate(req));
     absl::MutexLock lock(&maps_mu_);
+    // A taken name is refused before anything changes (the store still
+    // checks, for a map made meanwhile by another connection).
+    SEEKMAP_ASSIGN_OR_RETURN(const auto maps, ctx_->store->ListMaps());
+    for (const store::MapRecord& m : maps) {
+      if (m.name == req.name()) {
+        return absl::AlreadyExistsError(
+            absl::StrCat("name: a map named '", req.name(), "' exists"));
+      }
+    }
     // The fresh session is made here, off the loop; nothing has changed
     // when that fails.
     SEEKMAP_ASSIGN_OR_RETURN(std::shared_ptr<mapping::MapBuilder> builder,

@@ -166,7 +166,7 @@ TEST_F(MapServiceTest, ANewMapThatTimesOutChangesNeitherTheStoreNorTheLoop) {
   EXPECT_EQ(SessionAfterCycles()->laser_scans, 7u);
 }
 
-TEST_F(MapServiceTest, ANewMapTheStoreRefusesIsUndoneOnTheLoop) {
+TEST_F(MapServiceTest, ANewMapWithATakenNameChangesNothing) {
   MarkSession(7);
   const uint64_t generation = mapper().status()->generation;
   v1::NewMapRequest taken;
@@ -174,6 +174,41 @@ TEST_F(MapServiceTest, ANewMapTheStoreRefusesIsUndoneOnTheLoop) {
   v1::MapInfo info;
   const absl::Status refused = maps_->NewMap(taken, &info);
   EXPECT_EQ(refused.code(), absl::StatusCode::kAlreadyExists) << refused;
+  EXPECT_EQ(ActiveMap(), "default");
+  const auto status = SessionAfterCycles();
+  EXPECT_EQ(status->laser_scans, 7u);
+  EXPECT_EQ(status->generation, generation) << "the session was not even swapped";
+}
+
+// Holds the store's write lock from a second connection: the store can read
+// but not write (SQLITE_BUSY after its busy timeout).
+class WriteLock {
+ public:
+  explicit WriteLock(const std::filesystem::path& db) {
+    EXPECT_EQ(sqlite3_open(db.string().c_str(), &db_), SQLITE_OK);
+    EXPECT_EQ(sqlite3_exec(db_, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr), SQLITE_OK);
+  }
+  ~WriteLock() {
+    sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    sqlite3_close(db_);
+  }
+
+ private:
+  sqlite3* db_ = nullptr;
+};
+
+TEST_F(MapServiceTest, ANewMapTheStoreCannotCommitIsUndoneOnTheLoop) {
+  MarkSession(7);
+  const uint64_t generation = mapper().status()->generation;
+  v1::NewMapRequest fresh;
+  fresh.set_name("hall");
+  v1::MapInfo info;
+  absl::Status failed;
+  {
+    WriteLock lock(dir_ / "seekmap.db");
+    failed = maps_->NewMap(fresh, &info);
+  }
+  EXPECT_FALSE(failed.ok());
   EXPECT_EQ(ActiveMap(), "default");
   const auto status = SessionAfterCycles();
   EXPECT_EQ(status->laser_scans, 7u) << "the old session is back";
@@ -188,17 +223,13 @@ TEST_F(MapServiceTest, ALoadTheStoreCannotCommitIsUndoneOnTheLoop) {
   v1::MapInfo info;
   ASSERT_TRUE(maps_->SaveMap(save, &info).ok());
   MarkSession(6);
-  // Another connection holds the write lock: the store can read but not
-  // activate (SQLITE_BUSY after its busy timeout).
-  sqlite3* other = nullptr;
-  ASSERT_EQ(sqlite3_open((dir_ / "seekmap.db").string().c_str(), &other), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(other, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr), SQLITE_OK);
   v1::LoadMapRequest load;
   load.set_name("default");
-  ctx_.command_timeout = milliseconds(2000);
-  const absl::Status failed = maps_->LoadMap(load, &info);
-  sqlite3_exec(other, "ROLLBACK", nullptr, nullptr, nullptr);
-  sqlite3_close(other);
+  absl::Status failed;
+  {
+    WriteLock lock(dir_ / "seekmap.db");  // reads work, the activation does not
+    failed = maps_->LoadMap(load, &info);
+  }
   EXPECT_FALSE(failed.ok());
   EXPECT_EQ(ActiveMap(), "kitchen");
   EXPECT_EQ(SessionAfterCycles()->laser_scans, 6u) << "the loop kept the kitchen's session";

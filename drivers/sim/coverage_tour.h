@@ -16,8 +16,10 @@ namespace seekmap::drivers::sim {
 // MobileBaseInterface as any client would. It plans on the world and follows
 // the true pose (Simulator's truth), which only the simulator's stand-in for
 // whoever steers the robot may do; the system under test sees only odometry
-// and scans. When the tour is done it stops the base and ends the scenario
-// (the simulation's status turns finished).
+// and scans. It attaches to the simulator as its driver: one command per
+// control period, in lockstep, so a tour repeats exactly whatever the
+// threads' timing. When the tour is done it stops the base and ends the
+// scenario (the simulation's status turns finished).
 //
 // Thread-safety: Cycle from one thread (the runtime's task loop, or a
 // test's); the Simulator synchronises with its intake thread.
@@ -28,9 +30,10 @@ class CoverageTour {
   CoverageTour(std::shared_ptr<Simulator> simulator, MobileBaseInterface* base,
                ExplorerOptions explorer);
 
-  // One control step at `now`: credits the scans emitted since the last
-  // step, then commands the base. Does nothing before the simulator is
-  // configured and once finished.
+  // One control step at `now`: when the simulation has reached a new control
+  // period (it waits there: AttachDriver's lockstep), credits the scans
+  // emitted since the last step and commands the base for the period.
+  // Does nothing before the base is active and once finished.
   void Cycle(SteadyTime now);
 
   bool finished() const { return finished_; }
@@ -46,9 +49,8 @@ class CoverageTour {
   std::optional<Explorer> explorer_;
   std::vector<SimObservation> observations_;
   bool finished_ = false;
-  bool have_command_ = false;
-  double last_update_s_ = 0.0;
-  VelocityCommand last_command_;
+  // Control periods commanded (SimTruth::periods_reached when last commanded).
+  uint64_t commanded_periods_ = 0;
 };
 
 }  // namespace seekmap::drivers::sim

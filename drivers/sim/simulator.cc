@@ -119,7 +119,7 @@ absl::Status SimulatorOptions::Validate() const {
   if (auto s = InRange(odometry_rate_hz, 0.0, max_rate, true, "odometry_rate_hz"); !s.ok()) {
     return absl::InvalidArgumentError(absl::StrCat(s.message(), " (at most 1 / time_step_s)"));
   }
-  if (auto s = InRange(command_lead_s, time_step_s, 10.0, false, "command_lead_s"); !s.ok()) {
+  if (auto s = InRange(driver_period_s, time_step_s, 1.0, false, "driver_period_s"); !s.ok()) {
     return absl::InvalidArgumentError(absl::StrCat(s.message(), " (at least time_step_s)"));
   }
   if (command_timeout_ms < 10 || command_timeout_ms > 60000) {
@@ -183,9 +183,8 @@ struct Simulator::DeviceState {
   absl::Mutex base_mu;
   VelocityCommand commanded ABSL_GUARDED_BY(base_mu);
   CommandWatchdog watchdog ABSL_GUARDED_BY(base_mu);
-  bool driver_seen ABSL_GUARDED_BY(base_mu) = false;
-  SteadyTime last_command_wall ABSL_GUARDED_BY(base_mu);
-  double last_command_sim_s ABSL_GUARDED_BY(base_mu) = 0.0;
+  // A command came since the simulation took the last one (lockstep).
+  bool fresh_command ABSL_GUARDED_BY(base_mu) = false;
   uint64_t commands ABSL_GUARDED_BY(base_mu) = 0;
   std::atomic<uint64_t> collisions{0};
   std::atomic<uint64_t> scans{0};
@@ -242,6 +241,7 @@ absl::Status Simulator::Configure() {
     steps_per_odometry_ = StepsPer(options_.odometry_rate_hz, options_.time_step_s);
     steps_per_scan_ = StepsPer(options_.laser.scan_rate_hz, options_.time_step_s);
     steps_per_frame_ = StepsPer(options_.camera.frame_rate_hz, options_.time_step_s);
+    steps_per_period_ = StepsPer(1.0 / options_.driver_period_s, options_.time_step_s);
     robot_ = std::make_unique<sim::SimRobot>(world_.get(), options_.robot, start_,
                                              DeriveSeed(options_.seed, 0));
     laser_ =
@@ -250,6 +250,7 @@ absl::Status Simulator::Configure() {
                               cv::Scalar(128, 128, 128));
     absl::MutexLock truth_lock(&truth_mu_);
     truth_.robot_pose = start_;
+    truth_.periods_reached = 1;
     return absl::OkStatus();
   }();
   return configure_status_;
@@ -311,7 +312,7 @@ void Simulator::EmitDue(SteadyTime /*now*/) {
     scan.has_poses = true;
     scan.robot_pose = odometry;
     scan.laser_pose = sim::Compose(odometry, laser_->mount());
-    {
+    if (driver_attached_.load()) {
       absl::MutexLock lock(&truth_mu_);
       observations_.push_back({true_laser, scan});
     }
@@ -335,25 +336,22 @@ void Simulator::EmitDue(SteadyTime /*now*/) {
   }
 }
 
-bool Simulator::MayAdvance(SteadyTime now) const {
-  if (options_.speed > 0.0) return true;
-  // Lockstep at speed 0: do not run away from a driver that commands.
+bool Simulator::TakeDriverCommand() {
   DeviceState& d = *devices_;
   absl::MutexLock lock(&d.base_mu);
-  if (!d.driver_seen ||
-      now - d.last_command_wall >= std::chrono::milliseconds(options_.command_timeout_ms)) {
-    return true;
-  }
-  return (steps_ + 1) * options_.time_step_s <=
-         d.last_command_sim_s + options_.command_lead_s + kPacingSlackS;
+  if (!d.fresh_command) return false;
+  d.fresh_command = false;
+  return true;
 }
 
 void Simulator::Advance(SteadyTime now) {
   DeviceState& d = *devices_;
+  const bool driven = driver_attached_.load();
   VelocityCommand command;
   {
     absl::MutexLock lock(&d.base_mu);
-    if (d.watchdog.Expired(now)) d.commanded = {};
+    // In lockstep the simulation waits for its driver instead.
+    if (!driven && d.watchdog.Expired(now)) d.commanded = {};
     if (d.base_active.load()) command = d.commanded;
   }
   robot_->SetCommand(command.v_mps, command.omega_radps);
@@ -372,15 +370,18 @@ void Simulator::Advance(SteadyTime now) {
   }
   const double t = sim_time_s();
   d.sim_time_s.store(t);
+  // The scans of this step are observed before the truth says the step was
+  // reached: a driver that sees a new period sees all its observations.
+  EmitDue(now);
   bool over = false;
   {
     absl::MutexLock lock(&truth_mu_);
     truth_.time_s = t;
     truth_.robot_pose = robot_->true_pose();
     truth_.collided = robot_->collided();
+    if (steps_ % steps_per_period_ == 0) ++truth_.periods_reached;
     over = scenario_over_;
   }
-  EmitDue(now);
   if (over || t >= options_.max_duration_s) done_ = true;
 }
 
@@ -425,7 +426,9 @@ void Simulator::Read(SteadyTime now, size_t max_messages, std::vector<SensorMess
     }
     if (done_) break;
     if ((steps_ + 1) * options_.time_step_s > target_s) break;
-    if (!MayAdvance(now)) break;
+    if (driver_attached_.load() && steps_ % steps_per_period_ == 0 && !TakeDriverCommand()) {
+      break;  // lockstep: the driver has not commanded this period yet
+    }
     Advance(now);
   }
 }
@@ -548,9 +551,7 @@ class SimBase final : public SimDevice<MobileBaseInterface> {
     absl::MutexLock lock(&d.base_mu);
     d.commanded = clamped;
     d.watchdog.Commanded(now, clamped.v_mps != 0.0 || clamped.omega_radps != 0.0);
-    d.driver_seen = true;
-    d.last_command_wall = now;
-    d.last_command_sim_s = d.sim_time_s.load();
+    d.fresh_command = true;
     ++d.commands;
     return absl::OkStatus();
   }
@@ -559,6 +560,7 @@ class SimBase final : public SimDevice<MobileBaseInterface> {
     absl::MutexLock lock(&d.base_mu);
     d.commanded = {};
     d.watchdog.Disarm();
+    d.fresh_command = true;  // a stop is a command too (lockstep)
     return absl::OkStatus();
   }
   VelocityCommand commanded() const override {

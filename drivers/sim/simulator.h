@@ -56,21 +56,23 @@ struct SimulatorOptions {
   // Seeds the odometry and laser noise (derived streams). Default 1.
   uint64_t seed = 1;
   // Simulated seconds per wall-clock second, in [0, 1000]; 0 = as fast as
-  // the consumer takes messages (bounded by Read's max_messages) and, while a
-  // driver commands the base, as fast as it commands (see command_lead_s).
-  // Default 1.
+  // the consumer takes messages (bounded by Read's max_messages) and, with a
+  // driver attached, as fast as it commands (see driver_period_s). Default 1.
   double speed = 1.0;
   // Physics / control step, seconds, in (0, 0.1]. Default 0.01. The
   // odometry and laser rates must not exceed 1 / time_step_s.
   double time_step_s = 0.01;
   // Odometry messages per simulated second. Default 20.
   double odometry_rate_hz = 20.0;
-  // At speed 0, while a driver commands the base (its last command is newer
-  // than the base's command timeout), the physics runs at most this far, in
-  // simulated seconds, past the time of the last command: the simulation
-  // waits for its driver instead of running away from it (lockstep). Default
-  // 0.1; in [time_step_s, 10].
-  double command_lead_s = 0.1;
+  // The control period of an attached driver (AttachDriver: the coverage
+  // tour), simulated seconds, rounded to whole time steps: the simulation
+  // runs in lockstep with it, one period per command, and waits at each
+  // period's start for the driver's command. The driver's decisions then
+  // depend on simulated time only, so a run repeats whatever the threads'
+  // timing, and a driver on a 10 ms loop bounds the speed to about
+  // driver_period_s / 10 ms times real time. Default 0.1; in
+  // [time_step_s, 1].
+  double driver_period_s = 0.1;
   // The base's command watchdog (BaseLimits::command_timeout), wall-clock
   // milliseconds. Default 500.
   int command_timeout_ms = 500;
@@ -110,6 +112,9 @@ struct SimTruth {
   double time_s = 0.0;
   sensors::Pose2 robot_pose;  // world frame
   bool collided = false;
+  // Control periods whose start the simulation has reached (1 at the
+  // start): with a driver attached it waits there for the next command.
+  uint64_t periods_reached = 0;
 };
 struct SimObservation {
   sensors::Pose2 laser_pose;  // TRUE laser pose, world frame
@@ -132,12 +137,15 @@ struct SimObservation {
 // pan-tilt-zoom unit, then emits an OdometryReading every 1 /
 // odometry_rate_hz (base active) and a LaserScan every 1 / scan_rate_hz
 // (laser active), both at t = 0 too, and a camera frame every 1 /
-// frame_rate_hz (camera active). Messages carry timestamp_s = simulated
-// seconds and timestamp_text = "%.6f" of it. OdometryReading.pose is the
-// odometry pose (odometry frame = world frame at start, drifting); tv/rv the
-// true velocities. LaserScan has has_poses, robot_pose = the odometry pose,
-// laser_pose = robot_pose composed with the laser mount, ranges at
-// max_range_m = no return.
+// frame_rate_hz (camera active). An attached driver (the coverage tour, on
+// the runtime's task loop) steers in lockstep: each of its commands holds
+// for one driver_period_s, and the simulation waits at the start of the next
+// period until the next command came (see driver_period_s). Without one,
+// the base's command watchdog stops a base whose commands stop. Messages carry timestamp_s =
+// simulated seconds and timestamp_text = "%.6f" of it. OdometryReading.pose is the odometry pose
+// (odometry frame = world frame at start, drifting); tv/rv the true velocities. LaserScan has
+// has_poses, robot_pose = the odometry pose, laser_pose = robot_pose composed with the laser mount,
+// ranges at max_range_m = no return.
 //
 // Status: kRunning from activation until the scenario ends (EndScenario or
 // max_duration_s) and all produced messages are emitted, then kFinished.
@@ -169,6 +177,10 @@ class Simulator final : public SensorStreamInterface {
   const sim::World& world() const { return *world_; }
   sensors::Pose2 start_pose() const { return start_; }
   SimTruth Truth() const;
+  // A driver steers from now on: the simulation runs in lockstep with its
+  // commands (driver_period_s), and the observations of every emitted scan
+  // are kept for it (without a driver none are: they would pile up).
+  void AttachDriver() { driver_attached_.store(true); }
   // Moves the observations of the scans emitted since the last call into
   // `out` (appended), oldest first.
   void TakeObservations(std::vector<SimObservation>* out);
@@ -196,7 +208,9 @@ class Simulator final : public SensorStreamInterface {
   void Start(SteadyTime now);
   void EmitDue(SteadyTime now);
   void Advance(SteadyTime now);
-  bool MayAdvance(SteadyTime now) const;
+  // With a driver attached: at the start of a control period, takes the
+  // driver's command for it, or false when none came yet (wait).
+  bool TakeDriverCommand();
 
   const SimulatorOptions options_;
   std::unique_ptr<DeviceState> devices_;
@@ -212,6 +226,7 @@ class Simulator final : public SensorStreamInterface {
   int64_t steps_per_odometry_ = 1;
   int64_t steps_per_scan_ = 1;
   int64_t steps_per_frame_ = 1;
+  int64_t steps_per_period_ = 1;
 
   // Intake-thread state.
   bool started_ = false;
@@ -226,6 +241,7 @@ class Simulator final : public SensorStreamInterface {
   uint64_t odometry_readings_ = 0;
 
   // Shared with the driver's thread.
+  std::atomic<bool> driver_attached_{false};
   mutable absl::Mutex truth_mu_;
   SimTruth truth_ ABSL_GUARDED_BY(truth_mu_);
   std::vector<SimObservation> observations_ ABSL_GUARDED_BY(truth_mu_);

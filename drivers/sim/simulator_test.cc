@@ -83,8 +83,8 @@ TEST(SimulatorTest, ValidationNamesTheField) {
   o.odometry_rate_hz = 500.0;
   EXPECT_THAT(ConfigureError(o), HasSubstr("odometry_rate_hz"));
   o = SimulatorOptions();
-  o.command_lead_s = 0.001;
-  EXPECT_THAT(ConfigureError(o), HasSubstr("command_lead_s"));
+  o.driver_period_s = 0.001;
+  EXPECT_THAT(ConfigureError(o), HasSubstr("driver_period_s"));
   o = SimulatorOptions();
   o.laser.angular_resolution_deg = 2.0;
   EXPECT_THAT(ConfigureError(o), HasSubstr("laser.angular_resolution_deg"));
@@ -115,7 +115,7 @@ TEST(SimulatorTest, ValidationNamesTheField) {
 }
 
 TEST(SimulatorTest, PacesAtSpeedOne) {
-  std::unique_ptr<SimRig> rig = MakeRig(SimulatorOptions(), /*tour=*/true);
+  std::unique_ptr<SimRig> rig = MakeRig(SimulatorOptions(), /*tour=*/false);
   ASSERT_NE(rig, nullptr);
   EXPECT_EQ(rig->devices.kind, "sim");
   std::vector<SensorMessage> out;
@@ -157,8 +157,7 @@ TEST(SimulatorTest, PacesAtSpeedOne) {
   EXPECT_EQ(p.laser_scans, 11u);
   EXPECT_EQ(p.odometry_readings, 41u);
   EXPECT_NEAR(p.time_s, 2.0, 1e-9);
-  EXPECT_GT(p.fraction, 0.0);  // the tour's coverage
-  EXPECT_LT(p.fraction, 1.0);
+  EXPECT_EQ(p.fraction, 0.0);  // no driver reports coverage
   EXPECT_EQ(rig->sim->scan_truth().size(), 11u);
 }
 
@@ -189,32 +188,75 @@ TEST(SimulatorTest, SpeedZeroIsBoundedByMaxMessages) {
   for (size_t i = 1; i < out.size(); ++i) EXPECT_LE(Timestamp(out[i - 1]), Timestamp(out[i]));
 }
 
-TEST(SimulatorTest, AtSpeedZeroThePhysicsWaitsForACommandingDriver) {
+TEST(SimulatorTest, AnAttachedDriverSteersInLockstepOnePeriodPerCommand) {
   SimulatorOptions options;
   options.speed = 0.0;
-  options.command_lead_s = 0.5;
+  options.driver_period_s = 0.5;
+  std::unique_ptr<SimRig> rig = MakeRig(options, /*tour=*/false);
+  rig->sim->AttachDriver();
+  rig->Activate(kStart);
+  std::vector<SensorMessage> out;
+  rig->sim->Read(kStart, 1000, &out);
+  // t = 0 is emitted; the first period waits for the driver's command.
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(rig->sim->Truth().periods_reached, 1u);
+  out.clear();
+  ASSERT_TRUE(rig->devices.base->SetVelocity({0.2, 0.0}, kStart).ok());
+  rig->sim->Read(kStart, 1000, &out);
+  ASSERT_FALSE(out.empty());
+  EXPECT_NEAR(Timestamp(out.back()), 0.5, 1e-9) << "one period per command";
+  EXPECT_EQ(rig->sim->Truth().periods_reached, 2u);
+  EXPECT_NEAR(rig->sim->Truth().time_s, 0.5, 1e-9);
+  out.clear();
+  // However late in wall time: no command, no progress, and no watchdog.
+  rig->sim->Read(kStart + std::chrono::seconds(10), 1000, &out);
+  EXPECT_TRUE(out.empty());
+  EXPECT_EQ(rig->devices.base->commanded().v_mps, 0.2);
+  ASSERT_TRUE(rig->devices.base->SetVelocity({0.2, 0.0}, kStart + std::chrono::seconds(10)).ok());
+  rig->sim->Read(kStart + std::chrono::seconds(10), 1000, &out);
+  EXPECT_NEAR(Timestamp(out.back()), 1.0, 1e-9);
+  // The robot moved 0.2 m/s for about 1 s (it accelerates first).
+  EXPECT_GT(rig->sim->Truth().robot_pose.x - rig->sim->start_pose().x, 0.1);
+}
+
+TEST(SimulatorTest, WithoutADriverTheWatchdogStopsTheBase) {
+  SimulatorOptions options;
+  options.speed = 0.0;
   std::unique_ptr<SimRig> rig = MakeRig(options, /*tour=*/false);
   rig->Activate(kStart);
   std::vector<SensorMessage> out;
   ASSERT_TRUE(rig->devices.base->SetVelocity({0.2, 0.0}, kStart).ok());
-  rig->Read(kStart, 1000, &out);
-  // The command came at t = 0: the physics runs 0.5 s past it and waits.
-  ASSERT_FALSE(out.empty());
-  EXPECT_NEAR(Timestamp(out.back()), 0.5, 1e-9);
-  out.clear();
-  rig->Read(kStart + milliseconds(100), 1000, &out);
-  EXPECT_TRUE(out.empty());
-  ASSERT_TRUE(rig->devices.base->SetVelocity({0.2, 0.0}, kStart + milliseconds(100)).ok());
-  rig->Read(kStart + milliseconds(100), 1000, &out);
-  ASSERT_FALSE(out.empty());
-  EXPECT_NEAR(Timestamp(out.back()), 1.0, 1e-9);
-  // A driver silent for the command timeout (500 ms) no longer holds it
-  // back; the watchdog has stopped the base.
-  out.clear();
-  rig->Read(kStart + milliseconds(700), 1000, &out);
-  EXPECT_EQ(out.size(), 1000u);
-  const VelocityCommand now = rig->devices.base->commanded();
-  EXPECT_EQ(now.v_mps, 0.0);
+  rig->sim->Read(kStart + milliseconds(100), 1000, &out);
+  EXPECT_EQ(out.size(), 1000u) << "no lockstep without a driver";
+  EXPECT_EQ(rig->devices.base->commanded().v_mps, 0.2);
+  rig->sim->Read(kStart + milliseconds(700), 10, &out);
+  EXPECT_EQ(rig->devices.base->commanded().v_mps, 0.0);
+}
+
+// The same tour twice, read in different batches and at different wall
+// times: the lockstep makes it repeat exactly.
+TEST(SimulatorTest, TheTourRepeatsWhateverTheReadsTiming) {
+  SimulatorOptions options;
+  options.speed = 0.0;
+  std::unique_ptr<SimRig> a = MakeRig(options, /*tour=*/true);
+  std::unique_ptr<SimRig> b = MakeRig(options, /*tour=*/true);
+  a->Activate(kStart);
+  b->Activate(kStart);
+  std::vector<SensorMessage> ma, mb;
+  for (int i = 0; ma.size() < 3000 && i < 100000; ++i) a->Read(kStart, 7, &ma);
+  Clock::time_point t = kStart;
+  for (int i = 0; mb.size() < 3000 && i < 100000; ++i) {
+    t += milliseconds(i % 3 == 0 ? 900 : 1);  // sometimes later than the watchdog
+    b->Read(t, 500, &mb);
+  }
+  ASSERT_GE(ma.size(), 3000u);
+  ASSERT_GE(mb.size(), 3000u);
+  for (size_t i = 0; i < 3000; ++i) {
+    ASSERT_EQ(Timestamp(ma[i]), Timestamp(mb[i])) << i;
+    if (const auto* s = std::get_if<LaserScan>(&ma[i])) {
+      ASSERT_EQ(s->robot_pose.x, std::get<LaserScan>(mb[i]).robot_pose.x) << i;
+    }
+  }
 }
 
 TEST(SimulatorTest, ScansCarryOdometryPosesAndTruthIsKept) {
@@ -297,9 +339,8 @@ TEST(SimulatorTest, SameSeedSameMessages) {
 TEST(SimulatorTest, TheTourDrivesTheBuiltInFlatToTheEnd) {
   SimulatorOptions options;
   options.speed = 0.0;
-  // Lockstep at every physics step: the explorer decides at each step, as
-  // in the evaluation's tours.
-  options.command_lead_s = options.time_step_s;
+  // The explorer decides at every physics step, as in the evaluation's tours.
+  options.driver_period_s = options.time_step_s;
   std::unique_ptr<SimRig> rig = MakeRig(options, /*tour=*/true);
   rig->Activate(kStart);
   std::vector<SensorMessage> out;

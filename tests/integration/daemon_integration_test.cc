@@ -800,7 +800,11 @@ TEST(DaemonSimulatorTest, RoomsAppearAsTheRobotExploresAndSurviveARestart) {
   EXPECT_FALSE(restarted.localized());
   v1::GetMapResponse restored_map;
   for (int i = 0; i < 40 && restored_map.width() == 0; ++i) {
-    ASSERT_TRUE(maps2->GetMap(ctx().get(), {}, &restored_map).ok());
+    // UNAVAILABLE ("no map yet") until the first products build renders
+    // the loaded map.
+    const grpc::Status got = maps2->GetMap(ctx().get(), {}, &restored_map);
+    ASSERT_TRUE(got.ok() || got.error_code() == grpc::StatusCode::UNAVAILABLE)
+        << got.error_message();
     std::this_thread::sleep_for(std::chrono::milliseconds(250));
   }
   EXPECT_NEAR(static_cast<double>(restored_map.width()), map.width(), 2.0);
