@@ -14,7 +14,7 @@ namespace {
 // Messages integrated per cycle at most, and per look at the clock: bound
 // the cycle's work when a replay runs far ahead of real time.
 constexpr size_t kMaxMessagesPerCycle = 2000;
-constexpr size_t kMessagesPerBatch = 16;
+constexpr size_t kMessagesPerBatch = 4;
 
 }  // namespace
 
