@@ -6,6 +6,7 @@
 add_library(seekmap_mapping STATIC
   localizer.cc
   map_builder.cc
+  map_consistency.cc
   map_server.cc
   occupancy_grid.cc)
 target_include_directories(seekmap_mapping PUBLIC ${PROJECT_SOURCE_DIR})
@@ -17,6 +18,7 @@ target_link_libraries(seekmap_mapping
 if(SEEKMAP_BUILD_TESTS)
   seekmap_add_test(NAME localizer_test SOURCES localizer_test.cc LIBS seekmap_mapping)
   seekmap_add_test(NAME map_builder_test SOURCES map_builder_test.cc LIBS seekmap_mapping)
+  seekmap_add_test(NAME map_consistency_test SOURCES map_consistency_test.cc LIBS seekmap_mapping)
   seekmap_add_test(NAME map_server_test SOURCES map_server_test.cc LIBS seekmap_mapping)
   seekmap_add_test(NAME occupancy_grid_test SOURCES occupancy_grid_test.cc LIBS seekmap_mapping)
 endif()

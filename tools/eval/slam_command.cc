@@ -11,6 +11,7 @@
 
 #include "absl/strings/str_format.h"
 #include "core/mapping/map_builder.h"
+#include "core/mapping/map_consistency.h"
 #include "core/mapping/map_server.h"
 #include "daemon/convert/mapping_state.h"
 #include "daemon/runtime/mapper.h"
@@ -18,6 +19,8 @@
 #include "daemon/runtime/sensor_queue.h"
 #include "daemon/runtime/serial_worker.h"
 #include "drivers/replay/replay_devices.h"
+#include "opencv2/core.hpp"
+#include "opencv2/imgcodecs.hpp"
 #include "tools/eval/peak_rss.h"
 
 namespace seekmap::eval {
@@ -27,6 +30,7 @@ constexpr const char* kUsage =
     R"(usage: seekmap-eval slam --log FILE --out POSES.txt [--skip-malformed]
                          [--map-out PREFIX [--map-resolution M]]
                          [--state-out FILE] [--until FRACTION]
+                         [--consistency-blocks FILE]
 
 Runs seekmap's graph SLAM (local scan-to-submap matching, loop closure by
 branch and bound, sparse pose-graph optimisation on a background worker)
@@ -40,7 +44,17 @@ A malformed log line is an error with its line number unless
 --skip-malformed (then it is skipped and counted).
 
 With --map-out, also writes the occupancy grid of the optimised map in ROS
-map_server format: PREFIX.pgm + PREFIX.yaml (default 0.05 m per pixel).
+map_server format: PREFIX.pgm + PREFIX.yaml (default 0.05 m per pixel),
+and PREFIX_consistency.png: the map with the endpoints that contradict it
+in red (see below).
+
+The consistency line needs no ground truth: every node's scan endpoints
+are tested against the map of the nodes seen more than 30 s before or
+after it; the share that lands in space those saw as free is the
+contradiction ratio (a consistent office map: about 1 %; a corridor
+drawn twice: 10 % and more). The worst 30 s block shows where;
+--consistency-blocks writes every block's counts (start time, nodes,
+agreeing, contradicting, ratio).
 
 With --state-out, also writes the mapping state as SaveMap stores it
 (format 3: the SLAM map's nodes at their optimised poses), for
@@ -50,10 +64,32 @@ seekmap-eval localize. --until F stops reading the log after the fraction F
 Score with: seekmap-eval relations --poses POSES.txt --relations FILE.relations
 )";
 
+// The map in grey (free white, occupied black, unknown grey) with the
+// contradicting endpoints in red, north up.
+bool WriteConsistencyImage(const mapping::OccupancyGrid& grid,
+                           const std::vector<Eigen::Vector2d>& contradictions,
+                           const std::string& path) {
+  cv::Mat image(grid.height, grid.width, CV_8UC3);
+  for (int j = 0; j < grid.height; ++j) {
+    for (int i = 0; i < grid.width; ++i) {
+      const int v = grid.at(i, j);
+      const uint8_t grey = v < 0 ? 205 : static_cast<uint8_t>(255 - 255 * v / 100);
+      image.at<cv::Vec3b>(grid.height - 1 - j, i) = {grey, grey, grey};
+    }
+  }
+  for (const Eigen::Vector2d& p : contradictions) {
+    const int i = static_cast<int>(std::floor((p.x() - grid.origin.x()) / grid.resolution_m));
+    const int j = static_cast<int>(std::floor((p.y() - grid.origin.y()) / grid.resolution_m));
+    if (i < 0 || j < 0 || i >= grid.width || j >= grid.height) continue;
+    image.at<cv::Vec3b>(grid.height - 1 - j, i) = {0, 0, 255};
+  }
+  return cv::imwrite(path, image);
+}
+
 }  // namespace
 
 int RunSlam(int argc, char** argv) {
-  std::string log_path, out_path, map_prefix, state_path;
+  std::string log_path, out_path, map_prefix, state_path, blocks_path;
   double until = 1.0;
   double map_resolution_m = 0.05;
   bool skip_malformed = false;
@@ -83,6 +119,8 @@ int RunSlam(int argc, char** argv) {
         std::cerr << "seekmap-eval slam: --until must be in (0, 1]\n";
         return 2;
       }
+    } else if (arg == "--consistency-blocks" && i + 1 < argc) {
+      blocks_path = argv[++i];
     } else if (arg == "--skip-malformed") {
       skip_malformed = true;
     } else if (arg == "--set" && i + 1 < argc) {
@@ -265,6 +303,30 @@ int RunSlam(int argc, char** argv) {
         << absl::StrFormat(" %.6f %.6f %.6f\n", p.pose.x, p.pose.y, p.pose.theta);
   }
   out.close();
+
+  const mapping::MapConsistencyOptions consistency_options;
+  std::vector<Eigen::Vector2d> contradictions;
+  const auto consistency_start = std::chrono::steady_clock::now();
+  const mapping::MapConsistency consistency = mapping::EvaluateConsistency(
+      map_builder->Freeze(), consistency_options, map_prefix.empty() ? nullptr : &contradictions);
+  const double consistency_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - consistency_start).count();
+
+  if (!blocks_path.empty()) {
+    std::ofstream blocks(blocks_path);
+    blocks << "# block_start_s nodes agreeing contradicting contradiction_ratio\n";
+    for (const mapping::BlockConsistency& b : consistency.per_block) {
+      const int64_t tested = b.agreeing + b.contradicting;
+      blocks << absl::StrFormat(
+          "%.1f %d %lld %lld %.4f\n", b.start_s - consistency.per_block.front().start_s, b.nodes,
+          static_cast<long long>(b.agreeing), static_cast<long long>(b.contradicting),
+          tested > 0 ? static_cast<double>(b.contradicting) / tested : 0.0);
+    }
+    if (!blocks) {
+      std::cerr << "seekmap-eval slam: cannot write " << blocks_path << "\n";
+      return 1;
+    }
+  }
   if (!map_prefix.empty()) {
     const auto t0 = std::chrono::steady_clock::now();
     const mapping::OccupancyGrid grid = map_builder->RenderOccupancyGrid(map_resolution_m);
@@ -278,6 +340,13 @@ int RunSlam(int argc, char** argv) {
         map_prefix, map_prefix, grid.width, grid.height, grid.resolution_m, grid.origin.x(),
         grid.origin.y(), map_builder->Lines().size(),
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    const std::string image_path = map_prefix + "_consistency.png";
+    if (!WriteConsistencyImage(grid, contradictions, image_path)) {
+      std::cerr << "seekmap-eval slam: cannot write " << image_path << "\n";
+      return 1;
+    }
+    std::cout << "consistency image: " << image_path
+              << " (the map, contradicting endpoints in red)\n";
   }
   if (!state_path.empty()) {
     runtime::MappingState state;
@@ -308,6 +377,22 @@ int RunSlam(int argc, char** argv) {
       "memory: finished submap grids %.1f MiB, B&B precomputation cache %.1f MiB (%d builds)\n",
       stats.finished_submap_bytes / 1048576.0, stats.matcher_cache_bytes / 1048576.0,
       stats.matcher_builds);
+  if (consistency.too_large) {
+    std::cout << "consistency: map too large to evaluate\n";
+  } else {
+    const bool has_worst = consistency.worst_block >= 0;
+    std::cout << absl::StrFormat(
+        "consistency: %.2f%% of %lld tested endpoints contradict the map seen at other times; "
+        "worst %.0f s block %.2f%% (from %.1f s); %d blocks, %.1f s\n",
+        100.0 * consistency.contradiction_ratio,
+        static_cast<long long>(consistency.agreeing + consistency.contradicting),
+        consistency_options.block_duration_s,
+        has_worst ? 100.0 * consistency.worst_block_ratio : 0.0,
+        has_worst ? consistency.per_block[consistency.worst_block].start_s -
+                        consistency.per_block.front().start_s
+                  : 0.0,
+        consistency.blocks, consistency_seconds);
+  }
   std::cout << absl::StrFormat("wall time %.1f s, log %.1f s, real-time factor %.1fx\n", wall,
                                progress.duration_s, wall > 0 ? progress.duration_s / wall : 0.0);
   return 0;
