@@ -187,6 +187,7 @@ struct PoseGraphOptimizer::Impl {
   std::vector<uint8_t> fixed;
   int num_fixed = 0;
   std::vector<Constraint> constraints;
+  std::vector<uint8_t> enabled;  // per constraint
 
   // Structure cache.
   bool structure_dirty = true;
@@ -210,7 +211,9 @@ void PoseGraphOptimizer::Impl::BuildStructureIfDirty() {
     if (!is_fixed) var_block[i] = num_blocks++;
   }
   std::vector<std::vector<int>> lower_rows(num_blocks);
-  for (const Constraint& c : constraints) {
+  for (size_t k = 0; k < constraints.size(); ++k) {
+    if (!enabled[k]) continue;
+    const Constraint& c = constraints[k];
     const int vi = var_block[c.from.value], vj = var_block[c.to.value];
     if (vi < 0 || vj < 0) continue;
     lower_rows[std::min(vi, vj)].push_back(std::max(vi, vj));
@@ -245,7 +248,7 @@ void PoseGraphOptimizer::Impl::BuildStructureIfDirty() {
   constraint_pos.assign(constraints.size(), -1);
   for (size_t k = 0; k < constraints.size(); ++k) {
     const int vi = var_block[constraints[k].from.value], vj = var_block[constraints[k].to.value];
-    if (vi < 0 || vj < 0) continue;
+    if (vi < 0 || vj < 0 || !enabled[k]) continue;
     const auto& rows = lower_rows[std::min(vi, vj)];
     constraint_pos[k] = static_cast<int>(
         std::lower_bound(rows.begin(), rows.end(), std::max(vi, vj)) - rows.begin());
@@ -259,7 +262,9 @@ void PoseGraphOptimizer::Impl::BuildStructureIfDirty() {
 
 double PoseGraphOptimizer::Impl::ComputeCost() const {
   double cost = 0.0;
-  for (const Constraint& c : constraints) {
+  for (size_t k = 0; k < constraints.size(); ++k) {
+    if (!enabled[k]) continue;
+    const Constraint& c = constraints[k];
     const Eigen::Vector3d e =
         ComputeResidual(poses[c.from.value], poses[c.to.value], c.measurement);
     double unused;
@@ -283,6 +288,7 @@ double PoseGraphOptimizer::Impl::Linearize(Eigen::VectorXd* gradient) {
   };
   Eigen::Matrix3d ji, jj;
   for (size_t k = 0; k < constraints.size(); ++k) {
+    if (!enabled[k]) continue;
     const Constraint& c = constraints[k];
     const Eigen::Vector3d e = ComputeResidualAndJacobians(poses[c.from.value], poses[c.to.value],
                                                           c.measurement, &ji, &jj);
@@ -360,8 +366,22 @@ ConstraintId PoseGraphOptimizer::AddConstraint(const Constraint& constraint) {
                     (constraint.loss.scale > 0.0 && std::isfinite(constraint.loss.scale)),
                 "robust loss scale must be finite and > 0");
   impl_->constraints.push_back(constraint);
+  impl_->enabled.push_back(1);
   impl_->structure_dirty = true;
   return ConstraintId{static_cast<int64_t>(impl_->constraints.size()) - 1};
+}
+
+void PoseGraphOptimizer::SetEnabled(ConstraintId id, bool enabled) {
+  SEEKMAP_CHECK(id.value >= 0 && id.value < num_constraints(), "unknown constraint id");
+  uint8_t& e = impl_->enabled[id.value];
+  if ((e != 0) == enabled) return;
+  e = enabled ? 1 : 0;
+  impl_->structure_dirty = true;
+}
+
+bool PoseGraphOptimizer::IsEnabled(ConstraintId id) const {
+  SEEKMAP_CHECK(id.value >= 0 && id.value < num_constraints(), "unknown constraint id");
+  return impl_->enabled[id.value] != 0;
 }
 
 void PoseGraphOptimizer::SetFixed(NodeId id, bool fixed) {

@@ -150,6 +150,12 @@ class PoseGraphOptimizer {
   // non-positive loss scale (all programmer errors).
   ConstraintId AddConstraint(const Constraint& constraint);
 
+  // A disabled constraint is left out of Cost() and Solve() until enabled
+  // again (e.g. a loop closure found inconsistent after a solve). New
+  // constraints are enabled.
+  void SetEnabled(ConstraintId id, bool enabled);
+  bool IsEnabled(ConstraintId id) const;
+
   // A fixed node keeps its pose during Solve(). If no node is fixed when
   // Solve() runs, node 0 is held fixed for that solve (gauge freedom).
   void SetFixed(NodeId id, bool fixed);

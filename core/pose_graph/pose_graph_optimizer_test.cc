@@ -138,6 +138,46 @@ TEST(PoseGraphOptimizerTest, NoiseFreeSquareIsRecoveredExactly) {
   EXPECT_LT(MaxPositionError(opt, g.truth), 1e-5) << summary.ToString();
 }
 
+TEST(PoseGraphOptimizerTest, ADisabledConstraintIsLeftOutUntilEnabled) {
+  // A false closure (pose 20 seen 3 m off), disabled, changes nothing: the
+  // solve equals that of the graph without it; enabled again, it equals
+  // that of the graph that always had it.
+  const SquareGraph g = MakeSquare(1);
+  const Constraint true_closure = MakeConstraint(39, 0, Between(g.truth[39], g.truth[0]));
+  const Constraint false_closure =
+      MakeConstraint(0, 20, Between(g.truth[0], g.truth[20]) * Rigid2{3.0, 0.0, 0.0});
+  PoseGraphOptimizer with, without, always;
+  for (PoseGraphOptimizer* opt : {&with, &without, &always}) {
+    LoadSquare(g, 0.02, opt);
+    opt->AddConstraint(true_closure);
+  }
+  const ConstraintId id = with.AddConstraint(false_closure);
+  always.AddConstraint(false_closure);
+  EXPECT_TRUE(with.IsEnabled(id));
+  with.SetEnabled(id, false);
+  EXPECT_FALSE(with.IsEnabled(id));
+  EXPECT_NEAR(with.Cost(), without.Cost(), 1e-9 * without.Cost());
+  with.Solve();
+  without.Solve();
+  for (int i = 0; i < with.num_nodes(); ++i) {
+    EXPECT_NEAR(with.pose(NodeId{i}).x, without.pose(NodeId{i}).x, 1e-9);
+    EXPECT_NEAR(with.pose(NodeId{i}).y, without.pose(NodeId{i}).y, 1e-9);
+  }
+  with.SetEnabled(id, true);
+  with.Solve();
+  always.Solve();
+  double worst = 0.0;
+  for (int i = 0; i < with.num_nodes(); ++i) {
+    worst = std::max(worst, std::hypot(with.pose(NodeId{i}).x - always.pose(NodeId{i}).x,
+                                       with.pose(NodeId{i}).y - always.pose(NodeId{i}).y));
+  }
+  EXPECT_LT(worst, 1e-3);
+  // And the false closure did pull once enabled.
+  EXPECT_GT(std::hypot(with.pose(NodeId{20}).x - without.pose(NodeId{20}).x,
+                       with.pose(NodeId{20}).y - without.pose(NodeId{20}).y),
+            0.5);
+}
+
 TEST(PoseGraphOptimizerTest, ChainOnlyGraphStaysPut) {
   const SquareGraph g = MakeSquare(2);
   PoseGraphOptimizer opt;
