@@ -195,6 +195,15 @@ int Commands::Status() {
     default:
       break;
   }
+  if (response.consistency().evaluated()) {
+    const v1::MapConsistency& c = response.consistency();
+    Field(out_, "map consistency",
+          FormatNumber("%.2f %% of ", 100.0 * c.contradiction_ratio()) +
+              std::to_string(c.tested_endpoints()) + " endpoints contradict the map (" +
+              std::to_string(c.nodes()) + " nodes; worst 30 s block " +
+              FormatNumber("%.1f %%", 100.0 * c.worst_block_ratio()) +
+              FormatNumber(" from %.0f s)", c.worst_block_start_s()));
+  }
   Field(out_, "healthy", YesNo(response.healthy()));
 
   out_ << "\n";

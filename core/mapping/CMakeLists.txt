@@ -5,6 +5,7 @@
 # global work.
 add_library(seekmap_mapping STATIC
   localizer.cc
+  loop_closure_verification.cc
   map_builder.cc
   map_consistency.cc
   map_server.cc
@@ -17,6 +18,8 @@ target_link_libraries(seekmap_mapping
 
 if(SEEKMAP_BUILD_TESTS)
   seekmap_add_test(NAME localizer_test SOURCES localizer_test.cc LIBS seekmap_mapping)
+  seekmap_add_test(NAME loop_closure_verification_test SOURCES loop_closure_verification_test.cc
+                   LIBS seekmap_mapping)
   seekmap_add_test(NAME map_builder_test SOURCES map_builder_test.cc LIBS seekmap_mapping)
   seekmap_add_test(NAME map_consistency_test SOURCES map_consistency_test.cc LIBS seekmap_mapping)
   seekmap_add_test(NAME map_server_test SOURCES map_server_test.cc LIBS seekmap_mapping)

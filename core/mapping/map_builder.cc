@@ -1,5 +1,6 @@
 #include "core/mapping/map_builder.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -19,6 +20,11 @@ Eigen::Matrix3d Information(double translation_weight, double rotation_weight) {
 // The local -> map correction of `node` from an optimisation's corrections
 // (null or empty: none yet). Nodes newer than the optimisation take its
 // newest correction, as the worker carries it over to them.
+// A closure the optimisation satisfies to within these joins its submaps
+// in the travel graph (drift between them is then spent).
+constexpr double kSatisfiedTranslationM = 0.2;
+constexpr double kSatisfiedRotationRad = 2.0 * M_PI / 180.0;
+
 Rigid2 NodeCorrection(const std::vector<Rigid2>* corrections, int node) {
   if (node < 0 || corrections == nullptr || corrections->empty()) return Rigid2();
   return (*corrections)[std::min<size_t>(static_cast<size_t>(node), corrections->size() - 1)];
@@ -41,6 +47,14 @@ bool MapBuilderOptions::IsValid(std::string* error) const {
   }
   if (!line_extractor.IsValid(error)) {
     *error = absl::StrCat("line_extractor.", *error);
+    return false;
+  }
+  if (!consistency.IsValid(error)) {
+    *error = absl::StrCat("consistency.", *error);
+    return false;
+  }
+  if (!verification.IsValid(error)) {
+    *error = absl::StrCat("verification.", *error);
     return false;
   }
   if (!loop_closure_refiner.IsValid(error)) {
@@ -119,6 +133,11 @@ absl::Status MapBuilder::AddScan(const sensors::LaserScan& scan) {
     NodeData data;
     data.id = insertion.node_id;
     data.local_pose = node.local_pose;
+    if (last_node_pose_.has_value()) {
+      travel_m_ += (node.local_pose.translation() - last_node_pose_->translation()).norm();
+    }
+    last_node_pose_ = node.local_pose;
+    data.travel_m = travel_m_;
     data.points = node.matching_points;
     data.search_points =
         slam::AdaptiveVoxelFilter(result->range_data.returns, options_.loop_closure_voxel_filter);
@@ -178,6 +197,7 @@ void MapBuilder::AddNodeToGraph(NodeData data) {
   }
   GlobalNode node;
   node.local_pose = data.local_pose;
+  node.travel_m = data.travel_m;
   node.points = std::move(data.points);
   node.search_points = std::move(data.search_points);
   node.graph_id =
@@ -190,6 +210,7 @@ void MapBuilder::AddNodeToGraph(NodeData data) {
     if (it == submaps_.end()) {
       GlobalSubmap submap;
       submap.local_pose = data.submap_local_poses[i];
+      travel_graph_.AddSubmap(s, data.travel_m);
       submap.graph_id =
           optimizer_.AddNode(correction * submap.local_pose, pose_graph::NodeKind::kSubmap);
       it = submaps_.emplace(s, std::move(submap)).first;
@@ -302,6 +323,29 @@ void MapBuilder::TryLoopClosure(int n, int s) {
   const Rigid2 refined = loop_refiner_.Refine(match->pose, match->pose, node.points,
                                               submap.submap->grid(), &refine_summary);
 
+  LoopClosureRecord record;
+  record.node = n;
+  record.submap = s;
+  record.score = match->score;
+  record.innovation = Between(initial, refined);
+  record.travel_m = travel_graph_.Distance(node.travel_m, node.submaps, s);
+  const LoopClosureVerificationOptions& verification = options_.verification;
+  if (verification.enabled) {
+    if (!WithinDriftGate(record.innovation, record.travel_m, verification)) {
+      record.outcome = LoopClosureRecord::Outcome::kRejectedDrift;
+    } else if (!IsImmediate(record.innovation, verification) && !Corroborated(n, s, refined)) {
+      record.outcome = LoopClosureRecord::Outcome::kRejectedUncorroborated;
+    }
+    if (record.outcome != LoopClosureRecord::Outcome::kAccepted) {
+      absl::MutexLock lock(&stats_mu_);
+      ++(record.outcome == LoopClosureRecord::Outcome::kRejectedDrift
+             ? stats_.loop_closures_rejected_drift
+             : stats_.loop_closures_rejected_uncorroborated);
+      records_.push_back(record);
+      return;
+    }
+  }
+
   pose_graph::Constraint c;
   c.from = submap.graph_id;
   c.to = node.graph_id;
@@ -324,15 +368,105 @@ void MapBuilder::TryLoopClosure(int n, int s) {
     c.information = 0.5 * (c.information + c.information.transpose()).eval();
   }
   c.loss = {pose_graph::LossType::kHuber, options_.huber_scale};
-  optimizer_.AddConstraint(c);
   absl::MutexLock lock(&stats_mu_);
+  loop_closures_.push_back({optimizer_.AddConstraint(c), n, s, true, records_.size()});
+  records_.push_back(record);
   ++stats_.loop_closures;
+}
+
+std::vector<LoopClosureRecord> MapBuilder::LoopClosureRecords() const {
+  absl::MutexLock lock(&stats_mu_);
+  return records_;
+}
+
+bool MapBuilder::InSubmap(int n, int s) const {
+  const std::vector<int>& own = nodes_[n].submaps;
+  return std::find(own.begin(), own.end(), s) != own.end();
+}
+
+bool MapBuilder::Corroborated(int n, int s, const Rigid2& refined) const {
+  const LoopClosureVerificationOptions& v = options_.verification;
+  const slam::ProbabilityGrid& grid = submaps_.at(s).submap->grid();
+  const int num_nodes = static_cast<int>(nodes_.size());
+  int checked = 0, agreeing = 0;
+  for (int k = 1; checked < v.corroboration_neighbours; ++k) {
+    const int before = n - k * v.neighbour_step_nodes, after = n + k * v.neighbour_step_nodes;
+    if (before < 0 && after >= num_nodes) break;
+    for (int m : {before, after}) {
+      if (m < 0 || m >= num_nodes || checked >= v.corroboration_neighbours) continue;
+      if (InSubmap(m, s)) continue;
+      ++checked;
+      const GlobalNode& neighbour = nodes_[m];
+      const Rigid2 predicted = refined * Between(nodes_[n].local_pose, neighbour.local_pose);
+      const Rigid2 pose = loop_refiner_.Refine(predicted, predicted, neighbour.points, grid);
+      const Rigid2 moved = Between(predicted, pose);
+      if (std::hypot(moved.x, moved.y) > v.agreement_translation_m ||
+          std::abs(NormalizeAngle(moved.theta)) > v.agreement_rotation_rad) {
+        continue;
+      }
+      double sum = 0.0;
+      for (const Eigen::Vector2f& p : neighbour.points) {
+        sum += grid.GetProbability(grid.CellIndex(pose * p));
+      }
+      const double score = neighbour.points.empty() ? 0.0 : sum / neighbour.points.size();
+      if (score >= options_.loop_closure_matcher.min_score) ++agreeing;
+    }
+  }
+  return agreeing >= v.min_agreeing_neighbours;
+}
+
+bool MapBuilder::DropInconsistentClosures() {
+  const LoopClosureVerificationOptions& v = options_.verification;
+  const double w = options_.loop_closure_translation_weight;
+  int dropped = 0;
+  for (LoopClosure& closure : loop_closures_) {
+    if (!closure.active) continue;
+    const Eigen::Vector3d e = optimizer_.Residual(closure.constraint);
+    const Eigen::Matrix2d info =
+        optimizer_.constraint(closure.constraint).information.topLeftCorner<2, 2>();
+    // The translational error as the best-constrained direction sees it.
+    const double translation_m = std::sqrt(std::max(0.0, e.head<2>().dot(info * e.head<2>()))) / w;
+    if (translation_m > v.max_residual_translation_m ||
+        std::abs(e.z()) > v.max_residual_rotation_rad) {
+      optimizer_.SetEnabled(closure.constraint, false);
+      closure.active = false;
+      ++dropped;
+      absl::MutexLock lock(&stats_mu_);
+      records_[closure.record].outcome = LoopClosureRecord::Outcome::kDropped;
+    }
+  }
+  if (dropped == 0) return false;
+  absl::MutexLock lock(&stats_mu_);
+  stats_.loop_closures_dropped += dropped;
+  return true;
+}
+
+void MapBuilder::RebuildTravelGraphJoins() {
+  TravelGraph graph;
+  for (int s = 0; s < travel_graph_.num_submaps(); ++s) {
+    graph.AddSubmap(s, travel_graph_.first_travel_m(s));
+  }
+  for (const LoopClosure& closure : loop_closures_) {
+    if (!closure.active) continue;
+    const Eigen::Vector3d e = optimizer_.Residual(closure.constraint);
+    if (e.head<2>().norm() > kSatisfiedTranslationM || std::abs(e.z()) > kSatisfiedRotationRad) {
+      continue;
+    }
+    for (int own : nodes_[closure.node].submaps) graph.Join(own, closure.submap);
+  }
+  travel_graph_ = std::move(graph);
 }
 
 void MapBuilder::Optimize() {
   nodes_since_optimization_ = 0;
   if (nodes_.empty()) return;
-  const pose_graph::SolveSummary summary = optimizer_.Solve();
+  pose_graph::SolveSummary summary = optimizer_.Solve();
+  if (options_.verification.enabled && DropInconsistentClosures()) {
+    const double first_seconds = summary.solve_time_seconds;
+    summary = optimizer_.Solve();
+    summary.solve_time_seconds += first_seconds;
+  }
+  RebuildTravelGraphJoins();
 
   std::vector<Rigid2> corrections;
   corrections.reserve(nodes_.size());
@@ -381,6 +515,17 @@ FrozenMap MapBuilderView::Freeze() const {
     node.range_data = nodes_[n].range_data;
   }
   return map;
+}
+
+std::vector<ConsistencyNode> MapBuilderView::ConsistencyNodes() const {
+  std::vector<ConsistencyNode> out;
+  out.reserve(nodes_.size());
+  for (size_t n = 0; n < nodes_.size(); ++n) {
+    out.push_back({nodes_[n].timestamp_s,
+                   CorrectionOfNode(static_cast<int>(n)) * nodes_[n].local_pose,
+                   &nodes_[n].range_data});
+  }
+  return out;
 }
 
 std::vector<slam::LineSegment> MapBuilderView::Lines() const {

@@ -16,6 +16,8 @@
 #include "core/common/append_only_log.h"
 #include "core/common/rigid2.h"
 #include "core/mapping/frozen_map.h"
+#include "core/mapping/loop_closure_verification.h"
+#include "core/mapping/map_consistency.h"
 #include "core/mapping/occupancy_grid.h"
 #include "core/pose_graph/pose_graph_optimizer.h"
 #include "core/sensors/sensor_types.h"
@@ -65,6 +67,12 @@ struct MapBuilderOptions {
     return o;
   }();
   slam::ScanRefinerOptions loop_closure_refiner;
+  // The checks a match passes before it becomes a loop closure, and the
+  // check every closure passes after each optimisation.
+  LoopClosureVerificationOptions verification;
+  // How the map's consistency is measured where it is reported (the
+  // daemon's status, seekmap-eval slam); MapBuilder itself does not use it.
+  MapConsistencyOptions consistency;
   // Only submaps whose origin is within this distance of the node's current
   // global estimate are searched (Cartographer: 15 m).
   double max_constraint_distance_m = 15.0;
@@ -79,8 +87,8 @@ struct MapBuilderOptions {
   double loop_closure_rotation_weight = 1e5;
   // Between consecutive nodes: their relative local SLAM pose
   // (Cartographer: 1e5 each).
-  double local_pose_translation_weight = 1e5;
-  double local_pose_rotation_weight = 1e5;
+  double local_pose_translation_weight = 1e4;
+  double local_pose_rotation_weight = 1e4;
   // Shape the translational information of a loop closure by the
   // refinement's occupied-space Hessian: the best-constrained direction
   // gets loop_closure_translation_weight^2, a weaker one proportionally
@@ -118,7 +126,14 @@ struct MapBuilderStats {
   int submaps = 0;
   int finished_submaps = 0;
   int loop_closure_searches = 0;
+  // Matches that became loop closures (including those dropped later).
   int loop_closures = 0;
+  // Matches refused by the drift gate and for lack of corroboration.
+  int loop_closures_rejected_drift = 0;
+  int loop_closures_rejected_uncorroborated = 0;
+  // Closures switched off after an optimisation as inconsistent with the
+  // rest of the map.
+  int loop_closures_dropped = 0;
   int optimizations = 0;
   double optimization_seconds = 0.0;
   double loop_closure_seconds = 0.0;
@@ -126,6 +141,21 @@ struct MapBuilderStats {
   size_t finished_submap_bytes = 0;
   size_t matcher_cache_bytes = 0;
   int matcher_builds = 0;
+};
+
+// A branch-and-bound match of a node against a finished submap and what
+// verification made of it.
+struct LoopClosureRecord {
+  enum class Outcome { kAccepted, kRejectedDrift, kRejectedUncorroborated, kDropped };
+  int node = 0;    // index in insertion order
+  int submap = 0;  // id
+  double score = 0.0;
+  // The correction the match asked for: the refined match in the frame of
+  // the node's estimate in the submap when it was searched.
+  Rigid2 innovation;
+  // Travel between node and submap in the travel graph (drift gate's L).
+  double travel_m = 0.0;
+  Outcome outcome = Outcome::kAccepted;
 };
 
 // What the map keeps of a scan that local SLAM inserted (a node): its time,
@@ -166,6 +196,10 @@ class MapBuilderView {
   // what a stored map keeps and localisation matches against. Copies the
   // range data (tens of MB for a large building).
   FrozenMap Freeze() const;
+  // Every node at its map-frame pose with a pointer to its range data
+  // (valid while this view lives): the input of EvaluateConsistency
+  // without copying the range data.
+  std::vector<ConsistencyNode> ConsistencyNodes() const;
   // The line features of every node in the map frame, in insertion order.
   std::vector<slam::LineSegment> Lines() const;
   // The occupancy grid of every node at its map-frame pose, `resolution_m`
@@ -203,6 +237,9 @@ class MapBuilder {
   // The newest scan's pose (identity before the first scan); cheap.
   Rigid2 LatestPose() const;
   MapBuilderStats Stats() const;
+  // Every match so far, in search order, with its outcome (a copy; for
+  // tests and evaluation tools).
+  std::vector<LoopClosureRecord> LoopClosureRecords() const;
 
   // An immutable view of everything added so far (see MapBuilderView);
   // costs a few pointer copies.
@@ -220,6 +257,7 @@ class MapBuilder {
   struct NodeData {
     slam::NodeId id;
     Rigid2 local_pose;
+    double travel_m = 0.0;
     slam::PointCloud points;
     slam::PointCloud search_points;
     std::vector<slam::SubmapId> submaps;
@@ -228,6 +266,7 @@ class MapBuilder {
   struct GlobalNode {
     pose_graph::NodeId graph_id;
     Rigid2 local_pose;
+    double travel_m = 0.0;           // distance travelled (local poses) up to this node
     slam::PointCloud points;         // refinement
     slam::PointCloud search_points;  // branch and bound
     std::vector<int> submaps;        // submaps it was inserted into
@@ -252,6 +291,13 @@ class MapBuilder {
   Rigid2 GlobalPose(pose_graph::NodeId id) const;
   bool Sample();
   const slam::FastCorrelativeScanMatcher& MatcherFor(int submap);
+  // Whether neighbours of node `n` agree with its match `refined` (grid
+  // frame of submap `s`): LoopClosureVerificationOptions, check 2.
+  bool Corroborated(int n, int s, const Rigid2& refined) const;
+  bool InSubmap(int n, int s) const;
+  // Switches off closures whose residual is too large; true if any was.
+  bool DropInconsistentClosures();
+  void RebuildTravelGraphJoins();
 
   const MapBuilderOptions options_;
   Schedule schedule_;
@@ -260,11 +306,22 @@ class MapBuilder {
 
   // Caller-thread state.
   int last_node_ = -1;
+  double travel_m_ = 0.0;
+  std::optional<Rigid2> last_node_pose_;
 
   // Worker state (only touched by scheduled tasks).
   pose_graph::PoseGraphOptimizer optimizer_;
   std::vector<GlobalNode> nodes_;
   std::map<int, GlobalSubmap> submaps_;
+  struct LoopClosure {
+    pose_graph::ConstraintId constraint;
+    int node = 0;
+    int submap = 0;
+    bool active = true;
+    size_t record = 0;  // index in records_
+  };
+  std::vector<LoopClosure> loop_closures_;
+  TravelGraph travel_graph_;
   std::list<int> matcher_lru_;  // submaps with a matcher, most recent first
   size_t matcher_bytes_ = 0;
   int nodes_since_optimization_ = 0;
@@ -280,6 +337,7 @@ class MapBuilder {
 
   mutable absl::Mutex stats_mu_;
   MapBuilderStats stats_ ABSL_GUARDED_BY(stats_mu_);
+  std::vector<LoopClosureRecord> records_ ABSL_GUARDED_BY(stats_mu_);
 };
 
 }  // namespace seekmap::mapping

@@ -1,6 +1,10 @@
 #include "core/mapping/map_builder.h"
 
+#include <algorithm>
 #include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "core/slam/testing/synthetic_room.h"
 #include "gtest/gtest.h"
@@ -88,6 +92,129 @@ TEST(MapBuilderTest, TinyMatcherCacheGivesTheSameTrajectory) {
     EXPECT_DOUBLE_EQ(with_cache[i].pose.theta, without[i].pose.theta);
   }
   EXPECT_GT(b->Stats().matcher_builds, a->Stats().matcher_builds);
+}
+
+// A corridor 2 m wide along x with equal offices on both sides every
+// 2.5 m (a door 1 m wide into each, 3 m deep), seen by a laser that sees
+// 8 m: away from the corridor's ends one office looks like the next. A box
+// stands in the north office at x = 15..17.5 while the robot drives out,
+// and is gone when it comes back: there the office next door matches the
+// map better than the right one, so branch and bound offers a closure
+// 2.5 m off.
+constexpr double kOfficePeriodM = 2.5;
+
+std::vector<slam::testing::Segment> OfficeCorridor(bool with_box) {
+  std::vector<slam::testing::Segment> s;
+  auto wall = [&s](double x0, double y0, double x1, double y1) {
+    s.push_back({{x0, y0}, {x1, y1}});
+  };
+  for (int k = -4; k < 16; ++k) {
+    const double x = k * kOfficePeriodM + 0.025;
+    for (double side : {1.0, -1.0}) {
+      const double y = side + 0.025;
+      wall(x, y, x + 0.75, y);                   // corridor wall, west of the door
+      wall(x + 1.75, y, x + kOfficePeriodM, y);  // east of the door
+      wall(x, y, x, y + side * 3.0);             // partition
+      wall(x, y + side * 3.0, x + kOfficePeriodM, y + side * 3.0);  // back wall
+    }
+  }
+  wall(-10.0, -1.0, -10.0, 1.0);
+  wall(40.0, -1.0, 40.0, 1.0);
+  if (with_box) {
+    const double x = 6 * kOfficePeriodM + 1.0, y = 2.4;
+    wall(x, y, x + 0.6, y);
+    wall(x + 0.6, y, x + 0.6, y + 0.6);
+    wall(x + 0.6, y + 0.6, x, y + 0.6);
+    wall(x, y + 0.6, x, y);
+  }
+  return s;
+}
+
+struct CorridorRun {
+  std::vector<TrajectoryPose> trajectory;
+  std::vector<Rigid2> truth;
+  MapBuilderStats stats;
+  std::vector<LoopClosureRecord> records;
+};
+
+// Out along the corridor from x = 0 to x = 20, a turn on the spot, back to
+// x = 0; exact odometry, a scan every 0.1 m or 10 deg.
+CorridorRun DriveTheOfficeCorridor(const MapBuilderOptions& options) {
+  auto builder = MapBuilder::Create(options, nullptr);
+  EXPECT_TRUE(builder.ok()) << builder.status();
+  const auto out = OfficeCorridor(/*with_box=*/true);
+  const auto back = OfficeCorridor(/*with_box=*/false);
+  std::vector<std::pair<Rigid2, bool>> path;  // pose, on the way out
+  for (double x = 0.0; x <= 20.0; x += 0.1) path.push_back({{x, 0.0, 0.0}, true});
+  for (int a = 1; a <= 18; ++a) path.push_back({{20.0, 0.0, a * M_PI / 18.0}, false});
+  for (double x = 20.0; x >= 0.0; x -= 0.1) path.push_back({{x, 0.0, M_PI}, false});
+  CorridorRun run;
+  for (size_t k = 0; k < path.size(); ++k) {
+    const auto& [pose, outward] = path[k];
+    sensors::LaserScan scan = slam::testing::SimulateScan(pose, outward ? out : back, 360, 0.2 * k);
+    for (float& r : scan.ranges_m) {
+      if (r > 8.0f) r = 81.83f;  // beyond the laser's reach: no return
+    }
+    scan.timestamp_text = std::to_string(k);
+    EXPECT_TRUE((*builder)->AddScan(scan).ok());
+    run.truth.push_back(pose);
+  }
+  (*builder)->Finish();
+  run.trajectory = (*builder)->Trajectory();
+  run.stats = (*builder)->Stats();
+  run.records = (*builder)->LoopClosureRecords();
+  return run;
+}
+
+MapBuilderOptions CorridorOptions() {
+  MapBuilderOptions options;
+  options.local.submaps.num_range_data = 20;
+  options.sampling_ratio = 1.0;
+  options.optimize_every_n_nodes = 20;
+  return options;
+}
+
+int AcceptedFarOff(const CorridorRun& run) {
+  int n = 0;
+  for (const LoopClosureRecord& r : run.records) {
+    const bool accepted = r.outcome == LoopClosureRecord::Outcome::kAccepted;
+    if (accepted && std::hypot(r.innovation.x, r.innovation.y) > 1.5) ++n;
+  }
+  return n;
+}
+
+int OfferedFarOff(const CorridorRun& run) {
+  int n = 0;
+  for (const LoopClosureRecord& r : run.records) {
+    if (std::hypot(r.innovation.x, r.innovation.y) > 1.5) ++n;
+  }
+  return n;
+}
+
+double MaxError(const CorridorRun& run) {
+  double worst = 0.0;
+  for (size_t k = 0; k < run.truth.size(); ++k) {
+    const Eigen::Vector2d d = run.trajectory[k].pose.translation() - run.truth[k].translation();
+    worst = std::max(worst, d.norm());
+  }
+  return worst;
+}
+
+TEST(MapBuilderTest, AClosureToTheOfficeNextDoorIsOfferedAndRefused) {
+  MapBuilderOptions unverified = CorridorOptions();
+  unverified.verification.enabled = false;
+  const CorridorRun trusting = DriveTheOfficeCorridor(unverified);
+  // Without verification the office next door becomes a loop closure.
+  ASSERT_GT(OfferedFarOff(trusting), 0);
+  EXPECT_GT(AcceptedFarOff(trusting), 0);
+
+  const CorridorRun verified = DriveTheOfficeCorridor(CorridorOptions());
+  EXPECT_GT(OfferedFarOff(verified), 0);
+  EXPECT_EQ(AcceptedFarOff(verified), 0);
+  EXPECT_GT(verified.stats.loop_closures_rejected_drift, 0);
+  EXPECT_GT(verified.stats.loop_closures, 20);  // the right closures stay
+  EXPECT_LT(MaxError(verified), 0.1);
+  EXPECT_GT(MaxError(trusting), MaxError(verified));
 }
 
 }  // namespace

@@ -158,6 +158,10 @@ bool MapConsistencyOptions::IsValid(std::string* error) const {
     *error = "min_free_observations: must be >= 1";
     return false;
   }
+  if (min_static_hits < 0) {
+    *error = "min_static_hits: must be >= 0";
+    return false;
+  }
   if (!(max_tiles >= 1.0)) {
     *error = "max_tiles: must be >= 1";
     return false;
@@ -171,22 +175,33 @@ bool MapConsistencyOptions::IsValid(std::string* error) const {
 
 MapConsistency EvaluateConsistency(const FrozenMap& map, const MapConsistencyOptions& options,
                                    std::vector<Eigen::Vector2d>* contradictions) {
+  std::vector<ConsistencyNode> nodes;
+  nodes.reserve(map.nodes.size());
+  for (const FrozenMapNode& node : map.nodes) {
+    nodes.push_back({node.timestamp_s, node.pose, &node.range_data});
+  }
+  return EvaluateConsistency(nodes, options, contradictions);
+}
+
+MapConsistency EvaluateConsistency(const std::vector<ConsistencyNode>& input,
+                                   const MapConsistencyOptions& options,
+                                   std::vector<Eigen::Vector2d>* contradictions) {
   std::string error;
   SEEKMAP_CHECK(options.IsValid(&error), "%s", error.c_str());
   MapConsistency result;
-  if (map.nodes.empty()) return result;
   // In time order (a stored map's nodes are; a hand-made one may not be).
-  std::vector<const FrozenMapNode*> nodes;
-  nodes.reserve(map.nodes.size());
-  for (const FrozenMapNode& node : map.nodes) {
+  std::vector<const ConsistencyNode*> nodes;
+  nodes.reserve(input.size());
+  for (const ConsistencyNode& node : input) {
     const bool finite = std::isfinite(node.timestamp_s) && std::isfinite(node.pose.x) &&
                         std::isfinite(node.pose.y) && std::isfinite(node.pose.theta);
-    if (finite) nodes.push_back(&node);
+    if (finite && node.range_data != nullptr) nodes.push_back(&node);
   }
   if (nodes.empty()) return result;
-  std::stable_sort(nodes.begin(), nodes.end(), [](const FrozenMapNode* a, const FrozenMapNode* b) {
-    return a->timestamp_s < b->timestamp_s;
-  });
+  std::stable_sort(nodes.begin(), nodes.end(),
+                   [](const ConsistencyNode* a, const ConsistencyNode* b) {
+                     return a->timestamp_s < b->timestamp_s;
+                   });
 
   // Bounding box of every ray, with a margin for the tolerance.
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
@@ -195,13 +210,13 @@ MapConsistency EvaluateConsistency(const FrozenMap& map, const MapConsistencyOpt
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   };
-  for (const FrozenMapNode* node_ptr : nodes) {
-    const FrozenMapNode& node = *node_ptr;
-    extend(node.pose * Eigen::Vector2d(node.range_data.origin.cast<double>()));
-    for (const Eigen::Vector2f& p : node.range_data.returns)
-      extend(node.pose * Eigen::Vector2d(p.cast<double>()));
-    for (const Eigen::Vector2f& p : node.range_data.misses)
-      extend(node.pose * Eigen::Vector2d(p.cast<double>()));
+  for (const ConsistencyNode* node : nodes) {
+    const slam::RangeData& data = *node->range_data;
+    extend(node->pose * Eigen::Vector2d(data.origin.cast<double>()));
+    for (const Eigen::Vector2f& p : data.returns)
+      extend(node->pose * Eigen::Vector2d(p.cast<double>()));
+    for (const Eigen::Vector2f& p : data.misses)
+      extend(node->pose * Eigen::Vector2d(p.cast<double>()));
   }
   const double margin = (options.tolerance_cells + 2) * options.resolution_m;
   lo -= Eigen::Vector2d::Constant(margin);
@@ -215,8 +230,8 @@ MapConsistency EvaluateConsistency(const FrozenMap& map, const MapConsistencyOpt
   }
   CountGrid counts(lo, options.resolution_m, static_cast<int>(width_tiles),
                    static_cast<int>(height_tiles));
-  for (const FrozenMapNode* node : nodes) {
-    counts.Apply(node->range_data, node->pose, CountGrid::kAll, +1);
+  for (const ConsistencyNode* node : nodes) {
+    counts.Apply(*node->range_data, node->pose, CountGrid::kAll, +1);
   }
 
   std::vector<int64_t> block_of(nodes.size());
@@ -232,18 +247,18 @@ MapConsistency EvaluateConsistency(const FrozenMap& map, const MapConsistencyOpt
   while (n < nodes.size()) {
     const int64_t b = block_of[n];
     while (window_hi < nodes.size() && block_of[window_hi] <= b + k) {
-      counts.Apply(nodes[window_hi]->range_data, nodes[window_hi]->pose, CountGrid::kWindow, +1);
+      counts.Apply(*nodes[window_hi]->range_data, nodes[window_hi]->pose, CountGrid::kWindow, +1);
       ++window_hi;
     }
     while (block_of[window_lo] < b - k) {
-      counts.Apply(nodes[window_lo]->range_data, nodes[window_lo]->pose, CountGrid::kWindow, -1);
+      counts.Apply(*nodes[window_lo]->range_data, nodes[window_lo]->pose, CountGrid::kWindow, -1);
       ++window_lo;
     }
     BlockConsistency block;
     block.start_s = nodes[n]->timestamp_s;
     for (; n < nodes.size() && block_of[n] == b; ++n) {
       ++block.nodes;
-      for (const Eigen::Vector2f& p : nodes[n]->range_data.returns) {
+      for (const Eigen::Vector2f& p : nodes[n]->range_data->returns) {
         const Eigen::Vector2d point = nodes[n]->pose * Eigen::Vector2d(p.cast<double>());
         const Eigen::Array2i cell = counts.CellOf(point);
         {
@@ -281,6 +296,10 @@ MapConsistency EvaluateConsistency(const FrozenMap& map, const MapConsistencyOpt
     result.per_block.push_back(block);
   }
   result.blocks = static_cast<int>(result.per_block.size());
+  if (result.worst_block >= 0) {
+    result.worst_block_offset_s =
+        result.per_block[result.worst_block].start_s - result.per_block.front().start_s;
+  }
   const int64_t tested = result.agreeing + result.contradicting;
   result.contradiction_ratio =
       tested > 0 ? static_cast<double>(result.contradicting) / tested : 0.0;

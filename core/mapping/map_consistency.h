@@ -69,7 +69,17 @@ struct MapConsistency {
   // min_tested_per_block tested endpoints (-1: none).
   int worst_block = -1;
   double worst_block_ratio = 0.0;
+  // Its start, seconds after the first node.
+  double worst_block_offset_s = 0.0;
   std::vector<BlockConsistency> per_block;
+};
+
+// One node as the measure sees it: map-frame pose and range data (robot
+// frame; not owned, must outlive the call).
+struct ConsistencyNode {
+  double timestamp_s = 0.0;
+  Rigid2 pose;
+  const slam::RangeData* range_data = nullptr;
 };
 
 // Evaluates the map's self-consistency without ground truth: every node's
@@ -80,6 +90,10 @@ struct MapConsistency {
 // left out.
 // With `contradictions`, also appends the contradicting endpoints (map
 // frame), to show where a map is broken.
+MapConsistency EvaluateConsistency(const std::vector<ConsistencyNode>& nodes,
+                                   const MapConsistencyOptions& options,
+                                   std::vector<Eigen::Vector2d>* contradictions = nullptr);
+// The same over a stored map's nodes.
 MapConsistency EvaluateConsistency(const FrozenMap& map, const MapConsistencyOptions& options,
                                    std::vector<Eigen::Vector2d>* contradictions = nullptr);
 

@@ -98,6 +98,15 @@ v1::MappingMode ToProto(runtime::MappingMode mode) {
   return v1::MAPPING_MODE_UNSPECIFIED;
 }
 
+void ToProto(const mapping::MapConsistency& c, size_t nodes, v1::MapConsistency* out) {
+  out->set_evaluated(true);
+  out->set_contradiction_ratio(c.contradiction_ratio);
+  out->set_tested_endpoints(c.agreeing + c.contradicting);
+  out->set_worst_block_ratio(c.worst_block >= 0 ? c.worst_block_ratio : 0.0);
+  out->set_worst_block_start_s(c.worst_block >= 0 ? c.worst_block_offset_s : 0.0);
+  out->set_nodes(nodes);
+}
+
 void ToRoom(uint64_t room_id, const std::string& label, const runtime::MapProducts& products,
             navgraph::RoomId robot_room, v1::Room* out) {
   out->set_room_id(room_id);

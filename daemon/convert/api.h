@@ -41,6 +41,7 @@ void ToProto(const store::ObjectRecord& object, v1::Object* out);
 void ToProto(const std::string& kind, const drivers::StreamStatus& status, v1::SourceStatus* out);
 void ToProto(const runtime::LoopStats& loop, v1::LoopStatus* out);
 v1::MappingMode ToProto(runtime::MappingMode mode);
+void ToProto(const mapping::MapConsistency& consistency, size_t nodes, v1::MapConsistency* out);
 
 // A room as the products segment the map: its nodes, area and outline (the
 // first, largest polygon), with `label` and whether the robot (in

@@ -297,6 +297,41 @@ const Binding<pose_graph::PoseGraphOptimizerOptions>& OptimizerBinding() {
   return *b;
 }
 
+const Binding<mapping::LoopClosureVerificationOptions>& VerificationBinding() {
+  using S = mapping::LoopClosureVerificationOptions;
+  static const auto* b = &(*new Binding<S>())
+                              .Bool("enabled", &S::enabled)
+                              .Double("drift_translation_base_m", &S::drift_translation_base_m)
+                              .Double("drift_translation_per_m", &S::drift_translation_per_m)
+                              .Double("drift_rotation_base_rad", &S::drift_rotation_base_rad)
+                              .Double("drift_rotation_per_m_rad", &S::drift_rotation_per_m_rad)
+                              .Double("gate_sigmas", &S::gate_sigmas)
+                              .Double("immediate_translation_m", &S::immediate_translation_m)
+                              .Double("immediate_rotation_rad", &S::immediate_rotation_rad)
+                              .Int("corroboration_neighbours", &S::corroboration_neighbours)
+                              .Int("neighbour_step_nodes", &S::neighbour_step_nodes)
+                              .Int("min_agreeing_neighbours", &S::min_agreeing_neighbours)
+                              .Double("agreement_translation_m", &S::agreement_translation_m)
+                              .Double("agreement_rotation_rad", &S::agreement_rotation_rad)
+                              .Double("max_residual_translation_m", &S::max_residual_translation_m)
+                              .Double("max_residual_rotation_rad", &S::max_residual_rotation_rad);
+  return *b;
+}
+
+const Binding<mapping::MapConsistencyOptions>& ConsistencyBinding() {
+  using S = mapping::MapConsistencyOptions;
+  static const auto* b = &(*new Binding<S>())
+                              .Double("resolution_m", &S::resolution_m)
+                              .Double("block_duration_s", &S::block_duration_s)
+                              .Int("excluded_neighbour_blocks", &S::excluded_neighbour_blocks)
+                              .Int("tolerance_cells", &S::tolerance_cells)
+                              .Int("min_free_observations", &S::min_free_observations)
+                              .Int("min_static_hits", &S::min_static_hits)
+                              .Int("min_tested_per_block", &S::min_tested_per_block)
+                              .Double("max_tiles", &S::max_tiles);
+  return *b;
+}
+
 const Binding<mapping::MapBuilderOptions>& MappingBinding() {
   using S = mapping::MapBuilderOptions;
   static const auto* b =
@@ -320,7 +355,9 @@ const Binding<mapping::MapBuilderOptions>& MappingBinding() {
            .Bool("extract_lines", &S::extract_lines)
            .Nested("line_extractor", &S::line_extractor, LineExtractorBinding())
            .Double("huber_scale", &S::huber_scale)
-           .Nested("optimizer", &S::optimizer, OptimizerBinding());
+           .Nested("optimizer", &S::optimizer, OptimizerBinding())
+           .Nested("verification", &S::verification, VerificationBinding())
+           .Nested("consistency", &S::consistency, ConsistencyBinding());
   return *b;
 }
 

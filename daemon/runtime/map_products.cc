@@ -134,6 +134,20 @@ MapProducts BuildMapProducts(MapProductsInputs inputs, const GridSource& grid, u
   }
   out.robot_room = out.RoomOf(inputs.robot_node, out.rooms.RoomOfNode(inputs.robot_node),
                               inputs.robot_pose.x, inputs.robot_pose.y);
+  const MapProducts* previous = inputs.previous.get();
+  const bool fresh_enough =
+      previous != nullptr && previous->consistency.has_value() &&
+      inputs.slam_nodes >= previous->consistency_nodes &&
+      inputs.slam_nodes - previous->consistency_nodes <
+          std::max<double>(100.0, kConsistencyRegrowth * previous->consistency_nodes);
+  if (fresh_enough) {
+    out.consistency = previous->consistency;
+    out.consistency_nodes = previous->consistency_nodes;
+  } else if (inputs.consistency && inputs.slam_nodes > 0) {
+    out.consistency = inputs.consistency();
+    out.consistency->per_block.clear();  // not served; keeps the snapshot small
+    out.consistency_nodes = inputs.slam_nodes;
+  }
   return out;
 }
 

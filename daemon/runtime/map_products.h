@@ -4,10 +4,12 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "core/mapping/map_consistency.h"
 #include "core/mapping/occupancy_grid.h"
 #include "core/navgraph/nav_graph.h"
 #include "core/navgraph/room_areas.h"
@@ -54,6 +56,11 @@ struct MapProducts {
   // Laser doors refuted by the map cues.
   int map_refuted_doors = 0;
   sensors::Pose2 robot_pose;
+  // The SLAM map's consistency (mapping::EvaluateConsistency) over its
+  // first `consistency_nodes` nodes; unset without SLAM or before the map
+  // has any node.
+  std::optional<mapping::MapConsistency> consistency;
+  size_t consistency_nodes = 0;
 
   bool IsExtraRoom(navgraph::RoomId room) const;
   // A graph room or an extra room.
@@ -68,6 +75,10 @@ struct MapProducts {
   navgraph::RoomId RoomOf(navgraph::NodeId node, navgraph::RoomId graph_room, double x_m,
                           double y_m) const;
 };
+
+// Where the consistency comes from: the builder's view while mapping, the
+// loaded map while localising. Empty = none.
+using ConsistencySource = std::function<mapping::MapConsistency()>;
 
 // Inputs captured on the mapping thread.
 struct MapProductsInputs {
@@ -87,7 +98,15 @@ struct MapProductsInputs {
   std::shared_ptr<const navgraph::RoomAreas> stored_areas;
   // Fresh extra-room ids start at least here (the map's stored counter).
   int32_t next_extra_room_id = navgraph::kFirstExtraRoomId;
+  // The SLAM map's nodes when the inputs were taken, and how to measure its
+  // consistency. The previous products' measure is kept while the map has
+  // grown by less than kConsistencyRegrowth of its nodes (and 100 nodes):
+  // it costs about 0.5 s for Intel's 6700 nodes.
+  size_t slam_nodes = 0;
+  ConsistencySource consistency;
 };
+
+inline constexpr double kConsistencyRegrowth = 0.1;
 
 // Cell values of mapping::OccupancyGrid below this percentage are free for
 // room areas (map_server's free_thresh 0.196 ~ 20 %).

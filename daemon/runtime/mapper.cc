@@ -245,11 +245,23 @@ void Mapper::MaybeScheduleProducts(std::chrono::steady_clock::time_point now) {
     return;
   }
   GridSource grid;
+  const mapping::MapConsistencyOptions consistency = options_.mapping.consistency;
   if (state_.localizer) {
     grid = [localizer = state_.localizer] { return localizer->occupancy_grid(); };
+    if (state_.slam_map) {
+      inputs.slam_nodes = state_.slam_map->nodes.size();
+      inputs.consistency = [map = state_.slam_map, consistency] {
+        return mapping::EvaluateConsistency(*map, consistency);
+      };
+    }
   } else if (builder_ && state_.laser_scans > 0) {
     const double resolution = options_.grid_resolution_m;
-    grid = [view = builder_->View(), resolution] { return view.RenderOccupancyGrid(resolution); };
+    auto view = std::make_shared<const mapping::MapBuilderView>(builder_->View());
+    grid = [view, resolution] { return view->RenderOccupancyGrid(resolution); };
+    inputs.slam_nodes = view->num_nodes();
+    inputs.consistency = [view, consistency] {
+      return mapping::EvaluateConsistency(view->ConsistencyNodes(), consistency);
+    };
   }
   products_busy_->store(true);
   products_schedule_([this, inputs = std::move(inputs), grid = std::move(grid), version,

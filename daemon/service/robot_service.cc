@@ -43,6 +43,11 @@ absl::Status RobotService::GetStatus(const v1::GetStatusRequest&,
     resp->set_mapping_mode(convert::ToProto(mapping->mode));
     resp->set_localized(mapping->localized);
     resp->set_localization_score(mapping->localization_score);
+    const auto products = ctx_->mapper().products();
+    if (products->consistency.has_value() && !products->consistency->too_large) {
+      convert::ToProto(*products->consistency, products->consistency_nodes,
+                       resp->mutable_consistency());
+    }
     SEEKMAP_ASSIGN_OR_RETURN(const store::MapRecord active, ctx_->store->ActiveMap());
     resp->set_active_map(active.name);
     return absl::OkStatus();

@@ -660,6 +660,14 @@ TEST(DaemonSimulatorTest, RoomsAppearAsTheRobotExploresAndSurviveARestart) {
   // Let the last products build finish (rebuilt every 2 s).
   std::this_thread::sleep_for(std::chrono::milliseconds(3000));
   ASSERT_TRUE(rooms->ListRooms(ctx().get(), {}, &listed).ok());
+  // The status says how consistent the map is: the simulated flat, mapped
+  // with loop closures, contradicts itself hardly anywhere.
+  ASSERT_TRUE(robot->GetStatus(ctx().get(), {}, &status).ok());
+  ASSERT_TRUE(status.consistency().evaluated());
+  EXPECT_GT(status.consistency().nodes(), 100u);
+  EXPECT_GT(status.consistency().tested_endpoints(), 1000);
+  EXPECT_LT(status.consistency().contradiction_ratio(), 0.03);
+  const uint64_t mapped_nodes = status.consistency().nodes();
   int mapped = 0, with_area = 0, inside = 0;
   // Rooms the map cues cut off have an area but no graph nodes.
   std::set<uint64_t> extra_rooms;
@@ -809,6 +817,11 @@ TEST(DaemonSimulatorTest, RoomsAppearAsTheRobotExploresAndSurviveARestart) {
   }
   EXPECT_NEAR(static_cast<double>(restored_map.width()), map.width(), 2.0);
   EXPECT_NEAR(static_cast<double>(restored_map.height()), map.height(), 2.0);
+  // The loaded map's consistency is measured once, over all its nodes.
+  ASSERT_TRUE(robot2->GetStatus(ctx().get(), {}, &restarted).ok());
+  ASSERT_TRUE(restarted.consistency().evaluated());
+  EXPECT_GE(restarted.consistency().nodes(), mapped_nodes);
+  EXPECT_LT(restarted.consistency().contradiction_ratio(), 0.03);
   // ... and once the saved grid is segmented again, under the same id.
   std::this_thread::sleep_for(std::chrono::milliseconds(2500));
   ASSERT_TRUE(rooms2->ListRooms(ctx().get(), {}, &relisted).ok());

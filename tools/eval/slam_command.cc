@@ -175,6 +175,34 @@ int RunSlam(int argc, char** argv) {
         options.local.regularize_towards_prediction = v != 0.0;
       else if (key == "rtcsm_window")
         options.local.correlative_scan_matcher.linear_search_window_m = v;
+      else if (key == "rtcsm_angular_deg")
+        options.local.correlative_scan_matcher.angular_search_window_rad = v * M_PI / 180.0;
+      else if (key == "rtcsm_r")
+        options.local.correlative_scan_matcher.rotation_delta_cost_weight = v;
+      else if (key == "verify")
+        options.verification.enabled = v != 0.0;
+      else if (key == "drift_t0")
+        options.verification.drift_translation_base_m = v;
+      else if (key == "drift_t1")
+        options.verification.drift_translation_per_m = v;
+      else if (key == "drift_r0_deg")
+        options.verification.drift_rotation_base_rad = v * M_PI / 180.0;
+      else if (key == "drift_r1_deg")
+        options.verification.drift_rotation_per_m_rad = v * M_PI / 180.0;
+      else if (key == "gate")
+        options.verification.gate_sigmas = v;
+      else if (key == "imm_t")
+        options.verification.immediate_translation_m = v;
+      else if (key == "imm_r_deg")
+        options.verification.immediate_rotation_rad = v * M_PI / 180.0;
+      else if (key == "agree_n")
+        options.verification.corroboration_neighbours = static_cast<int>(v);
+      else if (key == "agree_min")
+        options.verification.min_agreeing_neighbours = static_cast<int>(v);
+      else if (key == "res_t")
+        options.verification.max_residual_translation_m = v;
+      else if (key == "res_r_deg")
+        options.verification.max_residual_rotation_rad = v * M_PI / 180.0;
       else if (key == "use_rtcsm")
         options.local.use_correlative_scan_matcher = v != 0.0;
       else if (key == "refiner_iterations")
@@ -304,7 +332,7 @@ int RunSlam(int argc, char** argv) {
   }
   out.close();
 
-  const mapping::MapConsistencyOptions consistency_options;
+  const mapping::MapConsistencyOptions& consistency_options = options.consistency;
   std::vector<Eigen::Vector2d> contradictions;
   const auto consistency_start = std::chrono::steady_clock::now();
   const mapping::MapConsistency consistency = mapping::EvaluateConsistency(
@@ -373,6 +401,12 @@ int RunSlam(int argc, char** argv) {
       stats.scans, scan_errors, stats.nodes, stats.submaps, stats.loop_closure_searches,
       stats.loop_closures, stats.optimizations, stats.optimization_seconds,
       static_cast<int>(progress.skipped), PeakRssMiB());
+  std::cout << absl::StrFormat(
+      "loop closures: %d searches, %d matches refused by the drift gate, %d not corroborated, "
+      "%d accepted, %d of them dropped after optimisation as inconsistent\n",
+      stats.loop_closure_searches, stats.loop_closures_rejected_drift,
+      stats.loop_closures_rejected_uncorroborated, stats.loop_closures,
+      stats.loop_closures_dropped);
   std::cout << absl::StrFormat(
       "memory: finished submap grids %.1f MiB, B&B precomputation cache %.1f MiB (%d builds)\n",
       stats.finished_submap_bytes / 1048576.0, stats.matcher_cache_bytes / 1048576.0,
