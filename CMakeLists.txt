@@ -54,6 +54,8 @@ if(SEEKMAP_BUILD_TESTS)
 endif()
 if(SEEKMAP_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
+  # Only core/pose_graph's Ceres baseline (pose_graph_ceres_benchmark).
+  find_package(Ceres REQUIRED)
 endif()
 
 add_subdirectory(proto)

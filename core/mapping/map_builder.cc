@@ -374,6 +374,27 @@ void MapBuilder::TryLoopClosure(int n, int s) {
   ++stats_.loop_closures;
 }
 
+MapBuilder::PoseGraphExport MapBuilder::ExportPoseGraph() const {
+  PoseGraphExport out;
+  const int n = optimizer_.num_nodes();
+  out.local_poses.resize(n);
+  out.optimized_poses.resize(n);
+  for (const GlobalNode& node : nodes_) out.local_poses[node.graph_id.value] = node.local_pose;
+  for (const auto& [id, submap] : submaps_) {
+    out.local_poses[submap.graph_id.value] = submap.local_pose;
+  }
+  for (int i = 0; i < n; ++i) {
+    const pose_graph::NodeId id{i};
+    out.optimized_poses[i] = optimizer_.pose(id);
+    if (optimizer_.IsFixed(id)) out.fixed_nodes.push_back(i);
+  }
+  for (int c = 0; c < optimizer_.num_constraints(); ++c) {
+    const pose_graph::ConstraintId id{c};
+    if (optimizer_.IsEnabled(id)) out.constraints.push_back(optimizer_.constraint(id));
+  }
+  return out;
+}
+
 std::vector<LoopClosureRecord> MapBuilder::LoopClosureRecords() const {
   absl::MutexLock lock(&stats_mu_);
   return records_;

@@ -237,6 +237,18 @@ class MapBuilder {
   // The newest scan's pose (identity before the first scan); cheap.
   Rigid2 LatestPose() const;
   MapBuilderStats Stats() const;
+  // The pose graph as it stands: every node (trajectory nodes and submap
+  // origins, by graph id) at its local SLAM pose (dead reckoning, before
+  // any loop closure) and at its optimised pose, the enabled constraints
+  // and the fixed nodes. For tools (a solver benchmark on real graphs):
+  // call only when the schedule has run dry.
+  struct PoseGraphExport {
+    std::vector<Rigid2> local_poses;
+    std::vector<Rigid2> optimized_poses;
+    std::vector<pose_graph::Constraint> constraints;
+    std::vector<int64_t> fixed_nodes;
+  };
+  PoseGraphExport ExportPoseGraph() const;
   // Every match so far, in search order, with its outcome (a copy; for
   // tests and evaluation tools).
   std::vector<LoopClosureRecord> LoopClosureRecords() const;

@@ -30,7 +30,7 @@ constexpr const char* kUsage =
     R"(usage: seekmap-eval slam --log FILE --out POSES.txt [--skip-malformed]
                          [--map-out PREFIX [--map-resolution M]]
                          [--state-out FILE] [--until FRACTION]
-                         [--consistency-blocks FILE]
+                         [--consistency-blocks FILE] [--graph-out FILE]
 
 Runs seekmap's graph SLAM (local scan-to-submap matching, loop closure by
 branch and bound, sparse pose-graph optimisation on a background worker)
@@ -56,6 +56,13 @@ drawn twice: 10 % and more). The worst 30 s block shows where;
 --consistency-blocks writes every block's counts (start time, nodes,
 agreeing, contradicting, ratio).
 
+With --graph-out, also writes the final pose graph in g2o text form for
+solver benchmarks: "VERTEX_SE2 id x y theta" at the local SLAM poses (dead
+reckoning, before any loop closure), "FIX id", and one line per enabled
+constraint, "EDGE_SE2 from to dx dy dtheta I11 I12 I13 I22 I23 I33" (the
+upper triangle of the information) or "EDGE_SE2_HUBER ... scale" for a
+constraint under a Huber loss (scale in whitened units).
+
 With --state-out, also writes the mapping state as SaveMap stores it
 (format 3: the SLAM map's nodes at their optimised poses), for
 seekmap-eval localize. --until F stops reading the log after the fraction F
@@ -64,8 +71,8 @@ seekmap-eval localize. --until F stops reading the log after the fraction F
 Score with: seekmap-eval relations --poses POSES.txt --relations FILE.relations
 )";
 
-// The map in grey (free white, occupied black, unknown grey) with the
-// contradicting endpoints in red, north up.
+}  // namespace
+
 bool WriteConsistencyImage(const mapping::OccupancyGrid& grid,
                            const std::vector<Eigen::Vector2d>& contradictions,
                            const std::string& path) {
@@ -86,10 +93,8 @@ bool WriteConsistencyImage(const mapping::OccupancyGrid& grid,
   return cv::imwrite(path, image);
 }
 
-}  // namespace
-
 int RunSlam(int argc, char** argv) {
-  std::string log_path, out_path, map_prefix, state_path, blocks_path;
+  std::string log_path, out_path, map_prefix, state_path, blocks_path, graph_path;
   double until = 1.0;
   double map_resolution_m = 0.05;
   bool skip_malformed = false;
@@ -119,6 +124,8 @@ int RunSlam(int argc, char** argv) {
         std::cerr << "seekmap-eval slam: --until must be in (0, 1]\n";
         return 2;
       }
+    } else if (arg == "--graph-out" && i + 1 < argc) {
+      graph_path = argv[++i];
     } else if (arg == "--consistency-blocks" && i + 1 < argc) {
       blocks_path = argv[++i];
     } else if (arg == "--skip-malformed") {
@@ -340,6 +347,31 @@ int RunSlam(int argc, char** argv) {
   const double consistency_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - consistency_start).count();
 
+  if (!graph_path.empty()) {
+    std::ofstream graph(graph_path);
+    const mapping::MapBuilder::PoseGraphExport g = map_builder->ExportPoseGraph();
+    graph << "# seekmap pose graph of " << log_path << ": " << g.local_poses.size()
+          << " nodes at their local SLAM poses, " << g.constraints.size() << " constraints\n";
+    for (size_t i = 0; i < g.local_poses.size(); ++i) {
+      const Rigid2& p = g.local_poses[i];
+      graph << absl::StrFormat("VERTEX_SE2 %d %.9g %.9g %.9g\n", i, p.x, p.y, p.theta);
+    }
+    for (int64_t id : g.fixed_nodes) graph << "FIX " << id << "\n";
+    for (const pose_graph::Constraint& c : g.constraints) {
+      const bool huber = c.loss.type == pose_graph::LossType::kHuber;
+      const Eigen::Matrix3d& I = c.information;
+      graph << absl::StrFormat("%s %d %d %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g %.9g",
+                               huber ? "EDGE_SE2_HUBER" : "EDGE_SE2", c.from.value, c.to.value,
+                               c.measurement.x, c.measurement.y, c.measurement.theta, I(0, 0),
+                               I(0, 1), I(0, 2), I(1, 1), I(1, 2), I(2, 2));
+      if (huber) graph << absl::StrFormat(" %.9g", c.loss.scale);
+      graph << "\n";
+    }
+    if (!graph) {
+      std::cerr << "seekmap-eval slam: cannot write " << graph_path << "\n";
+      return 1;
+    }
+  }
   if (!blocks_path.empty()) {
     std::ofstream blocks(blocks_path);
     blocks << "# block_start_s nodes agreeing contradicting contradiction_ratio\n";
