@@ -171,6 +171,117 @@ void FastCorrelativeScanMatcher::Search(const DiscreteScans& scans, int depth,
   }
 }
 
+// The best leaves of distinct places found so far (see MatchAll).
+struct FastCorrelativeScanMatcher::TopCandidates {
+  int max_results;
+  int separation_cells;
+  int separation_angles;  // in angular steps
+  int min_score;
+  std::vector<Candidate> kept;  // unordered
+
+  // Scores at or below this cannot enter.
+  int Threshold() const {
+    if (static_cast<int>(kept.size()) < max_results) return min_score - 1;
+    int worst = kept.front().score;
+    for (const Candidate& c : kept) worst = std::min(worst, c.score);
+    return worst;
+  }
+  void Offer(const Candidate& c) {
+    for (Candidate& k : kept) {
+      if (std::abs(k.x - c.x) <= separation_cells && std::abs(k.y - c.y) <= separation_cells &&
+          std::abs(k.scan_index - c.scan_index) <= separation_angles) {
+        if (c.score > k.score) k = c;
+        return;
+      }
+    }
+    kept.push_back(c);
+    if (static_cast<int>(kept.size()) > max_results) {
+      auto worst = std::min_element(
+          kept.begin(), kept.end(),
+          [](const Candidate& a, const Candidate& b) { return a.score < b.score; });
+      kept.erase(worst);
+    }
+  }
+};
+
+void FastCorrelativeScanMatcher::SearchAll(const DiscreteScans& scans, int depth,
+                                           const Candidate& parent, TopCandidates* top) const {
+  const int half = 1 << (depth - 1);
+  const PrecomputationGrid& grid = grids_[depth - 1];
+  Candidate children[4];
+  int n = 0;
+  for (int ox : {0, half}) {
+    for (int oy : {0, half}) {
+      const int x = parent.x + ox;
+      const int y = parent.y + oy;
+      if (x > scans.window_cells || y > scans.window_cells) continue;
+      children[n++] = {parent.scan_index, x, y, Score(grid, scans.cells[parent.scan_index], x, y)};
+    }
+  }
+  for (int i = 1; i < n; ++i) {
+    for (int j = i; j > 0 && children[j].score > children[j - 1].score; --j) {
+      std::swap(children[j], children[j - 1]);
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    const Candidate& c = children[i];
+    if (c.score <= top->Threshold()) break;
+    if (depth - 1 == 0) {
+      top->Offer(c);
+    } else {
+      SearchAll(scans, depth - 1, c, top);
+    }
+  }
+}
+
+int FastCorrelativeScanMatcher::MinScoreSum(size_t num_points) const {
+  return static_cast<int>(std::ceil((options_.min_score - kMinProbability) /
+                                    (kMaxProbability - kMinProbability) * 255.0 *
+                                    static_cast<double>(num_points)));
+}
+
+std::vector<FastMatchResult> FastCorrelativeScanMatcher::MatchAll(const Rigid2& initial_pose,
+                                                                  const PointCloud& points,
+                                                                  int max_results,
+                                                                  double min_separation_m,
+                                                                  double min_separation_rad) const {
+  std::vector<FastMatchResult> results;
+  if (points.empty() || max_results < 1) return results;
+  const DiscreteScans scans = Discretize(initial_pose, points);
+  const int top_depth = options_.branch_and_bound_depth - 1;
+  const int w = 1 << top_depth;
+  const double step =
+      scans.angles.size() > 1 ? std::abs(scans.angles[1] - scans.angles[0]) : 2.0 * M_PI;
+  TopCandidates top{max_results,
+                    static_cast<int>(std::floor(min_separation_m / resolution_m_)),
+                    static_cast<int>(std::floor(min_separation_rad / step)),
+                    MinScoreSum(points.size()),
+                    {}};
+  std::vector<Candidate> candidates;
+  for (int s = 0; s < static_cast<int>(scans.angles.size()); ++s) {
+    for (int x = -scans.window_cells; x <= scans.window_cells; x += w) {
+      for (int y = -scans.window_cells; y <= scans.window_cells; y += w) {
+        candidates.push_back({s, x, y, Score(grids_[top_depth], scans.cells[s], x, y)});
+      }
+    }
+  }
+  std::sort(candidates.begin(), candidates.end(),
+            [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
+  for (const Candidate& c : candidates) {
+    if (c.score <= top.Threshold()) break;
+    if (top_depth == 0) {
+      top.Offer(c);
+    } else {
+      SearchAll(scans, top_depth, c, &top);
+    }
+  }
+  std::sort(top.kept.begin(), top.kept.end(),
+            [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
+  for (const Candidate& c : top.kept)
+    results.push_back(ToResult(initial_pose, scans, c, points.size()));
+  return results;
+}
+
 FastMatchResult FastCorrelativeScanMatcher::ToResult(const Rigid2& initial_pose,
                                                      const DiscreteScans& scans, const Candidate& c,
                                                      size_t num_points) const {

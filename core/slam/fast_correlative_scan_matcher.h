@@ -54,6 +54,15 @@ class FastCorrelativeScanMatcher {
   // for `points` (scan frame), or nullopt when none reaches min_score.
   std::optional<FastMatchResult> Match(const Rigid2& initial_pose, const PointCloud& points) const;
 
+  // The best poses of distinct places: branch and bound that keeps the
+  // `max_results` best leaves of which no two lie within `min_separation_m`
+  // and `min_separation_rad` of each other (a leaf near a kept one replaces
+  // it only if better), pruning by the worst kept. Best first; the first is
+  // Match()'s result. For relocalisation among look-alike places.
+  std::vector<FastMatchResult> MatchAll(const Rigid2& initial_pose, const PointCloud& points,
+                                        int max_results, double min_separation_m,
+                                        double min_separation_rad) const;
+
   // The same search without bounds: every discretised pose scored at full
   // resolution (the baseline for the benchmark; identical result).
   std::optional<FastMatchResult> MatchExhaustive(const Rigid2& initial_pose,
@@ -94,6 +103,10 @@ class FastCorrelativeScanMatcher {
             int dy) const;
   void Search(const DiscreteScans& scans, int depth, const Candidate& parent, int min_score,
               Candidate* best) const;
+  struct TopCandidates;
+  void SearchAll(const DiscreteScans& scans, int depth, const Candidate& parent,
+                 TopCandidates* top) const;
+  int MinScoreSum(size_t num_points) const;
   FastMatchResult ToResult(const Rigid2& initial_pose, const DiscreteScans& scans,
                            const Candidate& c, size_t num_points) const;
 

@@ -1,6 +1,8 @@
 #include "core/slam/fast_correlative_scan_matcher.h"
 
+#include <algorithm>
 #include <random>
+#include <vector>
 
 #include "core/slam/testing/synthetic_room.h"
 #include "gtest/gtest.h"
@@ -70,6 +72,60 @@ TEST_F(FastMatcherTest, RejectsScansBelowMinScore) {
   const FastCorrelativeScanMatcher matcher(grid_, options);
   EXPECT_FALSE(matcher.Match({0, 0, 0}, points).has_value());
   EXPECT_FALSE(matcher.Match({0, 0, 0}, PointCloud{}).has_value());
+}
+
+// Two copies of the room, 12 m apart, in one grid: a scan taken in either
+// matches both.
+ProbabilityGrid TwinRoomsGrid() {
+  ProbabilityGrid grid(0.05, Eigen::Vector2f::Zero());
+  const RangeDataInserter inserter{RangeDataInserterOptions{}};
+  const auto segments = testing::RoomSegments();
+  for (const Rigid2& offset : {Rigid2{0.0, 0.0, 0.0}, Rigid2{12.0, 0.0, 0.0}}) {
+    for (int round = 0; round < 8; ++round) {
+      for (const Rigid2& pose : {Rigid2{0.0, 0.0, 0.0}, Rigid2{-2.5, 0.5, 0.3},
+                                 Rigid2{2.5, -1.0, -0.5}, Rigid2{0.5, 1.5, 1.0}}) {
+        const RangeData data =
+            ToRangeData(testing::SimulateScan(pose, segments), RangeDataOptions{});
+        inserter.Insert(TransformRangeData(data, offset * pose), &grid);
+      }
+    }
+  }
+  return grid;
+}
+
+TEST(FastMatcherMatchAllTest, FindsBothLookAlikePlacesBestFirst) {
+  const ProbabilityGrid grid = TwinRoomsGrid();
+  FastCorrelativeScanMatcherOptions options;
+  options.linear_search_window_m = 10.0;
+  options.angular_search_window_rad = M_PI;
+  options.branch_and_bound_depth = 8;
+  options.min_score = 0.6;
+  const FastCorrelativeScanMatcher matcher(grid, options);
+  const Rigid2 truth{0.3, -0.4, 0.2};
+  const PointCloud points =
+      ToRangeData(testing::SimulateScan(truth, testing::RoomSegments()), RangeDataOptions{})
+          .returns;
+  const Rigid2 centre{6.0, 0.0, 0.0};
+  const std::vector<FastMatchResult> all = matcher.MatchAll(centre, points, 4, 1.0, 0.35);
+  ASSERT_GE(all.size(), 2u);
+  // Both rooms, best first, no two within the separation.
+  for (size_t i = 1; i < all.size(); ++i) EXPECT_GE(all[i - 1].score, all[i].score);
+  std::vector<double> xs;
+  for (const FastMatchResult& r : all) {
+    if (r.score > all.front().score - 0.05) xs.push_back(r.pose.x);
+  }
+  ASSERT_EQ(xs.size(), 2u);
+  std::sort(xs.begin(), xs.end());
+  EXPECT_NEAR(xs[0], truth.x, 0.1);
+  EXPECT_NEAR(xs[1], truth.x + 12.0, 0.1);
+  // The best is Match()'s.
+  const std::optional<FastMatchResult> best = matcher.Match(centre, points);
+  ASSERT_TRUE(best.has_value());
+  EXPECT_DOUBLE_EQ(all.front().score, best->score);
+  // One result: the best only.
+  const std::vector<FastMatchResult> one = matcher.MatchAll(centre, points, 1, 1.0, 0.35);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_DOUBLE_EQ(one.front().score, best->score);
 }
 
 TEST(FastMatcherOptionsTest, Validation) {
