@@ -187,7 +187,13 @@ int Commands::Status() {
       Field(out_, "mode",
             response.localized()
                 ? FormatNumber("localised in the map (score %.2f)", response.localization_score())
+            : response.localization_ambiguous()
+                ? FormatNumber("localising: %.0f look-alike places, moving tells them apart",
+                               response.localization_hypotheses())
                 : std::string("localising: searching the map"));
+      break;
+    case v1::MAPPING_MODE_EXTENDING:
+      Field(out_, "mode", "mapping on in the loaded map (localised; new space extends it)");
       break;
     case v1::MAPPING_MODE_ODOMETRY:
       Field(out_, "mode", "odometry only");

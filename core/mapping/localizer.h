@@ -5,6 +5,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "core/common/rigid2.h"
@@ -62,13 +63,39 @@ struct LocalizerOptions {
   slam::FastCorrelativeScanMatcherOptions local_relocalization_matcher;
   int local_searches_before_global = 10;
   slam::AdaptiveVoxelFilterOptions relocalization_voxel_filter;
-  // A search result replaces the current pose hypothesis (the tracked or
-  // dead-reckoned pose at the searched scan) only if it lies within
-  // 0.5 m / 10 deg of it or scores (as tracking scores) at least this much
-  // better on the searched scan: in look-alike corridors a global match
-  // scores about as well as the right pose, and hopping to it is worse
-  // than staying.
-  double relocalization_margin = 0.1;
+  // Several hypotheses (look-alike places): a search (run only while no
+  // hypothesis tracks well) keeps up to max_hypotheses distinct places (no two within
+  // hypothesis_separation_m and hypothesis_separation_rad) that score within search_score_margin of
+  // its best; every hypothesis is tracked scan by scan, and the pose counts
+  // as localised only when a single one is left. A hypothesis is dropped
+  // after drop_after_bad_scans bad matches in a row, or once its smoothed
+  // score (exponential, weight score_smoothing for the newest scan) falls
+  // drop_score_margin below the best's; two that converge within
+  // merge_distance_m / merge_angle_rad become one. In a corridor that looks
+  // like its neighbour both survive until the robot sees something that
+  // tells them apart.
+  int max_hypotheses = 6;
+  // Lost after tracking, the robot is near where odometry has carried the
+  // last confirmed pose: a search result farther from there than
+  // lost_radius_m + lost_radius_per_m * (distance travelled since) is not a
+  // hypothesis. The whole map is open only with an unknown start (or
+  // after the robot travelled far enough). Intel's second half: the right
+  // place in a barely mapped room scores below the parallel corridor 15 m
+  // away, which without this became a confident wrong fix.
+  // After open_map_after_far_searches searches in a row that found places
+  // only beyond that radius, the robot was carried off (a kidnap: the
+  // wheels did not turn) and the whole map is open.
+  double lost_radius_m = 2.0;
+  double lost_radius_per_m = 0.5;
+  int open_map_after_far_searches = 10;
+  double hypothesis_separation_m = 1.0;
+  double hypothesis_separation_rad = 20.0 * M_PI / 180.0;
+  double search_score_margin = 0.1;
+  int drop_after_bad_scans = 3;
+  double drop_score_margin = 0.08;
+  double score_smoothing = 0.2;
+  double merge_distance_m = 0.3;
+  double merge_angle_rad = 5.0 * M_PI / 180.0;
   // While lost, one search per this many scans (one at a time: a search
   // still running skips the scan).
   int relocalize_every_n_scans = 5;
@@ -92,6 +119,10 @@ struct LocalizationResult {
   double score = 0.0;
   double known_fraction = 0.0;
   bool localized = false;
+  // Hypotheses tracked at this scan; more than one: the pose (the best
+  // one's) is ambiguous and not localised.
+  int hypotheses = 0;
+  bool ambiguous() const { return hypotheses > 1; }
 };
 
 struct LocalizerStats {
@@ -99,6 +130,7 @@ struct LocalizerStats {
   int tracked_scans = 0;   // matched while localised
   int unmapped_scans = 0;  // too few points on known cells
   int times_lost = 0;
+  int ambiguous_scans = 0;  // scans with more than one hypothesis
   int relocalization_searches = 0;
   int relocalizations = 0;  // searches that found a match
   double relocalization_seconds = 0.0;
@@ -138,6 +170,10 @@ class Localizer {
   // One global search for `scan` right now, on the caller's thread; the
   // refined pose and its score, or nullopt. For evaluation and tests.
   std::optional<slam::FastMatchResult> Relocalize(const sensors::LaserScan& scan) const;
+  // The same search keeping the distinct places within search_score_margin
+  // of the best (what a relocalisation starts its hypotheses from), best
+  // first.
+  std::vector<slam::FastMatchResult> RelocalizeAll(const sensors::LaserScan& scan) const;
 
   bool localized() const { return localized_; }
   const std::shared_ptr<const FrozenMap>& map() const { return map_; }
@@ -147,6 +183,14 @@ class Localizer {
 
  private:
   struct Shared;
+  struct Hypothesis {
+    int id = 0;  // unique per localiser: tells a jump from motion
+    Rigid2 pose;
+    int tracked_scans = 0;  // scans matched on known cells
+    int good_scans = 0;     // in a row
+    int bad_scans = 0;      // in a row
+    double smoothed_score = 0.0;
+  };
   Localizer(const LocalizerOptions& options, std::shared_ptr<const FrozenMap> map,
             Schedule schedule, std::shared_ptr<Shared> shared);
   // `range_data` and `points` (the tracking cloud) are the scan's, as
@@ -155,6 +199,14 @@ class Localizer {
                                    const slam::PointCloud& points,
                                    const std::optional<Rigid2>& odometry_pose,
                                    const std::optional<Rigid2>& hypothesis);
+  // Matches one hypothesis (predicted pose) against the map; false when the
+  // scan looks at unmapped space (tracked by odometry).
+  bool Track(const slam::PointCloud& points, Hypothesis* h, double* score, double* known_fraction);
+  // Adds a hypothesis unless one is within the merge distance.
+  void AddHypothesis(const Rigid2& pose);
+  // Merges converged hypotheses and drops the losing ones (never the last).
+  void PruneHypotheses();
+  int BestHypothesis() const;
 
   const LocalizerOptions options_;
   std::shared_ptr<const FrozenMap> map_;
@@ -168,13 +220,18 @@ class Localizer {
   // Caller-thread state.
   int num_scans_ = 0;
   double last_time_s_ = 0.0;
-  Rigid2 pose_;
   std::optional<Rigid2> last_odometry_pose_;
-  Rigid2 last_delta_;
-  bool have_pose_ = false;  // pose_ is a hypothesis worth tracking from
+  Rigid2 last_delta_;  // of the reported pose, for scans without odometry
+  Rigid2 last_reported_pose_;
+  std::vector<Hypothesis> hypotheses_;  // empty: no idea where the robot is
+  int next_hypothesis_id_ = 0;
+  // The last confirmed pose carried by odometry, and the distance
+  // travelled since it was confirmed (no prior: unknown start).
+  std::optional<Rigid2> prior_;
+  double travel_since_confirmed_m_ = 0.0;
+  int far_only_searches_ = 0;  // in a row, since the pose was confirmed
+  int last_best_id_ = -1;
   bool localized_ = false;
-  int bad_scans_ = 0;
-  int good_scans_ = 0;
   int scans_since_search_ = 0;
   int local_searches_ = 0;  // since the pose was last confirmed
 };

@@ -179,5 +179,83 @@ TEST(LocalizerTest, RelocalisationRunsOnTheSchedule) {
   for (auto& task : tasks) task();
 }
 
+// Two equal rooms 12 m x 3 m, 20 m apart, seen by a laser that reaches
+// 4 m; only room A has a cupboard on its north wall (x 8..9.5, y 2.4..3).
+constexpr double kRoomBOffsetY = 20.0;
+
+std::vector<slam::testing::Segment> LookAlikeRooms() {
+  std::vector<slam::testing::Segment> s;
+  for (double y0 : {0.0, kRoomBOffsetY}) {
+    s.push_back({{0.0, y0}, {12.0, y0}});
+    s.push_back({{12.0, y0}, {12.0, y0 + 3.0}});
+    s.push_back({{12.0, y0 + 3.0}, {0.0, y0 + 3.0}});
+    s.push_back({{0.0, y0 + 3.0}, {0.0, y0}});
+  }
+  s.push_back({{8.0, 2.4}, {9.5, 2.4}});
+  s.push_back({{9.5, 2.4}, {9.5, 3.0}});
+  s.push_back({{8.0, 2.4}, {8.0, 3.0}});
+  return s;
+}
+
+sensors::LaserScan ShortRangeScan(const Rigid2& truth, const Rigid2& odometry, double t) {
+  static const auto world = LookAlikeRooms();
+  sensors::LaserScan scan = SimulateScan(truth, world, 360, t);
+  for (float& r : scan.ranges_m) {
+    if (r > 4.0f) r = 81.83f;  // beyond reach: no return
+  }
+  scan.robot_pose = {odometry.x, odometry.y, odometry.theta};
+  scan.laser_pose = scan.robot_pose;
+  scan.timestamp_text = std::to_string(t);
+  return scan;
+}
+
+std::shared_ptr<const FrozenMap> LookAlikeMap() {
+  auto map = std::make_shared<FrozenMap>();
+  int k = 0;
+  for (double y0 : {0.0, kRoomBOffsetY}) {
+    for (double x = 0.5; x <= 11.5; x += 0.25) {
+      for (double y : {0.7, 2.3}) {
+        FrozenMapNode& node = map->nodes.emplace_back();
+        node.timestamp_s = k++;
+        node.pose = Rigid2{x, y0 + y, 0.0};
+        node.range_data = slam::ToRangeData(ShortRangeScan(node.pose, node.pose, node.timestamp_s),
+                                            slam::RangeDataOptions{});
+      }
+    }
+  }
+  return map;
+}
+
+TEST(LocalizerTest, KeepsTwoLookAlikeRoomsUntilMotionTellsThemApart) {
+  auto localizer = Localizer::Create({}, LookAlikeMap(), nullptr);
+  ASSERT_TRUE(localizer.ok()) << localizer.status();
+  // The robot starts at the west end of room A (where A and B look the
+  // same), start unknown, and drives east past the cupboard.
+  const Rigid2 odometry_frame{-3.0, 7.0, 0.5};
+  int first_ambiguous = -1, first_localized = -1, k = 0;
+  for (; k < 190; ++k) {
+    const Rigid2 truth{1.5 + 0.05 * k, 1.5, 0.0};
+    auto result = (*localizer)->AddScan(ShortRangeScan(truth, odometry_frame * truth, 0.1 * k));
+    ASSERT_TRUE(result.ok());
+    if (result->ambiguous()) {
+      if (first_ambiguous < 0) first_ambiguous = k;
+      EXPECT_FALSE(result->localized) << "scan " << k;
+    }
+    if (result->localized) {
+      first_localized = k;
+      EXPECT_EQ(result->hypotheses, 1);
+      EXPECT_LT(Distance(result->pose, truth), 0.1) << "scan " << k;
+      break;
+    }
+  }
+  // Ambiguous from the first search on: both rooms are kept ...
+  ASSERT_GE(first_ambiguous, 0);
+  EXPECT_LT(first_ambiguous, 10);
+  // ... until the cupboard comes within reach (x >= 4.5: 4 m from it).
+  ASSERT_GE(first_localized, 0) << "never localised";
+  EXPECT_GT(1.5 + 0.05 * first_localized, 4.4);
+  EXPECT_GT((*localizer)->Stats().ambiguous_scans, 50);
+}
+
 }  // namespace
 }  // namespace seekmap::mapping

@@ -6,6 +6,7 @@
 
 #include "Eigen/Eigenvalues"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 
 namespace seekmap::mapping {
 namespace {
@@ -102,6 +103,72 @@ absl::StatusOr<std::unique_ptr<MapBuilder>> MapBuilder::Create(const MapBuilderO
       new MapBuilder(options, std::move(schedule), std::move(*local)));
 }
 
+absl::StatusOr<std::unique_ptr<MapBuilder>> MapBuilder::CreateExtending(
+    const MapBuilderOptions& options, Schedule schedule, const FrozenMap& map) {
+  // The replay runs inline (no schedule), then the builder gets its own.
+  auto created = Create(options, nullptr);
+  if (!created.ok()) return created.status();
+  MapBuilder& b = **created;
+  for (size_t i = 0; i < map.nodes.size(); ++i) {
+    const FrozenMapNode& frozen = map.nodes[i];
+    const std::string text = absl::StrFormat("%.6f", frozen.timestamp_s);
+    const slam::InsertionResult insertion =
+        b.local_->InsertNode(frozen.timestamp_s, text, frozen.pose, frozen.range_data);
+    const slam::Node& node = b.local_->node(insertion.node_id);
+    NodeData data;
+    data.id = insertion.node_id;
+    data.local_pose = frozen.pose;
+    if (b.last_node_pose_.has_value()) {
+      b.travel_m_ += (frozen.pose.translation() - b.last_node_pose_->translation()).norm();
+    }
+    b.last_node_pose_ = frozen.pose;
+    data.travel_m = b.travel_m_;
+    data.points = node.matching_points;
+    data.search_points =
+        slam::AdaptiveVoxelFilter(frozen.range_data.returns, options.loop_closure_voxel_filter);
+    data.submaps = insertion.insertion_submaps;
+    for (slam::SubmapId id : insertion.insertion_submaps) {
+      data.submap_local_poses.push_back(b.local_->submaps().submap(id).local_pose());
+    }
+    data.frozen = true;
+    MapNode map_node;
+    map_node.timestamp_s = frozen.timestamp_s;
+    map_node.local_pose = frozen.pose;
+    map_node.range_data = frozen.range_data;
+    if (i == 0) {
+      // The map's lines, kept in the first node's frame (it never moves).
+      for (const slam::LineSegment& line : map.lines) {
+        map_node.lines.push_back(line.Transformed(frozen.pose.Inverse()));
+      }
+    }
+    b.map_nodes_.push_back(std::move(map_node));
+    b.last_node_ = insertion.node_id.value;
+    b.AddNodeToGraph(std::move(data));
+    if (insertion.finished_submap.has_value()) b.ScheduleFinished(*insertion.finished_submap);
+    b.scans_.push_back({frozen.timestamp_s, text, frozen.pose, b.last_node_});
+  }
+  {
+    absl::MutexLock lock(&b.stats_mu_);
+    b.stats_.scans = static_cast<int>(map.nodes.size());
+  }
+  b.schedule_ = std::move(schedule);
+  return created;
+}
+
+void MapBuilder::StartAt(const Rigid2& pose) {
+  for (slam::SubmapId id : local_->Restart(pose)) ScheduleFinished(id);
+  // The jump to `pose` is not travel.
+  last_node_pose_.reset();
+  attach_next_ = !map_nodes_.empty();
+}
+
+void MapBuilder::ScheduleFinished(slam::SubmapId id) {
+  // A finished submap's grid never changes again, and Submaps keeps it at a
+  // stable address: the worker may read it through this pointer.
+  const slam::Submap* finished = &local_->submaps().submap(id);
+  RunOrSchedule([this, id = id.value, finished] { OnSubmapFinished(id, finished); });
+}
+
 MapBuilder::MapBuilder(const MapBuilderOptions& options, Schedule schedule,
                        std::unique_ptr<slam::LocalSlam> local)
     : options_(options),
@@ -157,14 +224,10 @@ absl::Status MapBuilder::AddScan(const sensors::LaserScan& scan) {
     }
     map_nodes_.push_back(std::move(map_node));
     last_node_ = insertion.node_id.value;
+    data.attach = attach_next_;
+    attach_next_ = false;
     RunOrSchedule([this, data = std::move(data)]() mutable { AddNodeToGraph(std::move(data)); });
-    if (insertion.finished_submap.has_value()) {
-      // A finished submap's grid never changes again, and Submaps keeps it
-      // at a stable address: the worker may read it through this pointer.
-      const slam::Submap* finished = &local_->submaps().submap(*insertion.finished_submap);
-      const int id = insertion.finished_submap->value;
-      RunOrSchedule([this, id, finished] { OnSubmapFinished(id, finished); });
-    }
+    if (insertion.finished_submap.has_value()) ScheduleFinished(*insertion.finished_submap);
   }
   scans_.push_back({result->timestamp_s, result->timestamp_text, result->local_pose, last_node_});
   absl::MutexLock lock(&stats_mu_);
@@ -200,9 +263,10 @@ void MapBuilder::AddNodeToGraph(NodeData data) {
   node.travel_m = data.travel_m;
   node.points = std::move(data.points);
   node.search_points = std::move(data.search_points);
+  node.frozen = data.frozen;
   node.graph_id =
       optimizer_.AddNode(correction * data.local_pose, pose_graph::NodeKind::kTrajectory);
-  if (nodes_.empty()) optimizer_.SetFixed(node.graph_id, true);
+  if (nodes_.empty() || data.frozen) optimizer_.SetFixed(node.graph_id, true);
 
   for (size_t i = 0; i < data.submaps.size(); ++i) {
     const int s = data.submaps[i].value;
@@ -210,6 +274,7 @@ void MapBuilder::AddNodeToGraph(NodeData data) {
     if (it == submaps_.end()) {
       GlobalSubmap submap;
       submap.local_pose = data.submap_local_poses[i];
+      submap.frozen = data.frozen;
       travel_graph_.AddSubmap(s, data.travel_m);
       submap.graph_id =
           optimizer_.AddNode(correction * submap.local_pose, pose_graph::NodeKind::kSubmap);
@@ -230,8 +295,10 @@ void MapBuilder::AddNodeToGraph(NodeData data) {
     c.from = prev.graph_id;
     c.to = node.graph_id;
     c.measurement = Between(prev.local_pose, node.local_pose);
-    c.information =
-        Information(options_.local_pose_translation_weight, options_.local_pose_rotation_weight);
+    c.information = data.attach ? Information(options_.loop_closure_translation_weight,
+                                              options_.loop_closure_rotation_weight)
+                                : Information(options_.local_pose_translation_weight,
+                                              options_.local_pose_rotation_weight);
     optimizer_.AddConstraint(c);
   }
   nodes_.push_back(std::move(node));
@@ -241,6 +308,8 @@ void MapBuilder::AddNodeToGraph(NodeData data) {
     ++stats_.nodes;
     stats_.submaps = static_cast<int>(submaps_.size());
   }
+  // A stored map's nodes were matched when it was built.
+  if (data.frozen) return;
   // Search this node against the finished submaps it is not part of.
   for (auto& [id, submap] : submaps_) {
     if (submap.submap == nullptr) continue;
@@ -263,6 +332,7 @@ void MapBuilder::OnSubmapFinished(int id, const slam::Submap* finished) {
     stats_.finished_submap_bytes += finished->grid().MemoryBytes();
   }
   for (int n = 0; n < static_cast<int>(nodes_.size()); ++n) {
+    if (submap.frozen && nodes_[n].frozen) continue;
     bool own = false;
     for (int s : nodes_[n].submaps) own = own || s == id;
     if (!own && Sample()) TryLoopClosure(n, id);

@@ -223,10 +223,24 @@ class MapBuilder {
 
   static absl::StatusOr<std::unique_ptr<MapBuilder>> Create(const MapBuilderOptions& options,
                                                             Schedule schedule);
+  // A builder that grows a stored map: the map's nodes become the graph's
+  // first nodes, fixed where the map left them (its frame is the map
+  // frame), inserted into submaps as mapping cuts a trajectory, so that
+  // loop closure searches new nodes against the old map as against any
+  // finished submap. Call StartAt with the robot's pose in the map before
+  // the first scan. About a second per 5000 nodes (submap insertion),
+  // inline: build it off any real-time loop.
+  static absl::StatusOr<std::unique_ptr<MapBuilder>> CreateExtending(
+      const MapBuilderOptions& options, Schedule schedule, const FrozenMap& map);
   MapBuilder(const MapBuilder&) = delete;
   MapBuilder& operator=(const MapBuilder&) = delete;
   ~MapBuilder();
 
+  // The trajectory continues at `pose` (map frame), e.g. where localisation
+  // found the robot in the map CreateExtending grew from: the next node is
+  // attached to the newest one by this pose (weighted as a loop closure),
+  // and new scans start new submaps.
+  void StartAt(const Rigid2& pose);
   void AddOdometry(const sensors::OdometryReading& odometry);
   // Local SLAM on the scan; queues the global work it causes.
   absl::Status AddScan(const sensors::LaserScan& scan);
@@ -274,6 +288,11 @@ class MapBuilder {
     slam::PointCloud search_points;
     std::vector<slam::SubmapId> submaps;
     std::vector<Rigid2> submap_local_poses;
+    // A stored map's node (CreateExtending): fixed, never searched.
+    bool frozen = false;
+    // The first node after StartAt: its link to the previous node is the
+    // localised pose, weighted as a loop closure.
+    bool attach = false;
   };
   struct GlobalNode {
     pose_graph::NodeId graph_id;
@@ -282,6 +301,7 @@ class MapBuilder {
     slam::PointCloud points;         // refinement
     slam::PointCloud search_points;  // branch and bound
     std::vector<int> submaps;        // submaps it was inserted into
+    bool frozen = false;
   };
   struct GlobalSubmap {
     pose_graph::NodeId graph_id;
@@ -290,6 +310,7 @@ class MapBuilder {
     // Built on first search; dropped by the LRU (matcher_lru_).
     std::unique_ptr<slam::FastCorrelativeScanMatcher> matcher;
     std::list<int>::iterator lru_position;
+    bool frozen = false;  // made of a stored map's nodes
   };
   MapBuilder(const MapBuilderOptions& options, Schedule schedule,
              std::unique_ptr<slam::LocalSlam> local);
@@ -320,6 +341,9 @@ class MapBuilder {
   int last_node_ = -1;
   double travel_m_ = 0.0;
   std::optional<Rigid2> last_node_pose_;
+  bool attach_next_ = false;  // set by StartAt until the next node
+  // Hands the submaps local SLAM finished to the worker.
+  void ScheduleFinished(slam::SubmapId id);
 
   // Worker state (only touched by scheduled tasks).
   pose_graph::PoseGraphOptimizer optimizer_;

@@ -217,5 +217,82 @@ TEST(MapBuilderTest, AClosureToTheOfficeNextDoorIsOfferedAndRefused) {
   EXPECT_GT(MaxError(trusting), MaxError(verified));
 }
 
+// Scans along `path` through the office corridor (no box), as
+// DriveTheOfficeCorridor takes them.
+void Drive(MapBuilder* builder, const std::vector<Rigid2>& path, int first_index) {
+  const auto world = OfficeCorridor(/*with_box=*/false);
+  for (size_t k = 0; k < path.size(); ++k) {
+    const int index = first_index + static_cast<int>(k);
+    sensors::LaserScan scan = slam::testing::SimulateScan(path[k], world, 360, 0.2 * index);
+    for (float& r : scan.ranges_m) {
+      if (r > 8.0f) r = 81.83f;
+    }
+    scan.timestamp_text = std::to_string(index);
+    ASSERT_TRUE(builder->AddScan(scan).ok());
+  }
+}
+
+TEST(MapBuilderTest, AStoredMapGrowsIntoNewSpaceWithoutMoving) {
+  // A stored map of the corridor's first 10 m.
+  std::vector<Rigid2> first;
+  for (double x = 0.0; x <= 10.0; x += 0.1) first.push_back({x, 0.0, 0.0});
+  auto mapped = MapBuilder::Create(CorridorOptions(), nullptr);
+  ASSERT_TRUE(mapped.ok());
+  Drive(mapped->get(), first, 0);
+  (*mapped)->Finish();
+  const FrozenMap stored = (*mapped)->Freeze();
+  ASSERT_GT(stored.nodes.size(), 30u);
+
+  auto grown = MapBuilder::CreateExtending(CorridorOptions(), nullptr, stored);
+  ASSERT_TRUE(grown.ok()) << grown.status();
+  MapBuilder& b = **grown;
+  const int stored_submaps = b.Stats().submaps;
+  EXPECT_EQ(b.Stats().nodes, static_cast<int>(stored.nodes.size()));
+  EXPECT_EQ(b.Stats().loop_closure_searches, 0);  // the stored map is not re-matched
+  EXPECT_EQ(b.Lines().size(), stored.lines.size());
+
+  // Localised at x = 8 (the old map's frame is the world's here), the
+  // robot drives on to x = 20, where the map knew nothing, turns and comes
+  // back to x = 4 through the stored part.
+  std::vector<Rigid2> second;
+  for (double x = 8.0; x <= 20.0; x += 0.1) second.push_back({x, 0.0, 0.0});
+  for (int a = 1; a <= 18; ++a) second.push_back({20.0, 0.0, a * M_PI / 18.0});
+  for (double x = 20.0; x >= 4.0; x -= 0.1) second.push_back({x, 0.0, M_PI});
+  b.StartAt(second.front());
+  Drive(&b, second, 1000);
+  b.Finish();
+
+  const FrozenMap after = b.Freeze();
+  ASSERT_GT(after.nodes.size(), stored.nodes.size() + 30);
+  // The stored nodes stay where the map had them.
+  for (size_t n = 0; n < stored.nodes.size(); ++n) {
+    // (to rounding: the map pose is correction * local pose)
+    EXPECT_NEAR(after.nodes[n].pose.x, stored.nodes[n].pose.x, 1e-9) << n;
+    EXPECT_NEAR(after.nodes[n].pose.y, stored.nodes[n].pose.y, 1e-9) << n;
+    EXPECT_NEAR(after.nodes[n].pose.theta, stored.nodes[n].pose.theta, 1e-9) << n;
+  }
+  // The new part is right, and tied to the old one by loop closures.
+  const std::vector<TrajectoryPose> trajectory = b.Trajectory();
+  ASSERT_EQ(trajectory.size(), stored.nodes.size() + second.size());
+  double worst = 0.0;
+  for (size_t k = 0; k < second.size(); ++k) {
+    const Rigid2& pose = trajectory[stored.nodes.size() + k].pose;
+    worst = std::max(worst, std::hypot(pose.x - second[k].x, pose.y - second[k].y));
+  }
+  EXPECT_LT(worst, 0.1);
+  int to_stored = 0;
+  for (const LoopClosureRecord& r : b.LoopClosureRecords()) {
+    if (r.outcome == LoopClosureRecord::Outcome::kAccepted && r.submap < stored_submaps &&
+        r.node >= static_cast<int>(stored.nodes.size())) {
+      ++to_stored;
+    }
+  }
+  EXPECT_GT(to_stored, 5);
+  // The grown map spans the corridor to x = 20 and beyond (the laser sees 8 m).
+  const OccupancyGrid grid = b.RenderOccupancyGrid(0.05);
+  EXPECT_GT(grid.width * 0.05, 25.0);
+  EXPECT_LT(stored.nodes.back().pose.x, 10.1);
+}
+
 }  // namespace
 }  // namespace seekmap::mapping

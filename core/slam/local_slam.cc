@@ -113,4 +113,25 @@ absl::StatusOr<LocalSlamResult> LocalSlam::AddScan(const sensors::LaserScan& sca
   return result;
 }
 
+InsertionResult LocalSlam::InsertNode(double timestamp_s, const std::string& timestamp_text,
+                                      const Rigid2& pose, const RangeData& range_data) {
+  const SubmapInsertion insertion = submaps_.InsertRangeData(TransformRangeData(range_data, pose));
+  Node& node = nodes_.emplace_back();
+  node.id = NodeId{static_cast<int>(nodes_.size()) - 1};
+  node.timestamp_s = timestamp_s;
+  node.timestamp_text = timestamp_text;
+  node.local_pose = pose;
+  node.range_data = range_data;
+  node.matching_points =
+      AdaptiveVoxelFilter(range_data.returns, options_.range_data.adaptive_voxel_filter);
+  return InsertionResult{node.id, insertion.insertion_submaps, insertion.finished_submap};
+}
+
+std::vector<SubmapId> LocalSlam::Restart(const Rigid2& pose) {
+  last_pose_ = pose;
+  last_delta_ = Rigid2();
+  last_odometry_pose_.reset();
+  return submaps_.FinishActive();
+}
+
 }  // namespace seekmap::slam

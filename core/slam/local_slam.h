@@ -98,6 +98,17 @@ class LocalSlam {
   // angles).
   absl::StatusOr<LocalSlamResult> AddScan(const sensors::LaserScan& scan);
 
+  // Inserts a node of a finished map as it stands: `range_data` (tracking
+  // frame) at `pose` (local frame), no matching, no motion filter. A map
+  // that continues is first replayed through this, then Restart().
+  InsertionResult InsertNode(double timestamp_s, const std::string& timestamp_text,
+                             const Rigid2& pose, const RangeData& range_data);
+  // The trajectory continues at `pose` (local frame), e.g. where
+  // localisation found the robot in a loaded map: the active submaps are
+  // finished (returned, oldest first; new scans start new submaps there)
+  // and the motion since the last scan is unknown.
+  std::vector<SubmapId> Restart(const Rigid2& pose);
+
   const Submaps& submaps() const { return submaps_; }
   int num_nodes() const { return static_cast<int>(nodes_.size()); }
   // Aborts on an unknown id.

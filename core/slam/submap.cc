@@ -71,6 +71,18 @@ SubmapInsertion Submaps::InsertRangeData(const RangeData& range_data) {
   return result;
 }
 
+std::vector<SubmapId> Submaps::FinishActive() {
+  std::vector<SubmapId> finished;
+  for (SubmapId id : active_) {
+    Submap& submap = submaps_[id.value];
+    if (submap.finished()) continue;
+    submap.Finish();
+    finished.push_back(id);
+  }
+  active_.clear();
+  return finished;
+}
+
 std::optional<SubmapId> Submaps::matching_submap() const {
   if (active_.empty()) return std::nullopt;
   return active_.front();

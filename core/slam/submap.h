@@ -70,6 +70,12 @@ class Submaps {
   // from the active set).
   SubmapInsertion InsertRangeData(const RangeData& range_data);
 
+  // Finishes the active submaps (those not finished yet) and empties the
+  // active set: the next insertion starts a new submap. Returns the ids it
+  // finished, oldest first. For a trajectory that continues elsewhere
+  // (LocalSlam::Restart).
+  std::vector<SubmapId> FinishActive();
+
   // The submap to match new scans against: the oldest active one.
   std::optional<SubmapId> matching_submap() const;
   std::vector<SubmapId> active_submaps() const { return active_; }

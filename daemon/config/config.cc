@@ -301,6 +301,7 @@ absl::Status ValidateAndFill(v1::DaemonConfig* c, const Locator& at, const FlagO
       CheckRange(at.Where(*c, "command_timeout_ms"), c->command_timeout_ms(), 10, 60000));
 
   if (!c->has_slam_enabled()) c->set_slam_enabled(true);
+  if (!c->has_extend_loaded_maps()) c->set_extend_loaded_maps(true);
 
   v1::LoopsConfig* loops = c->mutable_loops();
   if (!loops->has_sensor_intake_period_ms()) loops->set_sensor_intake_period_ms(10);

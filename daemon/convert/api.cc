@@ -94,6 +94,8 @@ v1::MappingMode ToProto(runtime::MappingMode mode) {
       return v1::MAPPING_MODE_LOCALIZING;
     case runtime::MappingMode::kOdometry:
       return v1::MAPPING_MODE_ODOMETRY;
+    case runtime::MappingMode::kExtending:
+      return v1::MAPPING_MODE_EXTENDING;
   }
   return v1::MAPPING_MODE_UNSPECIFIED;
 }

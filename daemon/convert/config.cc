@@ -17,6 +17,7 @@ runtime::RuntimeOptions ToRuntimeOptions(const v1::DaemonConfig& config) {
   o.stall_timeout = milliseconds(config.loops().stall_timeout_ms());
   o.realtime_priority = static_cast<int>(config.loops().realtime_priority());
   o.mapper.slam_enabled = config.slam_enabled();
+  o.mapper.extend_loaded_maps = config.extend_loaded_maps();
   absl::StatusOr<mapping::MapBuilderOptions> mapping = ToMapBuilderOptions(config.mapping());
   SEEKMAP_CHECK_OK(mapping.status());
   o.mapper.mapping = *std::move(mapping);

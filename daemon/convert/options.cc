@@ -377,9 +377,20 @@ const Binding<mapping::LocalizerOptions>& LocalizerBinding() {
            .Nested("local_relocalization_matcher", &S::local_relocalization_matcher, FcsmBinding())
            .Int("local_searches_before_global", &S::local_searches_before_global)
            .Nested("relocalization_voxel_filter", &S::relocalization_voxel_filter, VoxelBinding())
-           .Double("relocalization_margin", &S::relocalization_margin)
            .Int("relocalize_every_n_scans", &S::relocalize_every_n_scans)
-           .Int("confirm_after_good_scans", &S::confirm_after_good_scans);
+           .Int("confirm_after_good_scans", &S::confirm_after_good_scans)
+           .Int("max_hypotheses", &S::max_hypotheses)
+           .Double("hypothesis_separation_m", &S::hypothesis_separation_m)
+           .Double("hypothesis_separation_rad", &S::hypothesis_separation_rad)
+           .Double("search_score_margin", &S::search_score_margin)
+           .Int("drop_after_bad_scans", &S::drop_after_bad_scans)
+           .Double("drop_score_margin", &S::drop_score_margin)
+           .Double("score_smoothing", &S::score_smoothing)
+           .Double("merge_distance_m", &S::merge_distance_m)
+           .Double("merge_angle_rad", &S::merge_angle_rad)
+           .Double("lost_radius_m", &S::lost_radius_m)
+           .Double("lost_radius_per_m", &S::lost_radius_per_m)
+           .Int("open_map_after_far_searches", &S::open_map_after_far_searches);
   return *b;
 }
 

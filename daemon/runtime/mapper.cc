@@ -74,7 +74,10 @@ MapSession Mapper::Swap(MapSession next) {
   builder_ = std::move(next.builder);
   localized_ = false;
   localization_score_ = 0.0;
+  localization_hypotheses_ = 0;
   last_scan_time_s_ = 0.0;
+  extension_requested_ = false;
+  extending_ = false;
   Adopt();
   // Before the command completes: a status call right after it sees the new
   // session, not the last cycle's.
@@ -124,9 +127,54 @@ std::optional<mapping::MapBuilderView> Mapper::SlamView() const {
   return builder_->View();
 }
 
+void Mapper::MaybeExtend() {
+  if (!options_.slam_enabled || !options_.extend_loaded_maps || !state_.slam_map) return;
+  if (!extension_requested_) {
+    extension_requested_ = true;
+    auto task = [extension = extension_, generation = state_.generation, map = state_.slam_map,
+                 options = options_.mapping, global = global_] {
+      auto created = mapping::MapBuilder::CreateExtending(options, global, *map);
+      absl::MutexLock lock(&extension->mu);
+      extension->generation = generation;
+      extension->builder = nullptr;
+      extension->error.clear();
+      if (created.ok()) {
+        extension->builder = std::move(*created);
+      } else {
+        extension->error = std::string(created.status().message());
+      }
+    };
+    if (global_) {
+      global_(std::move(task));
+    } else {
+      task();
+    }
+  }
+  std::shared_ptr<mapping::MapBuilder> grown;
+  {
+    absl::MutexLock lock(&extension_->mu);
+    if (extension_->generation != state_.generation) return;
+    if (!extension_->error.empty()) {
+      LogWarning(absl::StrCat("the loaded map cannot grow (localising only): ", extension_->error));
+      extension_->error.clear();
+      return;
+    }
+    grown = std::move(extension_->builder);
+  }
+  if (!grown) return;
+  // The robot is where the localizer has it: the trajectory goes on there.
+  grown->StartAt(Rigid2{state_.pose.x, state_.pose.y, state_.pose.theta});
+  builder_ = std::move(grown);
+  extending_ = true;
+  // The map now lives in the builder (SaveMap freezes it from there).
+  state_.localizer.reset();
+  state_.slam_map.reset();
+}
+
 void Mapper::Integrate(const sensors::SensorMessage& message) {
   if (const auto* scan = std::get_if<sensors::LaserScan>(&message)) {
     ++state_.laser_scans;
+    if (state_.localizer && localized_) MaybeExtend();
     last_scan_time_s_ = scan->timestamp_s;
     if (state_.localizer) {
       auto result = state_.localizer->AddScan(*scan);
@@ -136,6 +184,7 @@ void Mapper::Integrate(const sensors::SensorMessage& message) {
       }
       localized_ = result->localized;
       localization_score_ = result->score;
+      localization_hypotheses_ = result->hypotheses;
       state_.pose = {result->pose.x, result->pose.y, result->pose.theta};
       // Until the pose is found it is a guess: it goes into neither the
       // trajectory nor the graph.
@@ -193,10 +242,12 @@ void Mapper::PublishStatus() {
   status->pose = state_.pose;
   status->last_scan_time_s = last_scan_time_s_;
   status->mode = state_.localizer ? MappingMode::kLocalizing
+                 : extending_     ? MappingMode::kExtending
                  : builder_       ? MappingMode::kMapping
                                   : MappingMode::kOdometry;
-  status->localized = state_.localizer && localized_;
+  status->localized = (state_.localizer && localized_) || extending_;
   status->localization_score = state_.localizer ? localization_score_ : 0.0;
+  status->localization_hypotheses = state_.localizer ? localization_hypotheses_ : 0;
   status->rejected_scans = rejected_scans_;
   status->generation = state_.generation;
   status->current_node = state_.nav->current_node();

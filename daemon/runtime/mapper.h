@@ -71,7 +71,9 @@ struct MapSession {
   std::shared_ptr<mapping::MapBuilder> builder;
 };
 
-enum class MappingMode { kOdometry, kMapping, kLocalizing };
+// kExtending: localised in a loaded map and mapping on in its frame
+// (MapperOptions::extend_loaded_maps).
+enum class MappingMode { kOdometry, kMapping, kLocalizing, kExtending };
 
 // Read-only view published every cycle: status calls, the pose stream and
 // GetTrajectory read it without asking the loop.
@@ -90,6 +92,9 @@ struct MapperStatus {
   // While localising: whether the pose is known, and the last match score.
   bool localized = false;
   double localization_score = 0.0;
+  // Pose hypotheses the localiser tracks; more than one: the pose is
+  // ambiguous (look-alike places) and not localised.
+  int localization_hypotheses = 0;
   // Scans the SLAM pipeline or the localizer refused (bad timestamps or
   // angles).
   uint64_t rejected_scans = 0;
@@ -115,6 +120,13 @@ struct MapperOptions {
   bool slam_enabled = true;
   mapping::MapBuilderOptions mapping;
   mapping::LocalizerOptions localizer;
+  // Once the pose is found in a loaded map, map on (SLAM enabled): a
+  // MapBuilder grown from the loaded map (MapBuilder::CreateExtending,
+  // built on the `global` worker) takes over from the localizer at the
+  // localised pose, so new space extends the map and SaveMap stores it
+  // grown; the stored part stays where it was. False: localise only, the
+  // loaded map never changes.
+  bool extend_loaded_maps = true;
   navgraph::NavGraphOptions navgraph;
   // How often map products are rebuilt while the map changes.
   std::chrono::milliseconds products_period{2000};
@@ -191,6 +203,9 @@ class Mapper {
 
  private:
   void Integrate(const sensors::SensorMessage& message);
+  // Localised in a loaded map: asks the worker for a builder grown from it
+  // (once per state), and takes it over once it is there.
+  void MaybeExtend();
   void MaybeScheduleProducts(std::chrono::steady_clock::time_point now);
   // Publishes the MapperStatus of state_.
   void PublishStatus();
@@ -211,6 +226,19 @@ class Mapper {
   const Schedule global_;
   bool localized_ = false;
   double localization_score_ = 0.0;
+  int localization_hypotheses_ = 0;
+  // The grown builder MaybeExtend asked for, handed over by the worker
+  // (which holds the lock only to store it) for the generation it was
+  // asked in.
+  struct Extension {
+    absl::Mutex mu;
+    uint64_t generation ABSL_GUARDED_BY(mu) = 0;
+    std::shared_ptr<mapping::MapBuilder> builder ABSL_GUARDED_BY(mu);
+    std::string error ABSL_GUARDED_BY(mu);
+  };
+  std::shared_ptr<Extension> extension_ = std::make_shared<Extension>();
+  bool extension_requested_ = false;  // for this state
+  bool extending_ = false;            // builder_ grew from the loaded map
   // Set while a products task is queued or running (cleared by the task).
   std::shared_ptr<std::atomic<bool>> products_busy_ = std::make_shared<std::atomic<bool>>(false);
   std::chrono::steady_clock::time_point last_products_{};

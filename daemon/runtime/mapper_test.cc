@@ -213,8 +213,10 @@ TEST(MapperTest, LocalisesInARestoredSlamMap) {
   MappingState restored;
   restored.slam_map = RoomMap();
   // Relocalisation inline (no worker): the state is restored, the robot's
-  // start unknown.
-  Mapper m(MapperOptions(), &q, {});
+  // start unknown. Localising only: the map never changes.
+  MapperOptions options;
+  options.extend_loaded_maps = false;
+  Mapper m(options, &q, {});
   auto session = m.SessionFor(std::move(restored));
   ASSERT_TRUE(session.ok()) << session.status();
   EXPECT_EQ(session->builder, nullptr);
@@ -245,6 +247,50 @@ TEST(MapperTest, LocalisesInARestoredSlamMap) {
   // Only localised poses went into the trajectory.
   EXPECT_EQ(m.status()->trajectory.size(), static_cast<size_t>(30 - localized_at));
   EXPECT_FALSE(m.status()->slam.has_value()) << "no SLAM view while localising";
+}
+
+TEST(MapperTest, GrowsARestoredSlamMapOnceLocalised) {
+  SensorQueue q(64);
+  MappingState restored;
+  restored.slam_map = RoomMap();
+  const size_t stored_nodes = restored.slam_map->nodes.size();
+  Mapper m(MapperOptions(), &q, {});  // extend_loaded_maps by default
+  auto session = m.SessionFor(std::move(restored));
+  ASSERT_TRUE(session.ok()) << session.status();
+  m.Swap(*std::move(session));
+  EXPECT_EQ(m.status()->mode, MappingMode::kLocalizing);
+  const auto segments = slam::testing::RoomSegments();
+  const Rigid2 odometry_frame{5.0, 5.0, 1.0};
+  int extending_at = -1;
+  for (int k = 0; k < 60; ++k) {
+    const Rigid2 truth{-1.0 + 0.04 * k, -0.5, 0.2 + 0.01 * k};
+    sensors::LaserScan scan = slam::testing::SimulateScan(truth, segments, 360, 0.1 * k);
+    const Rigid2 odometry = odometry_frame * truth;
+    scan.robot_pose = {odometry.x, odometry.y, odometry.theta};
+    scan.laser_pose = scan.robot_pose;
+    std::vector<sensors::SensorMessage> batch = {scan};
+    q.PushAll(&batch);
+    m.Cycle();
+    const auto status = m.status();
+    if (status->mode == MappingMode::kExtending) {
+      if (extending_at < 0) extending_at = k;
+      // Mapping on in the loaded map's frame, from the localised pose.
+      EXPECT_TRUE(status->localized);
+      EXPECT_NEAR(status->pose.x, truth.x, 0.05) << "scan " << k;
+      EXPECT_NEAR(status->pose.y, truth.y, 0.05) << "scan " << k;
+      EXPECT_NEAR(status->pose.theta, truth.theta, 0.02) << "scan " << k;
+    } else {
+      EXPECT_EQ(extending_at, -1) << "back to " << static_cast<int>(status->mode);
+    }
+  }
+  ASSERT_GE(extending_at, 0);
+  ASSERT_LT(extending_at, 30);
+  // The map is the builder's now: the stored nodes and the new ones.
+  const auto status = m.status();
+  ASSERT_TRUE(status->slam.has_value());
+  EXPECT_GT(status->slam->num_nodes(), stored_nodes);
+  EXPECT_EQ(m.state().slam_map, nullptr);
+  EXPECT_EQ(m.state().localizer, nullptr);
 }
 
 }  // namespace

@@ -43,6 +43,8 @@ absl::Status RobotService::GetStatus(const v1::GetStatusRequest&,
     resp->set_mapping_mode(convert::ToProto(mapping->mode));
     resp->set_localized(mapping->localized);
     resp->set_localization_score(mapping->localization_score);
+    resp->set_localization_hypotheses(static_cast<uint32_t>(mapping->localization_hypotheses));
+    resp->set_localization_ambiguous(mapping->localization_hypotheses > 1);
     const auto products = ctx_->mapper().products();
     if (products->consistency.has_value() && !products->consistency->too_large) {
       convert::ToProto(*products->consistency, products->consistency_nodes,

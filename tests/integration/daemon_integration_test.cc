@@ -832,7 +832,8 @@ TEST(DaemonSimulatorTest, RoomsAppearAsTheRobotExploresAndSurviveARestart) {
 
   // With the simulator again the robot starts where it started mapping but
   // the daemon does not know that: it finds itself by the global search,
-  // then tracks, and the map stays as saved.
+  // then maps on in the loaded map (EXTENDING): the flat is the one mapped,
+  // so the map keeps its size.
   again->reset();
   options.simulator = true;
   options.extra_args = {"--sim-speed", "20"};
@@ -842,13 +843,22 @@ TEST(DaemonSimulatorTest, RoomsAppearAsTheRobotExploresAndSurviveARestart) {
   auto rooms3 = v1::RoomService::NewStub((*third)->Channel());
   auto maps3 = v1::MapService::NewStub((*third)->Channel());
   v1::GetStatusResponse localizing;
-  int localized_polls = 0, in_a_room = 0;
+  int localized_polls = 0, in_a_room = 0, extending_polls = 0;
   for (int i = 0; i < 120 && localized_polls < 8; ++i) {
     ASSERT_TRUE(robot3->GetStatus(ctx().get(), {}, &localizing).ok());
-    EXPECT_EQ(localizing.mapping_mode(), v1::MAPPING_MODE_LOCALIZING);
+    const bool extending = localizing.mapping_mode() == v1::MAPPING_MODE_EXTENDING;
+    if (!extending) {
+      EXPECT_EQ(localizing.mapping_mode(), v1::MAPPING_MODE_LOCALIZING);
+    }
+    if (extending_polls > 0) {
+      EXPECT_TRUE(extending) << "EXTENDING is not left";
+    }
+    if (extending) ++extending_polls;
     if (localizing.localized()) {
       ++localized_polls;
-      EXPECT_GT(localizing.localization_score(), 0.5);
+      if (!extending) {
+        EXPECT_GT(localizing.localization_score(), 0.5);
+      }
       // The localised pose is in a mapped room (or passing a door).
       v1::RoomAtRequest where;
       where.set_x_m(localizing.pose().x_m());
@@ -860,10 +870,12 @@ TEST(DaemonSimulatorTest, RoomsAppearAsTheRobotExploresAndSurviveARestart) {
   }
   EXPECT_GE(localized_polls, 8) << (*third)->Stderr();
   EXPECT_GE(in_a_room, localized_polls / 2);
+  EXPECT_GT(extending_polls, 0);
   v1::GetMapResponse localized_map;
   ASSERT_TRUE(maps3->GetMap(ctx().get(), {}, &localized_map).ok());
-  EXPECT_EQ(localized_map.width(), restored_map.width());
-  EXPECT_EQ(localized_map.height(), restored_map.height());
+  // 0.5 m of slack: new scans of the same walls from elsewhere.
+  EXPECT_NEAR(static_cast<double>(localized_map.width()), restored_map.width(), 10.0);
+  EXPECT_NEAR(static_cast<double>(localized_map.height()), restored_map.height(), 10.0);
 
   // NewMap: back to mapping, from an empty graph that grows again.
   v1::NewMapRequest fresh;

@@ -7,6 +7,7 @@ add_library(seekmap_eval_lib STATIC
   ko8_command.cc
   latency_stats.cc
   load_command.cc
+  localization_judge.cc
   localize_command.cc
   relations_command.cc
   relations_metric.cc
@@ -32,6 +33,8 @@ install(TARGETS seekmap-eval RUNTIME DESTINATION bin)
 
 if(SEEKMAP_BUILD_TESTS)
   seekmap_add_test(NAME latency_stats_test SOURCES latency_stats_test.cc LIBS seekmap_eval_lib)
+  seekmap_add_test(NAME localization_judge_test SOURCES localization_judge_test.cc
+    LIBS seekmap_eval_lib absl::str_format)
   seekmap_add_test(NAME relations_metric_test SOURCES relations_metric_test.cc LIBS seekmap_eval_lib)
   # Real data (IPA floor plans), a few seconds: label eval.
   seekmap_add_test(NAME rooms_eval_test SOURCES rooms_eval_test.cc

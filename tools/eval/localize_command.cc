@@ -11,15 +11,21 @@
 #include <variant>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/mapping/localizer.h"
+#include "core/mapping/map_consistency.h"
+#include "core/mapping/map_server.h"
 #include "daemon/convert/mapping_state.h"
 #include "daemon/runtime/mapper.h"
 #include "daemon/runtime/sensor_intake.h"
 #include "daemon/runtime/sensor_queue.h"
 #include "daemon/runtime/serial_worker.h"
 #include "drivers/replay/replay_devices.h"
+#include "tools/eval/localization_judge.h"
 #include "tools/eval/peak_rss.h"
+#include "tools/eval/relations_metric.h"
+#include "tools/eval/slam_command.h"
 
 namespace seekmap::eval {
 namespace {
@@ -28,6 +34,9 @@ constexpr const char* kUsage =
     R"(usage: seekmap-eval localize --state STATE --log FILE --out POSES.txt
                              [--from FRACTION] [--check-every N] [--trace FILE]
                              [--skip-malformed]
+                             [--truth FULL.poses --truth-frame MAP.poses
+                              [--errors-out FILE]]
+                             [--extend [--map-out PREFIX]]
 
 Localises in a saved map: STATE is a stored mapping state with its SLAM map
 (seekmap-eval slam --state-out, or a map the daemon saved), FILE a CARMEN log
@@ -43,16 +52,42 @@ tracking with seekmap-eval relations --allow-missing). With --check-every N
 every N-th localised scan is also relocalised from scratch (global search,
 synchronous) and compared with the tracked pose: the global search's
 success rate (within 0.3 m and 3 deg) and time per search. --trace writes
-"timestamp localised score x y theta" for every scan.
+"timestamp localised score x y theta hypotheses" for every scan.
+
+--truth judges the run: FULL.poses are reference poses for the whole log
+(seekmap-eval slam --out over all of it), MAP.poses the trajectory of the
+map's own SLAM run (seekmap-eval slam --until 0.5 --out); each reference
+pose is taken into the map's frame by the transform between the two runs
+at the nearest shared poses (the runs agree locally, not to the decimetre
+across a building). Prints the localised scans that were
+correct (< 0.5 m and 5 deg), wrong (> 1 m or 10 deg: a wrong fix reported
+as certain), and the time to the first correct fix; --errors-out writes
+every scan's error ("timestamp localised hypotheses error_m error_deg").
+
+--extend runs the daemon's default for a loaded map: once localised, map on
+in it (a builder grown from the map takes over at the localised pose; the
+stored nodes stay fixed). Prints the grown map's nodes and its consistency;
+--map-out PREFIX writes it as PREFIX.pgm/.yaml and PREFIX_consistency.png.
+Without --extend the map never changes (extend_loaded_maps false).
 )";
+
+absl::StatusOr<std::vector<TimedPose>> ReadPoses(const std::string& path) {
+  std::ifstream in(path);
+  if (!in)
+    return absl::NotFoundError(absl::StrCat("cannot read ", path, ": ", std::strerror(errno)));
+  std::stringstream text;
+  text << in.rdbuf();
+  return ParsePoses(text.str(), path);
+}
 
 }  // namespace
 
 int RunLocalize(int argc, char** argv) {
-  std::string state_path, log_path, out_path, trace_path;
+  std::string state_path, log_path, out_path, trace_path, truth_path, truth_frame_path, errors_path;
   double from = 0.0;
   int check_every = 0;
-  bool skip_malformed = false;
+  bool skip_malformed = false, extend = false;
+  std::string map_prefix;
   mapping::LocalizerOptions options;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -96,7 +131,17 @@ int RunLocalize(int argc, char** argv) {
       } else if (key == "local_searches") {
         options.local_searches_before_global = static_cast<int>(v);
       } else if (key == "margin") {
-        options.relocalization_margin = v;
+        options.search_score_margin = v;
+      } else if (key == "lost_radius") {
+        options.lost_radius_m = v;
+      } else if (key == "lost_radius_per_m") {
+        options.lost_radius_per_m = v;
+      } else if (key == "open_after") {
+        options.open_map_after_far_searches = static_cast<int>(v);
+      } else if (key == "max_hypotheses") {
+        options.max_hypotheses = static_cast<int>(v);
+      } else if (key == "drop_margin") {
+        options.drop_score_margin = v;
       } else if (key == "every") {
         options.relocalize_every_n_scans = static_cast<int>(v);
       } else {
@@ -105,6 +150,16 @@ int RunLocalize(int argc, char** argv) {
       }
     } else if (arg == "--trace" && i + 1 < argc) {
       trace_path = argv[++i];
+    } else if (arg == "--truth" && i + 1 < argc) {
+      truth_path = argv[++i];
+    } else if (arg == "--errors-out" && i + 1 < argc) {
+      errors_path = argv[++i];
+    } else if (arg == "--truth-frame" && i + 1 < argc) {
+      truth_frame_path = argv[++i];
+    } else if (arg == "--extend") {
+      extend = true;
+    } else if (arg == "--map-out" && i + 1 < argc) {
+      map_prefix = argv[++i];
     } else if (arg == "--skip-malformed") {
       skip_malformed = true;
     } else {
@@ -116,6 +171,28 @@ int RunLocalize(int argc, char** argv) {
   if (state_path.empty() || log_path.empty() || out_path.empty()) {
     std::cerr << "seekmap-eval localize: --state, --log and --out are required\n" << kUsage;
     return 2;
+  }
+
+  if (!map_prefix.empty() && !extend) {
+    std::cerr << "seekmap-eval localize: --map-out needs --extend (else the map is the state's)\n";
+    return 2;
+  }
+  if (truth_path.empty() != truth_frame_path.empty()) {
+    std::cerr << "seekmap-eval localize: --truth and --truth-frame go together\n";
+    return 2;
+  }
+  // The reference in the map's frame, read before the run (a bad file
+  // fails now, not after it).
+  std::vector<TimedPose> truth_in_map;
+  if (!truth_path.empty()) {
+    auto truth = ReadPoses(truth_path);
+    auto frame = truth.ok() ? ReadPoses(truth_frame_path) : truth;
+    auto in_map = frame.ok() ? ToMapFrame(*truth, *frame) : frame;
+    if (!in_map.ok()) {
+      std::cerr << "seekmap-eval localize: --truth: " << in_map.status().message() << "\n";
+      return 1;
+    }
+    truth_in_map = *std::move(in_map);
   }
 
   std::ifstream state_in(state_path, std::ios::binary);
@@ -162,7 +239,10 @@ int RunLocalize(int argc, char** argv) {
   runtime::SensorIntake intake(devices.Streams(), &intake_queue);
   const auto t_create = std::chrono::steady_clock::now();
   runtime::MapperOptions mapper_options;
-  mapper_options.slam_enabled = false;
+  // Localising only, or (--extend) growing the map once localised.
+  mapper_options.slam_enabled = extend;
+  mapper_options.extend_loaded_maps = extend;
+  const size_t stored_nodes = state->slam_map->nodes.size();
   runtime::Mapper mapping_loop(mapper_options, &loop_queue, {}, nullptr,
                                [w](std::function<void()> task) { w->Schedule(std::move(task)); });
   auto localizer = mapping::Localizer::Create(
@@ -193,6 +273,7 @@ int RunLocalize(int argc, char** argv) {
   double check_seconds = 0.0, first_log_time = -1.0, first_localized_time = -1.0;
   double score_sum = 0.0;
   std::vector<double> scores;
+  std::vector<LocalizationStep> steps;
   const auto start = std::chrono::steady_clock::now();
   auto last_progress = start;
   std::vector<sensors::SensorMessage> batch, one(1);
@@ -211,11 +292,14 @@ int RunLocalize(int argc, char** argv) {
       ++scans;
       if (first_log_time < 0) first_log_time = scan->timestamp_s;
       const auto snap = mapping_loop.status();
+      steps.push_back({scan->timestamp_text, scan->timestamp_s, snap->localized,
+                       snap->localization_hypotheses,
+                       Rigid2{snap->pose.x, snap->pose.y, snap->pose.theta}});
       if (trace) {
         trace << scan->timestamp_text
-              << absl::StrFormat(" %d %.3f %.4f %.4f %.4f\n", snap->localized ? 1 : 0,
+              << absl::StrFormat(" %d %.3f %.4f %.4f %.4f %d\n", snap->localized ? 1 : 0,
                                  snap->localization_score, snap->pose.x, snap->pose.y,
-                                 snap->pose.theta);
+                                 snap->pose.theta, snap->localization_hypotheses);
       }
       if (!snap->localized) {
         // The log runs hundreds of times faster than real time: let a
@@ -298,6 +382,48 @@ int RunLocalize(int argc, char** argv) {
         "global search from scratch: %d/%d (%.1f%%) within 0.3 m and 3 deg of the tracked pose, "
         "%.2f s per search\n",
         check_ok, checks, 100.0 * check_ok / checks, check_seconds / checks);
+  }
+  std::cout << absl::StrFormat("ambiguous (several hypotheses): %d scans\n", stats.ambiguous_scans);
+  if (!truth_in_map.empty()) {
+    std::cout << FormatLocalizationJudgement(JudgeLocalization(steps, truth_in_map));
+    if (!errors_path.empty()) {
+      std::ofstream errors(errors_path);
+      errors << FormatLocalizationErrors(steps, truth_in_map);
+      if (!errors) {
+        std::cerr << "seekmap-eval localize: cannot write " << errors_path << "\n";
+        return 1;
+      }
+    }
+  }
+  if (extend) {
+    const std::optional<mapping::MapBuilderView> grown = mapping_loop.SlamView();
+    if (!grown.has_value()) {
+      std::cout << "grown map: none (never localised)\n";
+    } else {
+      std::vector<Eigen::Vector2d> contradictions;
+      const mapping::MapConsistency c = mapping::EvaluateConsistency(
+          grown->ConsistencyNodes(), mapper_options.mapping.consistency,
+          map_prefix.empty() ? nullptr : &contradictions);
+      std::cout << absl::StrFormat(
+          "grown map: %zu nodes (%zu stored, %zu new), consistency: %.2f %% of %lld endpoints "
+          "contradict the map seen 30 s away\n",
+          grown->num_nodes(), stored_nodes, grown->num_nodes() - stored_nodes,
+          100.0 * c.contradiction_ratio, static_cast<long long>(c.agreeing + c.contradicting));
+      if (!map_prefix.empty()) {
+        const mapping::OccupancyGrid grid =
+            grown->RenderOccupancyGrid(mapper_options.grid_resolution_m);
+        if (absl::Status s = mapping::WriteMapServer(grid, map_prefix); !s.ok()) {
+          std::cerr << "seekmap-eval localize: " << s.message() << "\n";
+          return 1;
+        }
+        if (!WriteConsistencyImage(grid, contradictions, map_prefix + "_consistency.png")) {
+          std::cerr << "seekmap-eval localize: cannot write " << map_prefix << "_consistency.png\n";
+          return 1;
+        }
+        std::cout << "grown map image: " << map_prefix << ".pgm, " << map_prefix
+                  << "_consistency.png\n";
+      }
+    }
   }
   std::cout << absl::StrFormat("peak RSS %.0f MiB\n", PeakRssMiB());
   std::cout << absl::StrFormat("wall time %.1f s, log %.1f s (approx.), real-time factor %.1fx\n",
