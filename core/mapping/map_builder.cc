@@ -114,22 +114,7 @@ absl::StatusOr<std::unique_ptr<MapBuilder>> MapBuilder::CreateExtending(
     const std::string text = absl::StrFormat("%.6f", frozen.timestamp_s);
     const slam::InsertionResult insertion =
         b.local_->InsertNode(frozen.timestamp_s, text, frozen.pose, frozen.range_data);
-    const slam::Node& node = b.local_->node(insertion.node_id);
-    NodeData data;
-    data.id = insertion.node_id;
-    data.local_pose = frozen.pose;
-    if (b.last_node_pose_.has_value()) {
-      b.travel_m_ += (frozen.pose.translation() - b.last_node_pose_->translation()).norm();
-    }
-    b.last_node_pose_ = frozen.pose;
-    data.travel_m = b.travel_m_;
-    data.points = node.matching_points;
-    data.search_points =
-        slam::AdaptiveVoxelFilter(frozen.range_data.returns, options.loop_closure_voxel_filter);
-    data.submaps = insertion.insertion_submaps;
-    for (slam::SubmapId id : insertion.insertion_submaps) {
-      data.submap_local_poses.push_back(b.local_->submaps().submap(id).local_pose());
-    }
+    NodeData data = b.NodeDataFor(insertion, frozen.range_data);
     data.frozen = true;
     MapNode map_node;
     map_node.timestamp_s = frozen.timestamp_s;
@@ -153,6 +138,27 @@ absl::StatusOr<std::unique_ptr<MapBuilder>> MapBuilder::CreateExtending(
   }
   b.schedule_ = std::move(schedule);
   return created;
+}
+
+MapBuilder::NodeData MapBuilder::NodeDataFor(const slam::InsertionResult& insertion,
+                                             const slam::RangeData& range_data) {
+  const slam::Node& node = local_->node(insertion.node_id);
+  NodeData data;
+  data.id = insertion.node_id;
+  data.local_pose = node.local_pose;
+  if (last_node_pose_.has_value()) {
+    travel_m_ += (node.local_pose.translation() - last_node_pose_->translation()).norm();
+  }
+  last_node_pose_ = node.local_pose;
+  data.travel_m = travel_m_;
+  data.points = node.matching_points;
+  data.search_points =
+      slam::AdaptiveVoxelFilter(range_data.returns, options_.loop_closure_voxel_filter);
+  data.submaps = insertion.insertion_submaps;
+  for (slam::SubmapId id : insertion.insertion_submaps) {
+    data.submap_local_poses.push_back(local_->submaps().submap(id).local_pose());
+  }
+  return data;
 }
 
 void MapBuilder::StartAt(const Rigid2& pose) {
@@ -197,21 +203,7 @@ absl::Status MapBuilder::AddScan(const sensors::LaserScan& scan) {
   if (result->insertion.has_value()) {
     const slam::InsertionResult& insertion = *result->insertion;
     const slam::Node& node = local_->node(insertion.node_id);
-    NodeData data;
-    data.id = insertion.node_id;
-    data.local_pose = node.local_pose;
-    if (last_node_pose_.has_value()) {
-      travel_m_ += (node.local_pose.translation() - last_node_pose_->translation()).norm();
-    }
-    last_node_pose_ = node.local_pose;
-    data.travel_m = travel_m_;
-    data.points = node.matching_points;
-    data.search_points =
-        slam::AdaptiveVoxelFilter(result->range_data.returns, options_.loop_closure_voxel_filter);
-    data.submaps = insertion.insertion_submaps;
-    for (slam::SubmapId id : insertion.insertion_submaps) {
-      data.submap_local_poses.push_back(local_->submaps().submap(id).local_pose());
-    }
+    NodeData data = NodeDataFor(insertion, result->range_data);
     MapNode map_node;
     map_node.timestamp_s = node.timestamp_s;
     map_node.local_pose = node.local_pose;

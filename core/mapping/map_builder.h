@@ -342,6 +342,9 @@ class MapBuilder {
   double travel_m_ = 0.0;
   std::optional<Rigid2> last_node_pose_;
   bool attach_next_ = false;  // set by StartAt until the next node
+  // What the worker needs of a node local SLAM just inserted (`range_data`:
+  // its tracking-frame range data); counts the travel to it.
+  NodeData NodeDataFor(const slam::InsertionResult& insertion, const slam::RangeData& range_data);
   // Hands the submaps local SLAM finished to the worker.
   void ScheduleFinished(slam::SubmapId id);
 

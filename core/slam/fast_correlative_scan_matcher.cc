@@ -136,13 +136,11 @@ int FastCorrelativeScanMatcher::Score(const PrecomputationGrid& grid,
   return sum;
 }
 
-void FastCorrelativeScanMatcher::Search(const DiscreteScans& scans, int depth,
-                                        const Candidate& parent, int min_score,
-                                        Candidate* best) const {
-  // Children of a block at `depth`: the four blocks of half its edge.
+int FastCorrelativeScanMatcher::Children(const DiscreteScans& scans, int depth,
+                                         const Candidate& parent, Candidate children[4]) const {
+  // The four blocks of half the parent's edge, inside the window.
   const int half = 1 << (depth - 1);
   const PrecomputationGrid& grid = grids_[depth - 1];
-  Candidate children[4];
   int n = 0;
   for (int ox : {0, half}) {
     for (int oy : {0, half}) {
@@ -159,6 +157,14 @@ void FastCorrelativeScanMatcher::Search(const DiscreteScans& scans, int depth,
       std::swap(children[j], children[j - 1]);
     }
   }
+  return n;
+}
+
+void FastCorrelativeScanMatcher::Search(const DiscreteScans& scans, int depth,
+                                        const Candidate& parent, int min_score,
+                                        Candidate* best) const {
+  Candidate children[4];
+  const int n = Children(scans, depth, parent, children);
   for (int i = 0; i < n; ++i) {
     const Candidate& c = children[i];
     // Bounds: a child can beat `best` only if its upper bound does.
@@ -206,23 +212,8 @@ struct FastCorrelativeScanMatcher::TopCandidates {
 
 void FastCorrelativeScanMatcher::SearchAll(const DiscreteScans& scans, int depth,
                                            const Candidate& parent, TopCandidates* top) const {
-  const int half = 1 << (depth - 1);
-  const PrecomputationGrid& grid = grids_[depth - 1];
   Candidate children[4];
-  int n = 0;
-  for (int ox : {0, half}) {
-    for (int oy : {0, half}) {
-      const int x = parent.x + ox;
-      const int y = parent.y + oy;
-      if (x > scans.window_cells || y > scans.window_cells) continue;
-      children[n++] = {parent.scan_index, x, y, Score(grid, scans.cells[parent.scan_index], x, y)};
-    }
-  }
-  for (int i = 1; i < n; ++i) {
-    for (int j = i; j > 0 && children[j].score > children[j - 1].score; --j) {
-      std::swap(children[j], children[j - 1]);
-    }
-  }
+  const int n = Children(scans, depth, parent, children);
   for (int i = 0; i < n; ++i) {
     const Candidate& c = children[i];
     if (c.score <= top->Threshold()) break;

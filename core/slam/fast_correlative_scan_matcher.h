@@ -101,6 +101,10 @@ class FastCorrelativeScanMatcher {
   DiscreteScans Discretize(const Rigid2& initial_pose, const PointCloud& points) const;
   int Score(const PrecomputationGrid& grid, const std::vector<Eigen::Array2i>& cells, int dx,
             int dy) const;
+  // The children of `parent` (a block at `depth`) that lie in the window,
+  // scored on the next finer grid, best first; returns how many (<= 4).
+  int Children(const DiscreteScans& scans, int depth, const Candidate& parent,
+               Candidate children[4]) const;
   void Search(const DiscreteScans& scans, int depth, const Candidate& parent, int min_score,
               Candidate* best) const;
   struct TopCandidates;
