@@ -50,6 +50,8 @@ Options (a flag wins over the configuration file):
   --sim-floor-plan FILE  simulate a robot touring this floor plan (grey >= 250
                          free, 0.05 m/px) instead of the built-in flat
   --sim-speed X          simulation speed factor (1 = real time, 0 = flat out)
+  --sim-photos DIR       texture the simulated camera's world with the real-data
+                         photographs in DIR (e.g. ../shared/data/objects)
   --no-sim               no simulator: without --replay there is no source
 
 Sensor source: --replay FILE if given; otherwise the built-in simulator
@@ -137,6 +139,9 @@ int ParseArgs(int argc, char** argv, Args* args) {
     } else if (arg == "--sim-floor-plan") {
       if (!need("--sim-floor-plan")) return 2;
       args->overrides.sim_floor_plan = value;
+    } else if (arg == "--sim-photos") {
+      if (!need("--sim-photos")) return 2;
+      args->overrides.sim_photos = value;
     } else if (arg == "--sim-speed") {
       if (!need("--sim-speed")) return 2;
       double speed = 0;

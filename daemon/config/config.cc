@@ -11,6 +11,7 @@
 #include "core/common/status_macros.h"
 #include "daemon/convert/config.h"
 #include "daemon/convert/options.h"
+#include "drivers/sim/simulator.h"
 #include "google/protobuf/io/tokenizer.h"
 #include "google/protobuf/text_format.h"
 
@@ -151,6 +152,17 @@ absl::Status ValidateSim(v1::DaemonConfig* c, const Locator& at, const FlagOverr
     return Invalid(at.Where(*c, "sim.driver_period_s"),
                    absl::StrCat("must be in 0.01..1 s, got ", sim->driver_period_s()));
   }
+  // The scene's defaults and checks are the simulator's own.
+  v1::SimulatorScene* scene = sim->mutable_scene();
+  const drivers::SimSceneOptions defaults;
+  if (!scene->has_photos_dir()) scene->set_photos_dir(defaults.photos_dir);
+  if (!scene->has_textures()) scene->set_textures(defaults.textures);
+  if (!scene->has_wall_height_m()) scene->set_wall_height_m(defaults.wall_height_m);
+  if (absl::Status s = convert::ToSimulatorOptions(*sim).scene.Validate(); !s.ok()) {
+    return Invalid(
+        at.Where(*c, "sim.scene", FlagName(flags.sim_photos.has_value(), "--sim-photos")),
+        absl::StrCat("sim.", s.message()));
+  }
   return absl::OkStatus();
 }
 
@@ -206,9 +218,12 @@ absl::Status ValidateRobot(v1::DaemonConfig* c, const Locator& at) {
 absl::Status ValidateSource(v1::DaemonConfig* c, const Locator& at, const FlagOverrides& flags) {
   // The built-in default: the simulator.
   if (c->source_case() == v1::DaemonConfig::SOURCE_NOT_SET) c->mutable_sim();
-  const bool sim_flags = flags.sim_floor_plan.has_value() || flags.sim_speed.has_value();
+  const bool sim_flags = flags.sim_floor_plan.has_value() || flags.sim_speed.has_value() ||
+                         flags.sim_photos.has_value();
   if (sim_flags && c->source_case() != v1::DaemonConfig::kSim) {
-    return Invalid(flags.sim_speed.has_value() ? "--sim-speed" : "--sim-floor-plan",
+    return Invalid(flags.sim_speed.has_value()    ? "--sim-speed"
+                   : flags.sim_photos.has_value() ? "--sim-photos"
+                                                  : "--sim-floor-plan",
                    "the sensor source is not the simulator");
   }
   const bool replay_flags =
@@ -349,6 +364,7 @@ void ApplyOverrides(const FlagOverrides& f, v1::DaemonConfig* c) {
       c->source_case() == v1::DaemonConfig::SOURCE_NOT_SET) {
     if (f.sim_floor_plan) c->mutable_sim()->set_floor_plan(*f.sim_floor_plan);
     if (f.sim_speed) c->mutable_sim()->set_speed(*f.sim_speed);
+    if (f.sim_photos) c->mutable_sim()->mutable_scene()->set_photos_dir(*f.sim_photos);
   }
 }
 

@@ -26,6 +26,8 @@ struct FlagOverrides {
   std::optional<bool> no_sim;
   std::optional<std::string> sim_floor_plan;
   std::optional<double> sim_speed;
+  // --sim-photos DIR: sim.scene.photos_dir.
+  std::optional<std::string> sim_photos;
 };
 
 // Default configuration file; a missing default file is not an error.

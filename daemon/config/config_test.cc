@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "daemon/convert/config.h"
+#include "drivers/sim/simulator.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 
@@ -67,6 +69,33 @@ TEST(ConfigTest, SimulatorFlagsAndErrors) {
   auto bad_flag = ParseConfig("", "my.conf", fast);
   ASSERT_FALSE(bad_flag.ok());
   EXPECT_THAT(Message(bad_flag.status()), HasSubstr("--sim-speed"));
+
+  // The camera's scene: the simulator's defaults and checks.
+  EXPECT_EQ(c->sim().scene().textures(), drivers::SimSceneOptions().textures);
+  EXPECT_EQ(c->sim().scene().photos_dir(), "");
+  auto scene = ParseConfig(
+      "sim {\n  scene {\n    photos_dir: \"/data/objects\"\n    objects { name: \"cup\" x_m: 1.7 "
+      "y_m: 2 }\n  }\n}\n",
+      "my.conf", {});
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  const drivers::SimulatorOptions options = convert::ToSimulatorOptions(scene->sim());
+  ASSERT_EQ(options.scene.objects.size(), 1u);
+  EXPECT_EQ(options.scene.objects[0].name, "cup");
+  EXPECT_LT(options.scene.objects[0].z_m, 0.0) << "on the furniture under it";
+  auto no_photos =
+      ParseConfig("sim {\n  scene {\n    objects { name: \"cup\" }\n  }\n}\n", "my.conf", {});
+  ASSERT_FALSE(no_photos.ok());
+  EXPECT_THAT(
+      Message(no_photos.status()),
+      HasSubstr("my.conf:2: sim.scene: sim.scene.objects[0]: objects need scene.photos_dir"));
+  FlagOverrides photos;
+  photos.sim_photos = "/data/objects";
+  auto flagged = ParseConfig("", "my.conf", photos);
+  ASSERT_TRUE(flagged.ok()) << flagged.status();
+  EXPECT_EQ(flagged->sim().scene().photos_dir(), "/data/objects");
+  auto not_sim = ParseConfig("none {}\n", "my.conf", photos);
+  ASSERT_FALSE(not_sim.ok());
+  EXPECT_THAT(Message(not_sim.status()), HasSubstr("--sim-photos"));
 }
 
 TEST(ConfigTest, ParsesValues) {

@@ -46,6 +46,19 @@ drivers::SimulatorOptions ToSimulatorOptions(const v1::SimulatorConfig& sim) {
   o.speed = sim.speed();
   o.seed = sim.seed();
   o.driver_period_s = sim.driver_period_s();
+  const v1::SimulatorScene& scene = sim.scene();
+  if (scene.has_photos_dir()) o.scene.photos_dir = scene.photos_dir();
+  if (scene.has_textures()) o.scene.textures = scene.textures();
+  if (scene.has_wall_height_m()) o.scene.wall_height_m = scene.wall_height_m();
+  for (const v1::SimulatorScene::Object& object : scene.objects()) {
+    drivers::SimSceneObject placed;
+    placed.name = object.name();
+    placed.x_m = object.x_m();
+    placed.y_m = object.y_m();
+    if (object.has_z_m()) placed.z_m = object.z_m();
+    placed.yaw_deg = object.yaw_deg();
+    o.scene.objects.push_back(placed);
+  }
   return o;
 }
 

@@ -2,7 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -23,6 +28,8 @@ constexpr double kMaxTimeStepS = 0.1;
 // held back by rounding.
 constexpr double kPacingSlackS = 1e-9;
 constexpr double kDegToRad = M_PI / 180.0;
+// Below this (m/s, rad/s) the robot stands still for the camera's focus.
+constexpr double kStillSpeed = 1e-3;
 
 // SplitMix64 (Steele et al., OOPSLA 2014): independent seeds for the noise
 // streams from one user seed.
@@ -76,6 +83,78 @@ bool SamePose(const PtzPose& a, const PtzPose& b) {
   return a.pan_rad == b.pan_rad && a.tilt_rad == b.tilt_rad && a.zoom == b.zoom;
 }
 
+// The camera's world: the furniture (the built-in flat's), the negative
+// photographs as textures (chosen by the seed) and the objects with their
+// photographed views. Errors name the option and the file.
+absl::StatusOr<std::unique_ptr<sim::CameraRenderer>> BuildScene(const SimulatorOptions& options,
+                                                                const sim::World& world,
+                                                                bool built_in_flat) {
+  namespace fs = std::filesystem;
+  const SimSceneOptions& scene = options.scene;
+  std::vector<sim::Furniture> furniture;
+  if (built_in_flat) furniture = sim::World::BuiltInFlatFurniture();
+  std::vector<cv::Mat> textures;
+  std::vector<sim::PlacedObject> objects;
+  if (!scene.photos_dir.empty()) {
+    const fs::path negative = fs::path(scene.photos_dir) / "ko8_single" / "negative";
+    std::vector<std::string> files;
+    std::error_code error;
+    for (const auto& entry : fs::directory_iterator(negative, error)) {
+      if (entry.path().extension() == ".jpg") files.push_back(entry.path().string());
+    }
+    if (files.empty()) {
+      return absl::NotFoundError(
+          absl::StrCat("scene.photos_dir: no photographs (*.jpg) in ", negative.string()));
+    }
+    std::sort(files.begin(), files.end());
+    std::mt19937_64 rng(DeriveSeed(options.seed, 2));
+    std::shuffle(files.begin(), files.end(), rng);
+    files.resize(std::min<size_t>(files.size(), scene.textures));
+    for (const std::string& file : files) {
+      cv::Mat image = cv::imread(file, cv::IMREAD_COLOR);
+      if (image.empty()) {
+        return absl::InvalidArgumentError(absl::StrCat("scene.photos_dir: cannot decode ", file));
+      }
+      cv::resize(image, image, cv::Size(320, 240), 0, 0, cv::INTER_AREA);
+      textures.push_back(std::move(image));
+    }
+    const sim::World walls = world.Without(furniture);
+    std::map<std::string, std::shared_ptr<const sim::ObjectViews>> loaded;
+    for (size_t i = 0; i < scene.objects.size(); ++i) {
+      const SimSceneObject& o = scene.objects[i];
+      const std::string field = absl::StrCat("scene.objects[", i, "]");
+      auto& views = loaded[o.name];
+      if (views == nullptr) {
+        absl::StatusOr<sim::ObjectViews> v = sim::LoadObjectViews(
+            (fs::path(scene.photos_dir) / "ko8_views" / "train" / o.name).string(), o.name);
+        if (!v.ok()) {
+          return absl::Status(v.status().code(), absl::StrCat(field, ".name \"", o.name,
+                                                              "\": ", v.status().message()));
+        }
+        views = std::make_shared<const sim::ObjectViews>(*std::move(v));
+      }
+      if (walls.IsOccupiedAt(o.x_m, o.y_m)) {
+        return absl::InvalidArgumentError(absl::StrFormat(
+            "%s: (%.2f, %.2f) is inside a wall or outside %s", field, o.x_m, o.y_m, world.name()));
+      }
+      double z = o.z_m;
+      if (z < 0.0) {
+        z = 0.0;
+        for (const sim::Furniture& f : furniture) {
+          if (o.x_m >= f.x0_m && o.x_m <= f.x1_m && o.y_m >= f.y0_m && o.y_m <= f.y1_m) {
+            z = std::max(z, f.height_m);
+          }
+        }
+      }
+      objects.push_back({views, o.x_m, o.y_m, z, o.yaw_deg * kDegToRad});
+    }
+  }
+  sim::CameraRendererOptions render;
+  render.wall_height_m = scene.wall_height_m;
+  return std::make_unique<sim::CameraRenderer>(world, std::move(furniture), std::move(objects),
+                                               std::move(textures), render);
+}
+
 }  // namespace
 
 absl::Status SimPtzOptions::Validate() const {
@@ -109,7 +188,36 @@ absl::Status SimCameraOptions::Validate() const {
   if (auto s = InRange(horizontal_fov_deg, 0, 170, true, "camera.horizontal_fov_deg"); !s.ok()) {
     return s;
   }
-  return InRange(frame_rate_hz, 0, 100, true, "camera.frame_rate_hz");
+  if (auto s = InRange(frame_rate_hz, 0, 100, true, "camera.frame_rate_hz"); !s.ok()) return s;
+  if (auto s = InRange(mount_height_m, 0, 10, true, "camera.mount_height_m"); !s.ok()) return s;
+  if (auto s = InRange(focus_time_s, 0, 60, false, "camera.focus_time_s"); !s.ok()) return s;
+  if (auto s = InRange(blur_sigma_px, 0, 50, false, "camera.blur_sigma_px"); !s.ok()) return s;
+  return InRange(noise_sigma, 0, 100, false, "camera.noise_sigma");
+}
+
+absl::Status SimSceneOptions::Validate() const {
+  if (textures < 1 || textures > 100) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("scene.textures must be in [1, 100], got ", textures));
+  }
+  if (auto s = InRange(wall_height_m, 0, 20, true, "scene.wall_height_m"); !s.ok()) return s;
+  for (size_t i = 0; i < objects.size(); ++i) {
+    const SimSceneObject& o = objects[i];
+    const std::string field = absl::StrCat("scene.objects[", i, "]");
+    if (o.name.empty() || o.name.find('/') != std::string::npos || o.name[0] == '.') {
+      return absl::InvalidArgumentError(
+          absl::StrCat(field, ".name must be a KO8 object's folder name, got \"", o.name, "\""));
+    }
+    if (!std::isfinite(o.x_m) || !std::isfinite(o.y_m) || !std::isfinite(o.z_m) ||
+        !std::isfinite(o.yaw_deg)) {
+      return absl::InvalidArgumentError(absl::StrCat(field, ": position must be finite"));
+    }
+    if (photos_dir.empty()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(field, ": objects need scene.photos_dir (the real-data objects folder)"));
+    }
+  }
+  return absl::OkStatus();
 }
 
 absl::Status SimulatorOptions::Validate() const {
@@ -141,6 +249,7 @@ absl::Status SimulatorOptions::Validate() const {
   }
   if (auto s = ptz.Validate(); !s.ok()) return s;
   if (auto s = camera.Validate(); !s.ok()) return s;
+  if (auto s = scene.Validate(); !s.ok()) return s;
   if (camera.frame_rate_hz > max_rate) {
     return absl::InvalidArgumentError(absl::StrCat("camera.frame_rate_hz must be at most ",
                                                    max_rate, " (1 / time_step_s), got ",
@@ -195,8 +304,15 @@ struct Simulator::DeviceState {
   PtzPose ptz_target ABSL_GUARDED_BY(ptz_mu);
   uint64_t ptz_moves ABSL_GUARDED_BY(ptz_mu) = 0;
 
-  cv::Mat blank;  // set at Configure
-  std::atomic<std::shared_ptr<const CameraFrame>> frame;
+  // The newest frame as taken: its stamp and PTZ state (bgr empty), the
+  // robot's true pose and whether it is out of focus. The camera renders it
+  // when a client asks (rendering is the client's work, not the intake's).
+  struct FrameState {
+    std::shared_ptr<CameraFrame> frame;
+    Pose2 robot;
+    bool blurred = false;
+  };
+  std::atomic<std::shared_ptr<const FrameState>> frame_state;
   std::atomic<uint64_t> frames{0};
 };
 
@@ -246,14 +362,31 @@ absl::Status Simulator::Configure() {
                                              DeriveSeed(options_.seed, 0));
     laser_ =
         std::make_unique<sim::LaserSim>(world_.get(), options_.laser, DeriveSeed(options_.seed, 1));
-    devices_->blank = cv::Mat(options_.camera.height_px, options_.camera.width_px, CV_8UC3,
-                              cv::Scalar(128, 128, 128));
+    absl::StatusOr<std::unique_ptr<sim::CameraRenderer>> renderer =
+        BuildScene(options_, *world_, options_.floor_plan_path.empty());
+    if (!renderer.ok()) return renderer.status();
+    renderer_ = *std::move(renderer);
     absl::MutexLock truth_lock(&truth_mu_);
     truth_.robot_pose = start_;
     truth_.periods_reached = 1;
     return absl::OkStatus();
   }();
   return configure_status_;
+}
+
+sim::CameraView Simulator::CameraViewAt(const Pose2& robot, const PtzPose& ptz) const {
+  const SimCameraOptions& c = options_.camera;
+  sim::CameraView view;
+  view.x_m = robot.x;
+  view.y_m = robot.y;
+  view.z_m = c.mount_height_m;
+  view.yaw_rad = robot.theta + ptz.pan_rad;
+  view.tilt_rad = ptz.tilt_rad;
+  view.horizontal_fov_rad =
+      2.0 * std::atan(std::tan(c.horizontal_fov_deg * kDegToRad / 2.0) / std::max(1.0, ptz.zoom));
+  view.width_px = c.width_px;
+  view.height_px = c.height_px;
+  return view;
 }
 
 std::string Simulator::Description() const {
@@ -321,18 +454,21 @@ void Simulator::EmitDue(SteadyTime /*now*/) {
         {t, std::move(scan), SimulatedScanTruth{t, robot_->true_pose(), true_laser}});
   }
   if (steps_ % steps_per_frame_ == 0 && d.camera_active.load()) {
-    auto frame = std::make_shared<CameraFrame>();
-    frame->bgr = d.blank;  // shares the pixels: a renderer replaces this
-    frame->timestamp_s = t;
-    frame->sequence = d.frames.fetch_add(1) + 1;
-    frame->has_ptz = true;
+    auto state = std::make_shared<DeviceState::FrameState>();
+    state->frame = std::make_shared<CameraFrame>();
+    CameraFrame& frame = *state->frame;
+    frame.timestamp_s = t;
+    frame.sequence = d.frames.fetch_add(1) + 1;
+    frame.has_ptz = true;
     {
       absl::MutexLock lock(&d.ptz_mu);
-      frame->ptz.pose = d.ptz_pose;
-      frame->ptz.target = d.ptz_target;
-      frame->ptz.moving = !SamePose(d.ptz_pose, d.ptz_target);
+      frame.ptz.pose = d.ptz_pose;
+      frame.ptz.target = d.ptz_target;
+      frame.ptz.moving = !SamePose(d.ptz_pose, d.ptz_target);
     }
-    d.frame.store(std::move(frame));
+    state->robot = robot_->true_pose();
+    state->blurred = t - last_motion_s_ < options_.camera.focus_time_s;
+    d.frame_state.store(std::move(state));
   }
 }
 
@@ -359,8 +495,11 @@ void Simulator::Advance(SteadyTime now) {
   if (robot_->collided()) d.collisions.fetch_add(1);
   ++steps_;
   const double dt = options_.time_step_s;
+  bool moved =
+      std::abs(robot_->v_mps()) > kStillSpeed || std::abs(robot_->omega_radps()) > kStillSpeed;
   {
     absl::MutexLock lock(&d.ptz_mu);
+    moved = moved || !SamePose(d.ptz_pose, d.ptz_target);
     d.ptz_pose.pan_rad =
         Towards(d.ptz_pose.pan_rad, d.ptz_target.pan_rad, d.limits.max_pan_speed_radps * dt);
     d.ptz_pose.tilt_rad =
@@ -369,6 +508,7 @@ void Simulator::Advance(SteadyTime now) {
         ZoomTowards(d.ptz_pose.zoom, d.ptz_target.zoom, std::pow(d.limits.zoom_rate_per_s, dt));
   }
   const double t = sim_time_s();
+  if (moved) last_motion_s_ = t;
   d.sim_time_s.store(t);
   // The scans of this step are observed before the truth says the step was
   // reached: a driver that sees a new period sees all its observations.
@@ -622,19 +762,43 @@ class SimCamera final : public SimDevice<CameraInterface> {
     const SimCameraOptions& o = sim_->options().camera;
     return {o.width_px, o.height_px, o.horizontal_fov_deg * kDegToRad, o.frame_rate_hz};
   }
+  // Renders the newest frame on the caller's thread the first time it is
+  // asked for (about 40 ms at 640x480); later calls for the same frame
+  // share the image.
   std::shared_ptr<const CameraFrame> LatestFrame() const override {
     if (!active()) return nullptr;
-    return sim_->devices().frame.load();
+    const std::shared_ptr<const Simulator::DeviceState::FrameState> state =
+        sim_->devices().frame_state.load();
+    if (state == nullptr) return nullptr;
+    absl::MutexLock lock(&render_mu_);
+    if (rendered_ != nullptr && rendered_->sequence == state->frame->sequence) return rendered_;
+    auto frame = std::make_shared<CameraFrame>(*state->frame);
+    const SimulatorOptions& o = sim_->options();
+    frame->bgr = sim_->renderer().Render(sim_->CameraViewAt(state->robot, frame->ptz.pose));
+    sim::ApplyCameraEffects(state->blurred ? o.camera.blur_sigma_px : 0.0, o.camera.noise_sigma,
+                            DeriveSeed(o.seed, 1000 + frame->sequence), &frame->bgr);
+    rendered_ = std::move(frame);
+    ++renders_;
+    return rendered_;
   }
 
  protected:
   absl::Status OnDeactivate() override {
-    sim_->devices().frame.store(nullptr);
+    sim_->devices().frame_state.store(nullptr);
+    absl::MutexLock lock(&render_mu_);
+    rendered_ = nullptr;
     return SimDevice::OnDeactivate();
   }
   void AddCounters(DeviceHealth* h) const override {
-    h->counters = {{"frames", sim_->devices().frames.load()}};
+    absl::MutexLock lock(&render_mu_);
+    h->counters = {{"frames", sim_->devices().frames.load()}, {"rendered", renders_}};
   }
+
+ private:
+  // Only clients of the camera take this lock (never the intake loop).
+  mutable absl::Mutex render_mu_;
+  mutable std::shared_ptr<const CameraFrame> rendered_ ABSL_GUARDED_BY(render_mu_);
+  mutable uint64_t renders_ ABSL_GUARDED_BY(render_mu_) = 0;
 };
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include "absl/synchronization/mutex.h"
 #include "core/sensors/sensor_types.h"
 #include "drivers/interfaces/device_set.h"
+#include "drivers/sim/camera_renderer.h"
 #include "drivers/sim/explorer.h"
 #include "drivers/sim/laser_sim.h"
 #include "drivers/sim/sim_robot.h"
@@ -36,15 +37,49 @@ struct SimPtzOptions {
   absl::Status Validate() const;  // InvalidArgument naming "ptz.<field>"
 };
 
-// The simulated camera. Until a renderer exists it delivers blank frames of
-// this size at this rate (sim time), stamped with the PTZ state.
+// The simulated camera on the pan-tilt unit: a pinhole camera that renders
+// the world (sim::CameraRenderer) from the robot's true pose.
 struct SimCameraOptions {
   int width_px = 640;
   int height_px = 480;
   double horizontal_fov_deg = 47.5;  // VC-C4 at 1x
   double frame_rate_hz = 10.0;
+  // Height of the camera's centre above the floor, metres (on the robot's
+  // centre).
+  double mount_height_m = 1.1;
+  // The autofocus: frames are blurred while the camera or the robot moves
+  // and for focus_time_s after (the seed's failure mode), with a Gaussian
+  // of blur_sigma_px.
+  double focus_time_s = 0.8;
+  double blur_sigma_px = 2.5;
+  // Zero-mean Gaussian image noise, grey levels (seeded per frame).
+  double noise_sigma = 2.0;
 
   absl::Status Validate() const;  // InvalidArgument naming "camera.<field>"
+};
+
+// An object the camera may see: a KO8 object by name standing at a point.
+struct SimSceneObject {
+  std::string name;  // a folder of <photos_dir>/ko8_views/train
+  double x_m = 0.0, y_m = 0.0;
+  // The height of its base; negative = on whatever furniture is under
+  // (x_m, y_m), else on the floor.
+  double z_m = -1.0;
+  double yaw_deg = 0.0;  // which way its front faces
+};
+
+// What the camera sees besides the walls.
+struct SimSceneOptions {
+  // The real-data objects folder (ko8_views/train and ko8_single/negative
+  // under it). Empty: flat-coloured surfaces, and no objects may be placed.
+  std::string photos_dir;
+  // How many of the negative kitchen photographs texture the walls and
+  // furniture (chosen by the seed), in [1, 100].
+  int textures = 24;
+  double wall_height_m = 2.5;
+  std::vector<SimSceneObject> objects;
+
+  absl::Status Validate() const;  // InvalidArgument naming "scene.<field>"
 };
 
 struct SimulatorOptions {
@@ -89,6 +124,9 @@ struct SimulatorOptions {
   sim::LaserSimOptions laser;
   SimPtzOptions ptz;
   SimCameraOptions camera;
+  // Furniture: the built-in flat's own (sim::World::BuiltInFlatFurniture);
+  // a floor plan's is part of its walls.
+  SimSceneOptions scene;
   // Only for the default start pose's clearance (explorer.safety_margin_m)
   // and the coverage tour (sim::CoverageTour); explorer.robot_radius_m is
   // overridden with robot.radius_m.
@@ -175,6 +213,12 @@ class Simulator final : public SensorStreamInterface {
 
   // For the driver (valid after Configure; the world is immutable).
   const sim::World& world() const { return *world_; }
+  // The camera's world: the furniture and the placed objects (their true
+  // positions) and the renderer (valid after Configure).
+  const sim::CameraRenderer& renderer() const { return *renderer_; }
+  // Where the camera is and looks with the robot at `robot` (world frame)
+  // and the pan-tilt-zoom unit at `ptz`.
+  sim::CameraView CameraViewAt(const sensors::Pose2& robot, const PtzPose& ptz) const;
   sensors::Pose2 start_pose() const { return start_; }
   SimTruth Truth() const;
   // A driver steers from now on: the simulation runs in lockstep with its
@@ -223,6 +267,7 @@ class Simulator final : public SensorStreamInterface {
   sensors::Pose2 start_;
   std::unique_ptr<sim::SimRobot> robot_;
   std::unique_ptr<sim::LaserSim> laser_;
+  std::unique_ptr<sim::CameraRenderer> renderer_;
   int64_t steps_per_odometry_ = 1;
   int64_t steps_per_scan_ = 1;
   int64_t steps_per_frame_ = 1;
@@ -239,6 +284,8 @@ class Simulator final : public SensorStreamInterface {
   uint64_t messages_ = 0;
   uint64_t laser_scans_ = 0;
   uint64_t odometry_readings_ = 0;
+  // Simulated time of the last motion of the robot or the camera.
+  double last_motion_s_ = -1e9;
 
   // Shared with the driver's thread.
   std::atomic<bool> driver_attached_{false};

@@ -2,6 +2,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -12,6 +14,7 @@
 #include "drivers/sim/coverage_tour.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "opencv2/imgproc.hpp"
 
 namespace seekmap::drivers {
 namespace {
@@ -112,6 +115,100 @@ TEST(SimulatorTest, ValidationNamesTheField) {
   EXPECT_EQ(missing.Configure(), s) << "a second Configure repeats the first result";
   o.floor_plan_resolution_m = 0.0;
   EXPECT_THAT(ConfigureError(o), HasSubstr("floor_plan_resolution_m"));
+  o = SimulatorOptions();
+  o.camera.focus_time_s = -1.0;
+  EXPECT_THAT(ConfigureError(o), HasSubstr("camera.focus_time_s"));
+  o = SimulatorOptions();
+  o.scene.objects.push_back({"cup", 1.7, 2.0});
+  EXPECT_THAT(ConfigureError(o), HasSubstr("scene.objects[0]: objects need scene.photos_dir"));
+  o.scene.objects[0].name = "../cup";
+  EXPECT_THAT(ConfigureError(o), HasSubstr("scene.objects[0].name"));
+  o = SimulatorOptions();
+  o.scene.photos_dir = "/nonexistent/objects";
+  EXPECT_THAT(ConfigureError(o), HasSubstr("/nonexistent/objects/ko8_single/negative"));
+}
+
+std::string ObjectsDir() {
+  const char* env = std::getenv("SEEKMAP_DATA");
+  return std::string(env != nullptr && env[0] != '\0' ? env : SEEKMAP_DATA_DEFAULT) + "/objects";
+}
+
+// Reads until the camera has a frame newer than `after`.
+std::shared_ptr<const CameraFrame> NextFrame(SimRig& rig, Clock::time_point* now, uint64_t after) {
+  std::vector<SensorMessage> out;
+  for (int i = 0; i < 1000; ++i) {
+    *now += milliseconds(10);
+    rig.Read(*now, 1000, &out);
+    auto frame = rig.devices.camera->LatestFrame();
+    if (frame != nullptr && frame->sequence > after) return frame;
+  }
+  return nullptr;
+}
+
+// Sharpness: the mean absolute difference of horizontal neighbours.
+double Sharpness(const cv::Mat& bgr) {
+  cv::Mat grey;
+  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  cv::Mat diff;
+  cv::absdiff(grey.colRange(1, grey.cols), grey.colRange(0, grey.cols - 1), diff);
+  return cv::mean(diff)[0];
+}
+
+TEST(SimulatorCameraTest, ShowsThePhotographedCupOnTheTableAndBlursWhileMoving) {
+  if (!std::filesystem::exists(ObjectsDir() + "/ko8_views")) {
+    GTEST_SKIP() << "\n\n*** SKIPPED: KO8 photographs not found under " << ObjectsDir()
+                 << " (set SEEKMAP_DATA) ***\n";
+  }
+  SimulatorOptions o;
+  o.speed = 1.0;
+  o.scene.photos_dir = ObjectsDir();
+  o.scene.objects.push_back({"cup", 1.7, 2.0});  // on the kitchen table (0.75 m)
+  // In the kitchen, 1.5 m east of the cup, facing it.
+  o.start_pose = sensors::Pose2{3.2, 2.0, M_PI};
+  o.camera.noise_sigma = 0.0;
+  auto rig = MakeRig(o, false);
+  ASSERT_NE(rig, nullptr);
+  const sim::PlacedObject& cup = rig->sim->renderer().objects().at(0);
+  EXPECT_NEAR(cup.z_m, 0.75, 1e-9) << "stands on the table";
+  Clock::time_point now = kStart;
+  rig->Activate(now);
+  // Tilt down onto the cup: 1.5 m away, 0.3 m below the camera.
+  const double tilt = -std::atan2(1.1 - 0.8, 1.5);
+  ASSERT_TRUE(rig->devices.ptz->MoveTo({0.0, tilt, 4.0}).ok());
+  auto first = NextFrame(*rig, &now, 0);  // t = 0: taken before the move began
+  ASSERT_NE(first, nullptr);
+  auto moving = NextFrame(*rig, &now, first->sequence);
+  ASSERT_NE(moving, nullptr);
+  EXPECT_TRUE(moving->ptz.moving);
+  // Wait until the move has settled and the focus time has passed.
+  std::shared_ptr<const CameraFrame> sharp;
+  uint64_t last = moving->sequence;
+  for (int i = 0; i < 100 && sharp == nullptr; ++i) {
+    auto f = NextFrame(*rig, &now, last);
+    ASSERT_NE(f, nullptr);
+    last = f->sequence;
+    if (!f->ptz.moving && f->timestamp_s > moving->timestamp_s + 3.0) sharp = f;
+  }
+  ASSERT_NE(sharp, nullptr);
+  EXPECT_NEAR(sharp->ptz.pose.zoom, 4.0, 1e-9);
+  // The cup fills the middle of the zoomed image.
+  cv::Mat ids;
+  rig->sim->renderer().Render(rig->sim->CameraViewAt(rig->sim->Truth().robot_pose, sharp->ptz.pose),
+                              &ids);
+  const cv::Rect box = cv::boundingRect(ids == 1);
+  EXPECT_GT(box.width, 60);
+  EXPECT_NEAR(box.x + box.width / 2.0, 320.0, 40.0);
+  EXPECT_NEAR(box.y + box.height / 2.0, 240.0, 80.0);
+  // The image is the render of the truth (no noise here), not a blank.
+  const cv::Mat truth = rig->sim->renderer().Render(
+      rig->sim->CameraViewAt(rig->sim->Truth().robot_pose, sharp->ptz.pose));
+  EXPECT_EQ(cv::norm(truth, sharp->bgr, cv::NORM_INF), 0.0);
+  // Out of focus while moving: blurred against the render of its pose.
+  const cv::Mat moving_truth = rig->sim->renderer().Render(
+      rig->sim->CameraViewAt(rig->sim->Truth().robot_pose, moving->ptz.pose));
+  EXPECT_LT(Sharpness(moving->bgr), 0.7 * Sharpness(moving_truth));
+  EXPECT_EQ(rig->devices.camera->LatestFrame(), rig->devices.camera->LatestFrame())
+      << "one render per frame";
 }
 
 TEST(SimulatorTest, PacesAtSpeedOne) {

@@ -1,5 +1,6 @@
 #include "drivers/sim/world.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -127,20 +128,43 @@ constexpr Rect kFlatWalls[] = {
     {4.0, 0.0, 4.1, 3.4},  // kitchen | bathroom
     {6.4, 0.0, 6.5, 3.4},  // bathroom | office
     {6.0, 5.0, 6.1, 8.0},  // living room | bedroom
-    // Furniture.
-    {0.1, 0.1, 2.5, 0.7},  // kitchen counter
-    {1.2, 1.6, 2.2, 2.4},  // kitchen table
-    {5.6, 0.1, 6.4, 1.8},  // bathtub
-    {4.1, 0.1, 4.6, 0.6},  // wash basin
-    {8.4, 0.1, 9.9, 0.8},  // desk
-    {6.5, 1.5, 6.9, 3.0},  // shelf
-    {1.0, 7.0, 3.0, 7.9},  // sofa
-    {1.5, 6.0, 2.5, 6.5},  // coffee table
-    {4.8, 7.4, 6.0, 7.9},  // cabinet
-    {7.0, 5.9, 8.6, 7.9},  // bed
-    {9.3, 6.5, 9.9, 7.9},  // wardrobe
-    {9.5, 3.4, 9.9, 4.4},  // shoe cabinet (hall)
 };
+
+// Furniture of the built-in flat: name, extent (metres), height (metres).
+struct FlatFurniture {
+  const char* name;
+  Rect extent;
+  double height_m;
+};
+constexpr FlatFurniture kFlatFurniture[] = {
+    {"kitchen counter", {0.1, 0.1, 2.5, 0.7}, 0.9},
+    {"kitchen table", {1.2, 1.6, 2.2, 2.4}, 0.75},
+    {"bathtub", {5.6, 0.1, 6.4, 1.8}, 0.6},
+    {"wash basin", {4.1, 0.1, 4.6, 0.6}, 0.85},
+    {"desk", {8.4, 0.1, 9.9, 0.8}, 0.75},
+    {"shelf", {6.5, 1.5, 6.9, 3.0}, 1.8},
+    {"sofa", {1.0, 7.0, 3.0, 7.9}, 0.8},
+    {"coffee table", {1.5, 6.0, 2.5, 6.5}, 0.45},
+    {"cabinet", {4.8, 7.4, 6.0, 7.9}, 1.0},
+    {"bed", {7.0, 5.9, 8.6, 7.9}, 0.55},
+    {"wardrobe", {9.3, 6.5, 9.9, 7.9}, 2.0},
+    {"shoe cabinet", {9.5, 3.4, 9.9, 4.4}, 1.0},
+};
+
+// Sets the cells of the rectangle [x0, x1) x [y0, y1) (metres, rounded to
+// cell boundaries, clipped to the grid) to `value`.
+void Rasterise(double x0, double y0, double x1, double y1, double resolution_m, int width,
+               int height, std::vector<uint8_t>* occupied, uint8_t value = 1) {
+  const int cx0 = static_cast<int>(std::lround(x0 / resolution_m));
+  const int cx1 = static_cast<int>(std::lround(x1 / resolution_m));
+  const int cy0 = static_cast<int>(std::lround(y0 / resolution_m));
+  const int cy1 = static_cast<int>(std::lround(y1 / resolution_m));
+  for (int cy = std::max(cy0, 0); cy < std::min(cy1, height); ++cy) {
+    for (int cx = std::max(cx0, 0); cx < std::min(cx1, width); ++cx) {
+      (*occupied)[static_cast<size_t>(cy) * width + cx] = value;
+    }
+  }
+}
 
 }  // namespace
 
@@ -149,17 +173,37 @@ World World::BuiltInFlat() {
   const int height = static_cast<int>(std::lround(kFlatHeightM / kFlatResolutionM));
   std::vector<uint8_t> occupied(static_cast<size_t>(width) * height, 0);
   for (const Rect& r : kFlatWalls) {
-    const int cx0 = static_cast<int>(std::lround(r.x0 / kFlatResolutionM));
-    const int cx1 = static_cast<int>(std::lround(r.x1 / kFlatResolutionM));
-    const int cy0 = static_cast<int>(std::lround(r.y0 / kFlatResolutionM));
-    const int cy1 = static_cast<int>(std::lround(r.y1 / kFlatResolutionM));
-    for (int cy = std::max(cy0, 0); cy < std::min(cy1, height); ++cy) {
-      for (int cx = std::max(cx0, 0); cx < std::min(cx1, width); ++cx) {
-        occupied[static_cast<size_t>(cy) * width + cx] = 1;
-      }
-    }
+    Rasterise(r.x0, r.y0, r.x1, r.y1, kFlatResolutionM, width, height, &occupied);
+  }
+  for (const FlatFurniture& f : kFlatFurniture) {
+    Rasterise(f.extent.x0, f.extent.y0, f.extent.x1, f.extent.y1, kFlatResolutionM, width, height,
+              &occupied);
   }
   return World("built-in flat", width, height, kFlatResolutionM, std::move(occupied));
+}
+
+std::vector<Furniture> World::BuiltInFlatFurniture() {
+  std::vector<Furniture> out;
+  for (const FlatFurniture& f : kFlatFurniture) {
+    out.push_back({f.name, f.extent.x0, f.extent.y0, f.extent.x1, f.extent.y1, f.height_m});
+  }
+  return out;
+}
+
+World World::Furnished(const std::vector<Furniture>& furniture) const {
+  std::vector<uint8_t> occupied = occupied_;
+  for (const Furniture& f : furniture) {
+    Rasterise(f.x0_m, f.y0_m, f.x1_m, f.y1_m, resolution_m_, width_, height_, &occupied);
+  }
+  return World(name_, width_, height_, resolution_m_, std::move(occupied));
+}
+
+World World::Without(const std::vector<Furniture>& furniture) const {
+  std::vector<uint8_t> occupied = occupied_;
+  for (const Furniture& f : furniture) {
+    Rasterise(f.x0_m, f.y0_m, f.x1_m, f.y1_m, resolution_m_, width_, height_, &occupied, 0);
+  }
+  return World(name_, width_, height_, resolution_m_, std::move(occupied));
 }
 
 std::vector<Place> World::BuiltInFlatPlaces() {

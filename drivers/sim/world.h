@@ -16,6 +16,14 @@ struct Place {
   double y_m = 0.0;
 };
 
+// A piece of furniture: an axis-aligned box standing on the floor, metres
+// in the world frame.
+struct Furniture {
+  std::string name;
+  double x0_m = 0.0, y0_m = 0.0, x1_m = 0.0, y1_m = 0.0;
+  double height_m = 0.0;
+};
+
 // A static 2D occupancy world on a square grid: the simulator's ground truth.
 //
 // Frame ("world frame"): x to the right, y up, metres; the origin is the
@@ -51,6 +59,15 @@ class World {
   // BuiltInFlatPlaces() lists a free point in each room.
   static World BuiltInFlat();
   static std::vector<Place> BuiltInFlatPlaces();
+  // The flat's furniture with heights (its cells are occupied in
+  // BuiltInFlat()).
+  static std::vector<Furniture> BuiltInFlatFurniture();
+
+  // This world with the furniture's cells occupied (same name and grid).
+  World Furnished(const std::vector<Furniture>& furniture) const;
+  // This world with the furniture's cells free: what stands to the ceiling
+  // (the walls) when `furniture` is what this world holds besides.
+  World Without(const std::vector<Furniture>& furniture) const;
 
   const std::string& name() const { return name_; }
   int width_cells() const { return width_; }
