@@ -42,13 +42,24 @@ cv::Vec3b Shade(cv::Vec3b c, double f) {
                    cv::saturate_cast<uint8_t>(c[2] * f));
 }
 
-// Texture lookup at normalised (u, v) in [0, 1) (wrapped), nearest pixel.
+// Texture lookup at normalised (u, v) (wrapped to [0, 1)), bilinear.
 cv::Vec3b Sample(const cv::Mat& tex, double u, double v) {
   u -= std::floor(u);
   v -= std::floor(v);
-  const int x = std::min(tex.cols - 1, static_cast<int>(u * tex.cols));
-  const int y = std::min(tex.rows - 1, static_cast<int>(v * tex.rows));
-  return tex.at<cv::Vec3b>(y, x);
+  const double fx = std::clamp(u * tex.cols - 0.5, 0.0, tex.cols - 1.0);
+  const double fy = std::clamp(v * tex.rows - 0.5, 0.0, tex.rows - 1.0);
+  const int x0 = static_cast<int>(fx), y0 = static_cast<int>(fy);
+  const int x1 = std::min(x0 + 1, tex.cols - 1), y1 = std::min(y0 + 1, tex.rows - 1);
+  const double ax = fx - x0, ay = fy - y0;
+  const cv::Vec3b a = tex.at<cv::Vec3b>(y0, x0), b = tex.at<cv::Vec3b>(y0, x1);
+  const cv::Vec3b c = tex.at<cv::Vec3b>(y1, x0), d = tex.at<cv::Vec3b>(y1, x1);
+  cv::Vec3b out;
+  for (int k = 0; k < 3; ++k) {
+    const double top = a[k] * (1 - ax) + b[k] * ax;
+    const double bottom = c[k] * (1 - ax) + d[k] * ax;
+    out[k] = static_cast<uint8_t>(top * (1 - ay) + bottom * ay + 0.5);
+  }
+  return out;
 }
 
 // Bilinear colour and nearest alpha of a BGRA crop at pixel coordinates.

@@ -115,7 +115,6 @@ absl::StatusOr<std::unique_ptr<sim::CameraRenderer>> BuildScene(const SimulatorO
       if (image.empty()) {
         return absl::InvalidArgumentError(absl::StrCat("scene.photos_dir: cannot decode ", file));
       }
-      cv::resize(image, image, cv::Size(320, 240), 0, 0, cv::INTER_AREA);
       textures.push_back(std::move(image));
     }
     const sim::World walls = world.Without(furniture);
