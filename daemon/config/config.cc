@@ -152,6 +152,7 @@ absl::Status ValidateSim(v1::DaemonConfig* c, const Locator& at, const FlagOverr
     return Invalid(at.Where(*c, "sim.driver_period_s"),
                    absl::StrCat("must be in 0.01..1 s, got ", sim->driver_period_s()));
   }
+  if (!sim->has_continue_after_tour()) sim->set_continue_after_tour(false);
   // The scene's defaults and checks are the simulator's own.
   v1::SimulatorScene* scene = sim->mutable_scene();
   const drivers::SimSceneOptions defaults;

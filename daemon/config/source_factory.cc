@@ -24,7 +24,8 @@ absl::StatusOr<Source> CreateSource(const v1::DaemonConfig& config) {
       std::shared_ptr<drivers::Simulator> simulator;
       source.devices = drivers::CreateSimulatorDevices(options, &simulator);
       source.tasks.push_back(std::make_unique<runtime::CoverageTourTask>(
-          simulator, source.devices.base.get(), options.explorer));
+          simulator, source.devices.base.get(), options.explorer,
+          /*end_scenario=*/!config.sim().continue_after_tour()));
       source.summary =
           absl::StrCat("simulating ",
                        options.floor_plan_path.empty() ? std::string("the built-in flat")

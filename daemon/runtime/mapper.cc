@@ -76,6 +76,7 @@ MapSession Mapper::Swap(MapSession next) {
   localization_score_ = 0.0;
   localization_hypotheses_ = 0;
   last_scan_time_s_ = 0.0;
+  last_scan_ = nullptr;
   extension_requested_ = false;
   extending_ = false;
   Adopt();
@@ -176,6 +177,7 @@ void Mapper::Integrate(const sensors::SensorMessage& message) {
     ++state_.laser_scans;
     if (state_.localizer && localized_) MaybeExtend();
     last_scan_time_s_ = scan->timestamp_s;
+    last_scan_ = std::make_shared<const sensors::LaserScan>(*scan);
     if (state_.localizer) {
       auto result = state_.localizer->AddScan(*scan);
       if (!result.ok()) {
@@ -241,6 +243,7 @@ void Mapper::PublishStatus() {
   status->odometry_readings = state_.odometry_readings;
   status->pose = state_.pose;
   status->last_scan_time_s = last_scan_time_s_;
+  status->last_scan = last_scan_;
   status->mode = state_.localizer ? MappingMode::kLocalizing
                  : extending_     ? MappingMode::kExtending
                  : builder_       ? MappingMode::kMapping

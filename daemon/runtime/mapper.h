@@ -83,6 +83,9 @@ struct MapperStatus {
   sensors::Pose2 pose;
   // Sensor time of the newest integrated scan, seconds (0 before the first).
   double last_scan_time_s = 0.0;
+  // The newest integrated scan (null before the first): what a driving task
+  // checks for obstacles.
+  std::shared_ptr<const sensors::LaserScan> last_scan;
   // Room of the robot's current graph node in the mapping thread's
   // partition (invalid when none); MapProducts::RoomOf gives the room the
   // API serves.
@@ -222,6 +225,7 @@ class Mapper {
   std::shared_ptr<mapping::MapBuilder> builder_;
   uint64_t rejected_scans_ = 0;
   double last_scan_time_s_ = 0.0;
+  std::shared_ptr<const sensors::LaserScan> last_scan_;
   const Schedule products_schedule_;
   const Schedule global_;
   bool localized_ = false;

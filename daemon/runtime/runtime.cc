@@ -51,6 +51,23 @@ absl::StatusOr<std::unique_ptr<Runtime>> Runtime::Create(
   }
   if (!session.ok()) return session.status();
   r->mapper_->Swap(*std::move(session));  // no loop runs yet: this thread owns it
+  if (r->devices_.base != nullptr && r->devices_.base->limits().drivable) {
+    if (absl::Status s = options.navigator.Validate(); !s.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat("navigator.", s.message()));
+    }
+    // The navigator drives once the source's own tasks (the tour) are done.
+    std::vector<TaskInterface*> others;
+    for (const auto& t : tasks) others.push_back(t.get());
+    auto navigator = std::make_unique<Navigator>(r->mapper_.get(), r->devices_.base.get(),
+                                                 options.navigator, [others] {
+                                                   for (TaskInterface* t : others) {
+                                                     if (!t->finished()) return false;
+                                                   }
+                                                   return true;
+                                                 });
+    r->navigator_ = navigator.get();
+    tasks.push_back(std::move(navigator));
+  }
   if (!tasks.empty()) r->tasks_ = std::make_unique<TaskRunner>(std::move(tasks));
 
   SensorIntake* intake = r->intake_.get();
@@ -93,6 +110,7 @@ bool Runtime::Stop() {
   stopped_ = true;
   // Commands nobody will run any more fail instead of hanging.
   if (mapper_) mapper_->commands().Close();
+  if (navigator_ != nullptr) navigator_->commands().Close();
   // The tasks first (what drives the robot), then the base stops at once,
   // whatever the other loops do (Stop is thread-safe by contract).
   for (auto it = loops_.rbegin(); it != loops_.rend(); ++it) {

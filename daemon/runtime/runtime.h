@@ -12,6 +12,7 @@
 #include "daemon/runtime/sensor_intake.h"
 #include "daemon/runtime/sensor_queue.h"
 #include "daemon/runtime/serial_worker.h"
+#include "daemon/runtime/tasks/navigator.h"
 #include "daemon/runtime/tasks/task.h"
 #include "drivers/interfaces/device_set.h"
 
@@ -26,6 +27,8 @@ struct RuntimeOptions {
   // SCHED_FIFO priority of the loops (0: normal scheduling).
   int realtime_priority = 0;
   MapperOptions mapper;
+  // The navigator (on the tasks loop) when the base is drivable.
+  NavigatorOptions navigator;
 };
 
 // seekmapd's runtime: the devices, the real-time loops and the workers,
@@ -34,8 +37,9 @@ struct RuntimeOptions {
 //   sensor_intake  reads the devices' sensor streams into the sensor queue;
 //   mapping        the Mapper: SLAM or localisation, the navigation graph,
 //                  the API's commands;
-//   tasks          (when there are tasks) what drives the robot through its
-//                  device interfaces: the simulator's coverage tour.
+//   tasks          (when there are tasks or a drivable base) what drives
+//                  the robot through its device interfaces: the simulator's
+//                  coverage tour, then the navigator (goals in the map).
 // Workers (SerialWorker, not real-time): global_slam (loop closure,
 // optimisation, relocalisation) and map_products (grid, rooms). The API
 // layer reads the Mapper's snapshots and posts to its command queue; it
@@ -69,6 +73,8 @@ class Runtime {
   const Mapper& mapper() const { return *mapper_; }
   const SensorIntake& intake() const { return *intake_; }
   const drivers::DeviceSet& devices() const { return devices_; }
+  // Null without a drivable base.
+  Navigator* navigator() { return navigator_; }
   std::vector<LoopStats> LoopStatsNow() const;
   // Names of the loops that are not healthy now (empty when all are).
   std::vector<std::string> UnhealthyLoops() const;
@@ -86,6 +92,7 @@ class Runtime {
   std::unique_ptr<SerialWorker> slam_worker_;
   std::unique_ptr<SerialWorker> products_worker_;
   std::unique_ptr<TaskRunner> tasks_;
+  Navigator* navigator_ = nullptr;  // one of tasks_
   std::vector<std::unique_ptr<PeriodicLoop>> loops_;
   bool started_ = false;
   bool stopped_ = false;

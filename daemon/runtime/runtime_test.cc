@@ -1,6 +1,7 @@
 #include "daemon/runtime/runtime.h"
 
 #include <chrono>
+#include <cmath>
 #include <memory>
 #include <thread>
 #include <utility>
@@ -66,6 +67,80 @@ TEST(RuntimeTest, TheTourDrivesTheSimulatedBaseAndStopStopsIt) {
   EXPECT_TRUE((*r)->Stop());
   EXPECT_EQ(base->commanded().v_mps, 0.0);
   EXPECT_EQ(base->state(), drivers::LifecycleState::kFinalized);
+}
+
+// Posts a goal to the navigator and waits for its answer.
+absl::StatusOr<uint64_t> Goal(Navigator* navigator, const NavigationGoal& goal) {
+  auto ticket = navigator->commands().Post<uint64_t>(
+      [goal](Navigator& n) { return n.StartGoal(goal, std::chrono::steady_clock::now()); });
+  return Await(ticket, std::chrono::seconds(5), "navigator");
+}
+
+TEST(RuntimeTest, TheNavigatorDrivesTheSimulatedBaseToAGoalAndRefusesBadOnes) {
+  drivers::SimulatorOptions sim;
+  sim.speed = 4.0;
+  std::shared_ptr<drivers::Simulator> simulator;
+  RuntimeOptions options;
+  options.mapper.products_period = std::chrono::milliseconds(200);
+  auto r = Runtime::Create(options, drivers::CreateSimulatorDevices(sim, &simulator), {},
+                           MappingState());
+  ASSERT_TRUE(r.ok()) << r.status();
+  Navigator* navigator = (*r)->navigator();
+  ASSERT_NE(navigator, nullptr);
+  ASSERT_TRUE((*r)->Start().ok());
+  for (int i = 0; i < 200 && (*r)->mapper().products()->grid.width == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_GT((*r)->mapper().products()->grid.width, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+
+  // 1.5 m ahead along the hall, ending turned by 90 degrees.
+  const sensors::Pose2 start = (*r)->mapper().status()->pose;
+  const sensors::Pose2 true_start = simulator->Truth().robot_pose;
+  const NavigationGoal goal{start.x + 1.5 * std::cos(start.theta),
+                            start.y + 1.5 * std::sin(start.theta), start.theta + M_PI / 2};
+  absl::StatusOr<uint64_t> id = Goal(navigator, goal);
+  ASSERT_TRUE(id.ok()) << id.status();
+  std::shared_ptr<const NavigatorStatus> status;
+  for (int i = 0; i < 600; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    status = navigator->status();
+    if (status->state != NavigationState::kDriving) break;
+  }
+  ASSERT_EQ(status->state, NavigationState::kArrived) << status->message;
+  EXPECT_EQ(status->goal_id, *id);
+  const sensors::Pose2 end = (*r)->mapper().status()->pose;
+  EXPECT_NEAR(std::hypot(end.x - goal.x_m, end.y - goal.y_m), 0.0, 0.15);
+  EXPECT_NEAR(std::remainder(end.theta - *goal.theta_rad, 2 * M_PI), 0.0, 0.1);
+  // The true robot moved the same.
+  const sensors::Pose2 true_end = simulator->Truth().robot_pose;
+  EXPECT_NEAR(std::hypot(true_end.x - true_start.x, true_end.y - true_start.y), 1.5, 0.2);
+  EXPECT_EQ((*r)->devices().base->commanded().v_mps, 0.0);
+
+  // Unreachable goals and bad input name why; the robot stays.
+  absl::StatusOr<uint64_t> outside = Goal(navigator, {start.x + 100.0, start.y, std::nullopt});
+  EXPECT_EQ(outside.status().code(), absl::StatusCode::kNotFound) << outside.status();
+  EXPECT_THAT(std::string(outside.status().message()), HasSubstr("goal"));
+  absl::StatusOr<uint64_t> nan = Goal(navigator, {std::nan(""), 0.0, std::nullopt});
+  EXPECT_EQ(nan.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(navigator->status()->state, NavigationState::kArrived);
+  EXPECT_TRUE((*r)->Stop());
+}
+
+TEST(RuntimeTest, TheNavigatorWaitsForTheTour) {
+  drivers::SimulatorOptions sim;
+  sim.speed = 4.0;
+  std::shared_ptr<drivers::Simulator> simulator;
+  drivers::DeviceSet devices = drivers::CreateSimulatorDevices(sim, &simulator);
+  std::vector<std::unique_ptr<TaskInterface>> tasks;
+  tasks.push_back(std::make_unique<CoverageTourTask>(simulator, devices.base.get(), sim.explorer));
+  auto r = Runtime::Create(RuntimeOptions(), std::move(devices), std::move(tasks), MappingState());
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_TRUE((*r)->Start().ok());
+  absl::StatusOr<uint64_t> refused = Goal((*r)->navigator(), {1.0, 1.0, std::nullopt});
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(std::string(refused.status().message()), HasSubstr("coverage tour"));
+  EXPECT_TRUE((*r)->Stop());
 }
 
 }  // namespace

@@ -5,8 +5,11 @@
 namespace seekmap::drivers::sim {
 
 CoverageTour::CoverageTour(std::shared_ptr<Simulator> simulator, MobileBaseInterface* base,
-                           ExplorerOptions explorer)
-    : simulator_(std::move(simulator)), base_(base), options_(explorer) {
+                           ExplorerOptions explorer, bool end_scenario)
+    : simulator_(std::move(simulator)),
+      base_(base),
+      options_(explorer),
+      end_scenario_(end_scenario) {
   options_.robot_radius_m = simulator_->options().robot.radius_m;
   simulator_->AttachDriver();
 }
@@ -24,7 +27,7 @@ void CoverageTour::Cycle(SteadyTime now) {
   simulator_->SetScenarioProgress(explorer_->coverage());
   if (explorer_->finished()) {
     (void)base_->Stop();
-    simulator_->EndScenario();
+    if (end_scenario_) simulator_->EndScenario();
     finished_ = true;
     return;
   }

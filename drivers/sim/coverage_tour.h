@@ -19,7 +19,10 @@ namespace seekmap::drivers::sim {
 // and scans. It attaches to the simulator as its driver: one command per
 // control period, in lockstep, so a tour repeats exactly whatever the
 // threads' timing. When the tour is done it stops the base and ends the
-// scenario (the simulation's status turns finished).
+// scenario (the simulation's status turns finished), or, with
+// end_scenario false, leaves the simulation running for whoever drives
+// next (still in lockstep: the next driver commands every period, a stop
+// included, or the simulation waits).
 //
 // Thread-safety: Cycle from one thread (the runtime's task loop, or a
 // test's); the Simulator synchronises with its intake thread.
@@ -28,7 +31,7 @@ class CoverageTour {
   // `simulator` and `base` must outlive the tour; `base` is the simulator's.
   // explorer.robot_radius_m is overridden with the simulated robot's radius.
   CoverageTour(std::shared_ptr<Simulator> simulator, MobileBaseInterface* base,
-               ExplorerOptions explorer);
+               ExplorerOptions explorer, bool end_scenario = true);
 
   // One control step at `now`: when the simulation has reached a new control
   // period (it waits there: AttachDriver's lockstep), credits the scans
@@ -46,6 +49,7 @@ class CoverageTour {
   std::shared_ptr<Simulator> simulator_;
   MobileBaseInterface* base_;
   ExplorerOptions options_;
+  bool end_scenario_;
   std::optional<Explorer> explorer_;
   std::vector<SimObservation> observations_;
   bool finished_ = false;

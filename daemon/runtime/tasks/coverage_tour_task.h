@@ -15,8 +15,9 @@ namespace seekmap::runtime {
 class CoverageTourTask final : public TaskInterface {
  public:
   CoverageTourTask(std::shared_ptr<drivers::Simulator> simulator,
-                   drivers::MobileBaseInterface* base, drivers::sim::ExplorerOptions options)
-      : tour_(std::move(simulator), base, options) {}
+                   drivers::MobileBaseInterface* base, drivers::sim::ExplorerOptions options,
+                   bool end_scenario = true)
+      : tour_(std::move(simulator), base, options, end_scenario) {}
   std::string name() const override { return "coverage_tour"; }
   void Cycle(drivers::SteadyTime now) override { tour_.Cycle(now); }
   bool finished() const override { return tour_.finished(); }
