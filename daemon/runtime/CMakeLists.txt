@@ -28,6 +28,8 @@ if(SEEKMAP_BUILD_TESTS)
   seekmap_add_test(NAME object_pipeline_test SOURCES object_pipeline_test.cc
     LIBS seekmap_runtime seekmap::opencv_imgcodecs)
   seekmap_add_test(NAME runtime_test SOURCES runtime_test.cc LIBS seekmap_runtime)
+  seekmap_add_test(NAME sim_detection_test SOURCES sim_detection_test.cc
+    LIBS seekmap_runtime seekmap::opencv_imgcodecs)
   seekmap_add_test(NAME navigator_sim_test SOURCES navigator_sim_test.cc LIBS seekmap_runtime
     LABELS integration)
 endif()
