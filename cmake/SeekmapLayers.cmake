@@ -41,7 +41,7 @@ endfunction()
 
 set(SEEKMAP_LAYER_TARGETS
   seekmap-eval seekmap_runtime seekmap_service seekmap_convert seekmap_common seekmap_sensors seekmap_slam seekmap_pose_graph
-  seekmap_mapping seekmap_navgraph seekmap_navigation seekmap_rooms seekmap_vision seekmap_device_interfaces
+  seekmap_mapping seekmap_navgraph seekmap_navigation seekmap_search seekmap_rooms seekmap_vision seekmap_device_interfaces
   seekmap_replay seekmap_sim)
 foreach(target ${SEEKMAP_LAYER_TARGETS})
   if(TARGET ${target})

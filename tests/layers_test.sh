@@ -76,7 +76,7 @@ check_links() {
   forbid_link seekmap_convert "$servers|gRPC::grpc\+\+|seekmap_proto_grpc" "a server or gRPC"
   forbid_link seekmap_runtime "$transports" "a transport or SQLite"
   for lib in seekmap_common seekmap_sensors seekmap_slam seekmap_pose_graph seekmap_mapping \
-    seekmap_navgraph seekmap_navigation seekmap_rooms seekmap_vision; do
+    seekmap_navgraph seekmap_navigation seekmap_search seekmap_rooms seekmap_vision; do
     forbid_link "$lib" "$transports|protobuf::libprotobuf|seekmap_proto" "a transport or protobuf"
   done
   for lib in seekmap_device_interfaces seekmap_replay seekmap_sim; do
