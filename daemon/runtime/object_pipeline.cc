@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <map>
 #include <optional>
 #include <utility>
@@ -260,9 +261,16 @@ LoadedObject LoadObject(uint64_t object_id, const std::string& name, ObjectModel
   return out;
 }
 
-absl::StatusOr<std::vector<ObjectDetectionResult>> DetectObjects(
-    const cv::Mat& image, const std::vector<LoadedObject>& objects, bool verify,
-    size_t max_hypotheses, bool vote_matrix, const ObjectPipelineOptions& options) {
+namespace {
+
+// DetectObjects and DetectCandidates: hypotheses above each object's
+// threshold, or (candidates) the strongest maxima whatever their score, at
+// least a window apart.
+absl::StatusOr<std::vector<ObjectDetectionResult>> Detect(const cv::Mat& image,
+                                                          const std::vector<LoadedObject>& objects,
+                                                          bool verify, size_t max_hypotheses,
+                                                          bool vote_matrix, bool candidates,
+                                                          const ObjectPipelineOptions& options) {
   // Objects trained for the same detection width share one scaled scene and
   // one detector (descriptor images computed once per descriptor set).
   std::map<int, std::vector<const LoadedObject*>> by_width;
@@ -303,9 +311,19 @@ absl::StatusOr<std::vector<ObjectDetectionResult>> DetectObjects(
         r.strongest =
             back(vision::RerankByShape(best_votes, *shape_scene, *o->shape, options.rerank).window);
       }
-      for (const vision::Hypothesis& h : vision::Hypotheses(best_votes, best_threshold)) {
+      const double threshold =
+          candidates ? -std::numeric_limits<double>::infinity() : best_threshold;
+      for (const vision::Hypothesis& h : vision::Hypotheses(best_votes, threshold)) {
         if (r.hypotheses.size() >= max_hypotheses) break;
-        r.hypotheses.push_back(back(h));
+        const vision::Hypothesis scaled = back(h);
+        bool apart = true;
+        if (candidates) {
+          const double window = best_votes.window_px / scale;
+          for (const vision::Hypothesis& kept : r.hypotheses) {
+            apart = apart && std::hypot(kept.x - scaled.x, kept.y - scaled.y) >= window;
+          }
+        }
+        if (apart) r.hypotheses.push_back(scaled);
       }
       r.threshold = best_threshold;
       if (vote_matrix) r.vote_matrix_png = EncodePng(VotesImage(best_votes));
@@ -330,6 +348,20 @@ absl::StatusOr<std::vector<ObjectDetectionResult>> DetectObjects(
   std::sort(results.begin(), results.end(),
             [](const auto& a, const auto& b) { return a.name < b.name; });
   return results;
+}
+
+}  // namespace
+
+absl::StatusOr<std::vector<ObjectDetectionResult>> DetectObjects(
+    const cv::Mat& image, const std::vector<LoadedObject>& objects, bool verify,
+    size_t max_hypotheses, bool vote_matrix, const ObjectPipelineOptions& options) {
+  return Detect(image, objects, verify, max_hypotheses, vote_matrix, false, options);
+}
+
+absl::StatusOr<std::vector<ObjectDetectionResult>> DetectCandidates(
+    const cv::Mat& image, const std::vector<LoadedObject>& objects, size_t count,
+    const ObjectPipelineOptions& options) {
+  return Detect(image, objects, false, count, false, true, options);
 }
 
 }  // namespace seekmap::runtime

@@ -150,6 +150,15 @@ absl::StatusOr<std::vector<ObjectDetectionResult>> DetectObjects(
     const cv::Mat& image, const std::vector<LoadedObject>& objects, bool verify,
     size_t max_hypotheses, bool vote_matrix, const ObjectPipelineOptions& options);
 
+// For the search: per object the `count` strongest local maxima of its
+// votes whatever their score (seen from another bearing and on other
+// backgrounds an object rarely reaches the seed's threshold; SIFT in the
+// zoomed view decides), at least a window apart, strongest first, in
+// `hypotheses`; `strongest` as for DetectObjects.
+absl::StatusOr<std::vector<ObjectDetectionResult>> DetectCandidates(
+    const cv::Mat& image, const std::vector<LoadedObject>& objects, size_t count,
+    const ObjectPipelineOptions& options);
+
 }  // namespace seekmap::runtime
 
 #endif  // SEEKMAP_DAEMON_RUNTIME_OBJECT_PIPELINE_H_

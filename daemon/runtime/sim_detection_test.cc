@@ -108,10 +108,21 @@ TEST(SimDetectionTest, ACupTaughtFromTheSimCameraIsFoundAndVerifiedFromElsewhere
     near -= cv::Point(truth.width, truth.height) / 2;
     near += cv::Size(truth.width, truth.height);
     const bool on_cup = near.contains(cv::Point(r.strongest.x, r.strongest.y));
+    // The search's candidates: the rank of the first on the cup.
+    absl::StatusOr<std::vector<ObjectDetectionResult>> candidates =
+        DetectCandidates(view, {model}, 5, options);
+    ASSERT_TRUE(candidates.ok()) << candidates.status();
+    int rank = -1;
+    const std::vector<vision::Hypothesis>& listed = candidates->front().hypotheses;
+    for (size_t i = 0; i < listed.size() && rank < 0; ++i) {
+      if (near.contains(cv::Point(listed[i].x, listed[i].y))) rank = static_cast<int>(i) + 1;
+    }
     std::cout << "zoom " << zoom << ": cup " << truth.width << " px wide, strongest ("
               << r.strongest.x << ", " << r.strongest.y << ") " << (on_cup ? "on" : "off")
               << " the cup, score " << r.strongest.score << ", threshold " << r.threshold << ", "
-              << r.hypotheses.size() << " hypotheses above it\n";
+              << r.hypotheses.size() << " hypotheses above it, candidate rank "
+              << (rank > 0 ? std::to_string(rank) : std::string("none")) << " of " << listed.size()
+              << "\n";
     if (zoom >= 3.0) {
       EXPECT_TRUE(on_cup) << "zoom " << zoom << ": the cup is at " << truth;
     }
