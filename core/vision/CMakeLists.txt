@@ -39,8 +39,8 @@ add_library(seekmap_vision_extra STATIC
 target_include_directories(seekmap_vision_extra PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seekmap_vision_extra
   PUBLIC seekmap::opencv_core absl::status absl::statusor
-  PRIVATE seekmap::opencv_imgproc seekmap::opencv_features2d absl::strings absl::str_format
-          seekmap_flags)
+  PRIVATE seekmap::opencv_imgproc seekmap::opencv_features2d seekmap::opencv_calib3d
+          absl::strings absl::str_format seekmap_flags)
 
 if(SEEKMAP_BUILD_TESTS)
   seekmap_add_test(NAME teaching_test SOURCES teaching_test.cc

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -191,6 +192,9 @@ absl::Status SiftVerifierOptions::Validate() const {
     return absl::InvalidArgumentError("sift_verifier.min_match_fraction must be in [0, 1]");
   }
   if (min_matches < 1) return absl::InvalidArgumentError("sift_verifier.min_matches must be >= 1");
+  if (!(geometric_tolerance >= 0.0 && geometric_tolerance <= 1.0)) {
+    return absl::InvalidArgumentError("sift_verifier.geometric_tolerance must be in [0, 1]");
+  }
   return absl::OkStatus();
 }
 
@@ -227,7 +231,7 @@ absl::StatusOr<SiftVerification> VerifySift(const SiftModel& model, const cv::Ma
   if (keypoints.size() >= 2) {
     std::vector<std::vector<cv::DMatch>> knn;
     cv::BFMatcher(cv::NORM_L2).knnMatch(model.descriptors, descriptors, knn, 2);
-    std::vector<double> xs, ys;
+    std::vector<cv::Point2f> from, to;
     for (const auto& m : knn) {
       if (m.size() < 2 || !(m[0].distance < options.ratio * m[1].distance)) continue;
       const cv::Point2f p = keypoints[m[0].trainIdx].pt;
@@ -235,8 +239,27 @@ absl::StatusOr<SiftVerification> VerifySift(const SiftModel& model, const cv::Ma
           p.y >= area.y + area.height) {
         continue;
       }
-      xs.push_back(p.x);
-      ys.push_back(p.y);
+      from.push_back(model.keypoints[m[0].queryIdx].pt);
+      to.push_back(p);
+    }
+    std::vector<uchar> inlier(to.size(), 1);
+    if (options.geometric_tolerance > 0.0) {
+      if (to.size() >= 3) {
+        const double tolerance = options.geometric_tolerance * std::hypot(view.cols, view.rows);
+        const cv::Mat t =
+            cv::estimateAffinePartial2D(from, to, inlier, cv::RANSAC, tolerance, 2000, 0.995, 10);
+        // A transform that shrinks the model to a point is no sighting.
+        const double scale = t.empty() ? 0.0 : std::hypot(t.at<double>(0, 0), t.at<double>(1, 0));
+        if (t.empty() || scale < 0.05 || scale > 20.0) std::fill(inlier.begin(), inlier.end(), 0);
+      } else {
+        std::fill(inlier.begin(), inlier.end(), 0);
+      }
+    }
+    std::vector<double> xs, ys;
+    for (size_t i = 0; i < to.size(); ++i) {
+      if (inlier[i] == 0) continue;
+      xs.push_back(to[i].x);
+      ys.push_back(to[i].y);
     }
     result.matches = static_cast<int>(xs.size());
     if (!xs.empty()) {

@@ -53,13 +53,22 @@ struct SiftVerifierOptions {
   // -> 2) is not recognised on two chance matches.
   double min_match_fraction = 1.0 / 20.0;
   int min_matches = 6;
+  // Geometric consistency: only matches that one similarity transform
+  // (rotation, scale, translation; cv::estimateAffinePartial2D with RANSAC)
+  // maps from the model onto the view within this fraction of the view's
+  // diagonal count. Chance matches on a textured background (a kitchen
+  // photograph) scatter and do not; an object seen does. 0: no check (the
+  // seed's count).
+  double geometric_tolerance = 0.05;
 
   absl::Status Validate() const;
 };
 
 struct SiftVerification {
   bool recognised = false;
-  int matches = 0;           // ratio-test matches whose view keypoint is in the region
+  // Ratio-test matches whose view keypoint is in the region (with the
+  // geometric check: those consistent with the best similarity transform).
+  int matches = 0;
   int required_matches = 0;  // the threshold they were compared with
   // Verified position in view pixels: per-axis median of the matched view
   // keypoints in the region; NaN when matches == 0.

@@ -483,7 +483,8 @@ const Binding<vision::SiftVerifierOptions>& SiftBinding() {
   static const auto* b = &(*new Binding<S>())
                               .Double("ratio", &S::ratio)
                               .Double("min_match_fraction", &S::min_match_fraction)
-                              .Int("min_matches", &S::min_matches);
+                              .Int("min_matches", &S::min_matches)
+                              .Double("geometric_tolerance", &S::geometric_tolerance);
   return *b;
 }
 
