@@ -93,7 +93,8 @@ CameraRenderer::CameraRenderer(const World& world, std::vector<Furniture> furnit
       textures_(std::move(textures)),
       options_(options) {}
 
-cv::Mat CameraRenderer::Render(const CameraView& view, cv::Mat* object_ids) const {
+cv::Mat CameraRenderer::Render(const CameraView& view, cv::Mat* object_ids,
+                               int hidden_object) const {
   const int w = view.width_px, h = view.height_px;
   cv::Mat image(h, w, CV_8UC3);
   if (object_ids != nullptr) *object_ids = cv::Mat(h, w, CV_8U, cv::Scalar(0));
@@ -167,17 +168,21 @@ cv::Mat CameraRenderer::Render(const CameraView& view, cv::Mat* object_ids) cons
   // Per object: the view photographed nearest to the camera's bearing, and
   // its billboard's plane (normal towards the camera, tangent to its right).
   struct Billboard {
+    int index;  // into objects_
     const ObjectView* view;
     double x, y, z, nx, ny, tx, ty;
   };
   std::vector<Billboard> boards;
-  for (const PlacedObject& o : objects_) {
+  for (size_t index = 0; index < objects_.size(); ++index) {
+    const PlacedObject& o = objects_[index];
     if (o.views == nullptr || o.views->views.empty()) continue;
+    if (static_cast<int>(index) == hidden_object) continue;
     const double bx = view.x_m - o.x_m, by = view.y_m - o.y_m;
     const double d = std::hypot(bx, by);
     if (d < 1e-6) continue;
     const double bearing = std::atan2(by, bx);
     Billboard b;
+    b.index = static_cast<int>(index);
     b.view = &o.views->Closest(Wrap(bearing - o.yaw_rad));
     b.x = o.x_m;
     b.y = o.y_m;
@@ -291,7 +296,7 @@ cv::Mat CameraRenderer::Render(const CameraView& view, cv::Mat* object_ids) cons
         if (!SampleObject(ov.bgra, tx, ty, &c)) continue;
         best = t;
         colour = c;
-        seen = static_cast<int>(k) + 1;
+        seen = b.index + 1;
       }
       row[u] = colour;
       if (ids != nullptr) ids[u] = static_cast<uint8_t>(std::min(seen, 255));

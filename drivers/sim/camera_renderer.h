@@ -66,8 +66,10 @@ class CameraRenderer {
 
   // The image (CV_8UC3, width_px x height_px). object_ids (optional):
   // CV_8U, per pixel 1 + the index of the object seen there, 0 where none
-  // is (the truth of what is visible).
-  cv::Mat Render(const CameraView& view, cv::Mat* object_ids = nullptr) const;
+  // is (the truth of what is visible). The object of index hidden_object
+  // (if any) is left out (the picture without it, for teaching).
+  cv::Mat Render(const CameraView& view, cv::Mat* object_ids = nullptr,
+                 int hidden_object = -1) const;
 
   const std::vector<PlacedObject>& objects() const { return objects_; }
   const std::vector<Furniture>& furniture() const { return furniture_; }

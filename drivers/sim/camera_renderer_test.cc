@@ -111,6 +111,10 @@ TEST(CameraRendererTest, WallsAndFurnitureHideObjectsBehindThem) {
   EXPECT_EQ(seen.y, whole.y);  // the top is visible
   EXPECT_LT(seen.y + seen.height, whole.y + whole.height);
 
+  // Hidden, it is not seen (the picture without it, for teaching).
+  behind_table.Render(view, &ids, 0);
+  EXPECT_EQ(CountIds(ids, 1), 0);
+
   // An object standing on the table is seen on it.
   CameraRenderer on_table(furnished, table, {{RedSquare(), 2.0, 2.0, 0.12, 0.0}}, {});
   on_table.Render(view, &ids);
