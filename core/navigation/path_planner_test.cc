@@ -52,6 +52,12 @@ NavGraph TwoRoomGraph() {
   return g;
 }
 
+SegmentFreeFn On(const GridClearance& free) {
+  return [&free](double x0, double y0, double x1, double y1) {
+    return free.SegmentFree(x0, y0, x1, y1);
+  };
+}
+
 TEST(GridClearanceTest, WallsAndUnknownAreObstaclesInflatedByTheRadius) {
   const GridClearance free(TwoRooms(), 0.25);
   EXPECT_TRUE(free.Free(2.0, 2.0));
@@ -86,9 +92,7 @@ TEST(GridClearanceTest, WallsAndUnknownAreObstaclesInflatedByTheRadius) {
 
 TEST(PathPlannerTest, StraightWhenFreeOverTheGraphThroughTheDoorOtherwise) {
   const GridClearance free(TwoRooms(), 0.25);
-  const SegmentFreeFn fn = [&](double x0, double y0, double x1, double y1) {
-    return free.SegmentFree(x0, y0, x1, y1);
-  };
+  const SegmentFreeFn fn = On(free);
   const NavGraph graph = TwoRoomGraph();
   absl::StatusOr<Path> straight = PlanPath(graph, 0.8, 0.8, 3.5, 3.5, fn);
   ASSERT_TRUE(straight.ok()) << straight.status();
@@ -130,9 +134,7 @@ TEST(PathPlannerTest, StraightWhenFreeOverTheGraphThroughTheDoorOtherwise) {
 
 TEST(PathPlannerTest, UnreachableGoalsAndDisconnectedGraphsNameWhy) {
   const GridClearance free(TwoRooms(), 0.25);
-  const SegmentFreeFn fn = [&](double x0, double y0, double x1, double y1) {
-    return free.SegmentFree(x0, y0, x1, y1);
-  };
+  const SegmentFreeFn fn = On(free);
   const NavGraph graph = TwoRoomGraph();
   absl::StatusOr<Path> outside = PlanPath(graph, 0.8, 0.8, 12.0, 2.0, fn);
   EXPECT_EQ(outside.status().code(), absl::StatusCode::kNotFound);

@@ -11,11 +11,12 @@ add_library(seekmap_runtime STATIC
   periodic_loop.cc
   runtime.cc
   sensor_intake.cc
-  tasks/navigator.cc)
+  tasks/navigator.cc
+  tasks/search_task.cc)
 target_include_directories(seekmap_runtime PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seekmap_runtime
   PUBLIC seekmap_common seekmap_sensors seekmap_mapping seekmap_navgraph seekmap_navigation
-         seekmap_vision
+         seekmap_search seekmap_vision
          seekmap_vision_extra seekmap_device_interfaces seekmap_sim absl::status absl::statusor
          absl::synchronization Threads::Threads
   PRIVATE seekmap::opencv_imgcodecs absl::strings seekmap_flags)
@@ -27,9 +28,12 @@ if(SEEKMAP_BUILD_TESTS)
   seekmap_add_test(NAME map_products_test SOURCES map_products_test.cc LIBS seekmap_runtime)
   seekmap_add_test(NAME object_pipeline_test SOURCES object_pipeline_test.cc
     LIBS seekmap_runtime seekmap::opencv_imgcodecs)
-  seekmap_add_test(NAME runtime_test SOURCES runtime_test.cc LIBS seekmap_runtime)
+  seekmap_add_test(NAME runtime_test SOURCES runtime_test.cc
+    LIBS seekmap_runtime seekmap::opencv_imgcodecs)
   seekmap_add_test(NAME sim_detection_test SOURCES sim_detection_test.cc
     LIBS seekmap_runtime seekmap::opencv_imgcodecs)
   seekmap_add_test(NAME navigator_sim_test SOURCES navigator_sim_test.cc LIBS seekmap_runtime
     LABELS integration)
+  seekmap_add_test(NAME search_sim_test SOURCES search_sim_test.cc
+    LIBS seekmap_runtime seekmap::opencv_imgcodecs LABELS integration)
 endif()

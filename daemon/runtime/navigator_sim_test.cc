@@ -7,19 +7,13 @@
 #include <utility>
 #include <vector>
 
-#include "daemon/runtime/runtime.h"
-#include "daemon/runtime/tasks/coverage_tour_task.h"
-#include "drivers/sim/simulator.h"
+#include "daemon/runtime/sim_test_util.h"
 #include "gtest/gtest.h"
 
 namespace seekmap::runtime {
 namespace {
 
-absl::StatusOr<uint64_t> Goal(Navigator* navigator, const NavigationGoal& goal) {
-  auto ticket = navigator->commands().Post<uint64_t>(
-      [goal](Navigator& n) { return n.StartGoal(goal, std::chrono::steady_clock::now()); });
-  return Await(ticket, std::chrono::seconds(5), "navigator");
-}
+using testing::PostGoal;
 
 // The whole chain on the simulated flat: the tour maps it and the
 // simulation goes on; then a goal in another room is reached over the
@@ -28,13 +22,7 @@ TEST(NavigatorSimTest, AfterTheTourTheNavigatorDrivesIntoAnotherRoomThroughItsDo
   drivers::SimulatorOptions sim;
   sim.speed = 0.0;  // as fast as the lockstep allows
   std::shared_ptr<drivers::Simulator> simulator;
-  drivers::DeviceSet devices = drivers::CreateSimulatorDevices(sim, &simulator);
-  std::vector<std::unique_ptr<TaskInterface>> tasks;
-  tasks.push_back(std::make_unique<CoverageTourTask>(simulator, devices.base.get(), sim.explorer,
-                                                     /*end_scenario=*/false));
-  RuntimeOptions options;
-  options.mapper.products_period = std::chrono::milliseconds(500);
-  auto r = Runtime::Create(options, std::move(devices), std::move(tasks), MappingState());
+  auto r = testing::RuntimeAfterTour(sim, &simulator);
   ASSERT_TRUE(r.ok()) << r.status();
   ASSERT_TRUE((*r)->Start().ok());
   Navigator* navigator = (*r)->navigator();
@@ -48,7 +36,7 @@ TEST(NavigatorSimTest, AfterTheTourTheNavigatorDrivesIntoAnotherRoomThroughItsDo
   const NavigationGoal goal{c * wx + sn * wy, -sn * wx + c * wy, std::nullopt};
   while (std::chrono::steady_clock::now() - started < std::chrono::minutes(4)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    id = Goal(navigator, goal);
+    id = PostGoal(navigator, goal);
     if (id.ok()) break;
     ASSERT_EQ(id.status().code(), absl::StatusCode::kFailedPrecondition) << id.status();
   }

@@ -67,6 +67,19 @@ absl::StatusOr<std::unique_ptr<Runtime>> Runtime::Create(
                                                  });
     r->navigator_ = navigator.get();
     tasks.push_back(std::move(navigator));
+    if (r->devices_.camera != nullptr && r->devices_.ptz != nullptr) {
+      if (absl::Status s = options.search.Validate(); !s.ok()) {
+        return absl::InvalidArgumentError(absl::StrCat("search.", s.message()));
+      }
+      r->vision_worker_ = std::make_unique<SerialWorker>("search_vision");
+      SerialWorker* vision = r->vision_worker_.get();
+      auto search = std::make_unique<SearchTask>(
+          r->mapper_.get(), r->navigator_, r->devices_.ptz.get(), r->devices_.camera.get(),
+          options.search,
+          [vision](std::function<void()> job) { vision->Schedule(std::move(job)); });
+      r->search_ = search.get();
+      tasks.push_back(std::move(search));
+    }
   }
   if (!tasks.empty()) r->tasks_ = std::make_unique<TaskRunner>(std::move(tasks));
 
@@ -111,6 +124,7 @@ bool Runtime::Stop() {
   // Commands nobody will run any more fail instead of hanging.
   if (mapper_) mapper_->commands().Close();
   if (navigator_ != nullptr) navigator_->commands().Close();
+  if (search_ != nullptr) search_->commands().Close();
   // The tasks first (what drives the robot), then the base stops at once,
   // whatever the other loops do (Stop is thread-safe by contract).
   for (auto it = loops_.rbegin(); it != loops_.rend(); ++it) {

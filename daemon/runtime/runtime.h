@@ -13,6 +13,7 @@
 #include "daemon/runtime/sensor_queue.h"
 #include "daemon/runtime/serial_worker.h"
 #include "daemon/runtime/tasks/navigator.h"
+#include "daemon/runtime/tasks/search_task.h"
 #include "daemon/runtime/tasks/task.h"
 #include "drivers/interfaces/device_set.h"
 
@@ -29,6 +30,10 @@ struct RuntimeOptions {
   MapperOptions mapper;
   // The navigator (on the tasks loop) when the base is drivable.
   NavigatorOptions navigator;
+  // The object search (on the tasks loop, its image work on the
+  // search_vision worker) with the navigator, a camera and a pan-tilt-zoom
+  // unit.
+  SearchTaskOptions search;
 };
 
 // seekmapd's runtime: the devices, the real-time loops and the workers,
@@ -75,6 +80,8 @@ class Runtime {
   const drivers::DeviceSet& devices() const { return devices_; }
   // Null without a drivable base.
   Navigator* navigator() { return navigator_; }
+  // Null without the navigator, a camera or a pan-tilt-zoom unit.
+  SearchTask* search() { return search_; }
   std::vector<LoopStats> LoopStatsNow() const;
   // Names of the loops that are not healthy now (empty when all are).
   std::vector<std::string> UnhealthyLoops() const;
@@ -91,8 +98,10 @@ class Runtime {
   std::unique_ptr<Mapper> mapper_;
   std::unique_ptr<SerialWorker> slam_worker_;
   std::unique_ptr<SerialWorker> products_worker_;
+  std::unique_ptr<SerialWorker> vision_worker_;
   std::unique_ptr<TaskRunner> tasks_;
   Navigator* navigator_ = nullptr;  // one of tasks_
+  SearchTask* search_ = nullptr;    // one of tasks_
   std::vector<std::unique_ptr<PeriodicLoop>> loops_;
   bool started_ = false;
   bool stopped_ = false;

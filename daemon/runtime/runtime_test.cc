@@ -7,10 +7,13 @@
 #include <utility>
 #include <vector>
 
+#include "daemon/runtime/sim_test_util.h"
 #include "daemon/runtime/tasks/coverage_tour_task.h"
 #include "drivers/sim/simulator.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "opencv2/imgcodecs.hpp"
+#include "opencv2/imgproc.hpp"
 
 namespace seekmap::runtime {
 namespace {
@@ -69,12 +72,7 @@ TEST(RuntimeTest, TheTourDrivesTheSimulatedBaseAndStopStopsIt) {
   EXPECT_EQ(base->state(), drivers::LifecycleState::kFinalized);
 }
 
-// Posts a goal to the navigator and waits for its answer.
-absl::StatusOr<uint64_t> Goal(Navigator* navigator, const NavigationGoal& goal) {
-  auto ticket = navigator->commands().Post<uint64_t>(
-      [goal](Navigator& n) { return n.StartGoal(goal, std::chrono::steady_clock::now()); });
-  return Await(ticket, std::chrono::seconds(5), "navigator");
-}
+using testing::PostGoal;
 
 TEST(RuntimeTest, TheNavigatorDrivesTheSimulatedBaseToAGoalAndRefusesBadOnes) {
   drivers::SimulatorOptions sim;
@@ -99,7 +97,7 @@ TEST(RuntimeTest, TheNavigatorDrivesTheSimulatedBaseToAGoalAndRefusesBadOnes) {
   const sensors::Pose2 true_start = simulator->Truth().robot_pose;
   const NavigationGoal goal{start.x + 1.5 * std::cos(start.theta),
                             start.y + 1.5 * std::sin(start.theta), start.theta + M_PI / 2};
-  absl::StatusOr<uint64_t> id = Goal(navigator, goal);
+  absl::StatusOr<uint64_t> id = PostGoal(navigator, goal);
   ASSERT_TRUE(id.ok()) << id.status();
   std::shared_ptr<const NavigatorStatus> status;
   for (int i = 0; i < 600; ++i) {
@@ -118,10 +116,10 @@ TEST(RuntimeTest, TheNavigatorDrivesTheSimulatedBaseToAGoalAndRefusesBadOnes) {
   EXPECT_EQ((*r)->devices().base->commanded().v_mps, 0.0);
 
   // Unreachable goals and bad input name why; the robot stays.
-  absl::StatusOr<uint64_t> outside = Goal(navigator, {start.x + 100.0, start.y, std::nullopt});
+  absl::StatusOr<uint64_t> outside = PostGoal(navigator, {start.x + 100.0, start.y, std::nullopt});
   EXPECT_EQ(outside.status().code(), absl::StatusCode::kNotFound) << outside.status();
   EXPECT_THAT(std::string(outside.status().message()), HasSubstr("goal"));
-  absl::StatusOr<uint64_t> nan = Goal(navigator, {std::nan(""), 0.0, std::nullopt});
+  absl::StatusOr<uint64_t> nan = PostGoal(navigator, {std::nan(""), 0.0, std::nullopt});
   EXPECT_EQ(nan.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(navigator->status()->state, NavigationState::kArrived);
   EXPECT_TRUE((*r)->Stop());
@@ -137,9 +135,99 @@ TEST(RuntimeTest, TheNavigatorWaitsForTheTour) {
   auto r = Runtime::Create(RuntimeOptions(), std::move(devices), std::move(tasks), MappingState());
   ASSERT_TRUE(r.ok()) << r.status();
   ASSERT_TRUE((*r)->Start().ok());
-  absl::StatusOr<uint64_t> refused = Goal((*r)->navigator(), {1.0, 1.0, std::nullopt});
+  absl::StatusOr<uint64_t> refused = PostGoal((*r)->navigator(), {1.0, 1.0, std::nullopt});
   EXPECT_EQ(refused.status().code(), absl::StatusCode::kFailedPrecondition);
   EXPECT_THAT(std::string(refused.status().message()), HasSubstr("coverage tour"));
+  EXPECT_TRUE((*r)->Stop());
+}
+
+// A textured box taught from image + mask, as LoadObject gives it.
+LoadedObject TexturedBox() {
+  cv::Mat image(480, 640, CV_8UC3, cv::Scalar::all(120));
+  cv::Mat mask(480, 640, CV_8U, cv::Scalar(0));
+  const cv::Rect box(240, 160, 160, 120);
+  cv::RNG rng(5);
+  cv::Mat texture(box.size(), CV_8UC3);
+  rng.fill(texture, cv::RNG::UNIFORM, 0, 255);
+  cv::GaussianBlur(texture, texture, cv::Size(0, 0), 2.0);
+  texture.copyTo(image(box));
+  mask(box).setTo(255);
+  absl::StatusOr<TaughtObject> taught = TeachObject(
+      "box", testing::Png(image), "", testing::Png(mask), false, ObjectPipelineOptions());
+  EXPECT_TRUE(taught.ok()) << taught.status();
+  return LoadObject(3, "box", *taught->model);
+}
+
+absl::StatusOr<uint64_t> StartSearch(SearchTask* search, const SearchRequest& request) {
+  auto ticket = search->commands().Post<uint64_t>(
+      [request](SearchTask& t) { return t.Start(request, std::chrono::steady_clock::now()); });
+  return Await(ticket, std::chrono::seconds(5), "search");
+}
+
+absl::Status CancelSearch(SearchTask* search) {
+  auto ticket = search->commands().Post<bool>([](SearchTask& t) -> absl::StatusOr<bool> {
+    if (absl::Status s = t.Cancel(); !s.ok()) return s;
+    return true;
+  });
+  return Await(ticket, std::chrono::seconds(5), "search").status();
+}
+
+TEST(RuntimeTest, TheSearchRefusesBadRequestsOneSearchAtATimeAndCancels) {
+  drivers::SimulatorOptions sim;
+  sim.speed = 4.0;
+  RuntimeOptions options;
+  options.mapper.products_period = std::chrono::milliseconds(200);
+  auto r = Runtime::Create(options, drivers::CreateSimulatorDevices(sim), {}, MappingState());
+  ASSERT_TRUE(r.ok()) << r.status();
+  SearchTask* search = (*r)->search();
+  ASSERT_NE(search, nullptr);
+  ASSERT_TRUE((*r)->Start().ok());
+  for (int i = 0; i < 200 && (*r)->mapper().products()->graph.nodes().empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  for (int i = 0; i < 200 && (*r)->mapper().products()->grid.width == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_FALSE((*r)->mapper().products()->graph.nodes().empty());
+
+  EXPECT_EQ(CancelSearch(search).code(), absl::StatusCode::kFailedPrecondition) << "none runs";
+  SearchRequest request;
+  EXPECT_EQ(StartSearch(search, request).status().code(), absl::StatusCode::kInvalidArgument);
+  LoadedObject untextured = TexturedBox();
+  untextured.sift.reset();
+  request.objects = {untextured};
+  absl::StatusOr<uint64_t> no_sift = StartSearch(search, request);
+  EXPECT_EQ(no_sift.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(no_sift.status().message()), HasSubstr("objects[0] (box)"));
+  request.objects = {TexturedBox()};
+  request.rooms = {navgraph::RoomId(999)};
+  absl::StatusOr<uint64_t> no_room = StartSearch(search, request);
+  EXPECT_EQ(no_room.status().code(), absl::StatusCode::kNotFound);
+  EXPECT_THAT(std::string(no_room.status().message()), HasSubstr("room 999"));
+
+  request.rooms.clear();
+  absl::StatusOr<uint64_t> id = StartSearch(search, request);
+  ASSERT_TRUE(id.ok()) << id.status();
+  absl::StatusOr<uint64_t> second = StartSearch(search, request);
+  EXPECT_EQ(second.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(std::string(second.status().message()), HasSubstr("is running"));
+  EXPECT_EQ(search->status()->state, SearchState::kRunning);
+  EXPECT_TRUE(CancelSearch(search).ok());
+  EXPECT_EQ(search->status()->state, SearchState::kCancelled);
+  EXPECT_EQ(search->status()->search_id, *id);
+  EXPECT_EQ(CancelSearch(search).code(), absl::StatusCode::kFailedPrecondition)
+      << "a cancel of a finished search";
+
+  // A camera fault during a search fails it with the reason.
+  ASSERT_TRUE(StartSearch(search, request).ok());
+  ASSERT_TRUE((*r)->devices().camera->Deactivate().ok());
+  std::shared_ptr<const SearchStatus> failed = search->status();
+  for (int i = 0; i < 100 && failed->state == SearchState::kRunning; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    failed = search->status();
+  }
+  EXPECT_EQ(failed->state, SearchState::kFailed);
+  EXPECT_THAT(failed->message, HasSubstr("the camera is inactive"));
   EXPECT_TRUE((*r)->Stop());
 }
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "daemon/runtime/object_pipeline.h"
+#include "daemon/runtime/sim_test_util.h"
 #include "drivers/sim/camera_renderer.h"
 #include "drivers/sim/object_views.h"
 #include "drivers/sim/world.h"
@@ -23,16 +24,8 @@ namespace {
 
 namespace sim = drivers::sim;
 
-std::string ObjectsDir() {
-  const char* env = std::getenv("SEEKMAP_DATA");
-  return std::string(env != nullptr && env[0] != '\0' ? env : SEEKMAP_DATA_DEFAULT) + "/objects";
-}
-
-std::string Png(const cv::Mat& image) {
-  std::vector<uint8_t> bytes;
-  cv::imencode(".png", image, bytes);
-  return std::string(bytes.begin(), bytes.end());
-}
+using testing::ObjectsDir;
+using testing::Png;
 
 // A camera at (x, y, 1.1 m) looking at the world point (tx, ty, tz) with
 // horizontal field of view fov at zoom 1 divided by `zoom`.

@@ -52,13 +52,7 @@ absl::StatusOr<uint64_t> Navigator::StartGoal(const NavigationGoal& goal, driver
       (goal.theta_rad.has_value() && !std::isfinite(*goal.theta_rad))) {
     return absl::InvalidArgumentError("goal: x_m, y_m and theta_rad must be finite");
   }
-  if (base_ == nullptr || !base_->limits().drivable) {
-    return absl::FailedPreconditionError("the base is not drivable (a replayed log?)");
-  }
-  if (!base_free_()) {
-    return absl::FailedPreconditionError(
-        "another task drives the base (the simulator's coverage tour): wait until it is done");
-  }
+  if (absl::Status s = CanDrive(); !s.ok()) return s;
   const std::shared_ptr<const MapperStatus> status = mapper_->status();
   const std::shared_ptr<const MapProducts> products = mapper_->products();
   if (products->grid.width == 0 || status->laser_scans == 0) {
@@ -85,6 +79,17 @@ absl::StatusOr<uint64_t> Navigator::StartGoal(const NavigationGoal& goal, driver
   best_distance_ = std::numeric_limits<double>::infinity();
   Publish();
   return current_.goal_id;
+}
+
+absl::Status Navigator::CanDrive() const {
+  if (base_ == nullptr || !base_->limits().drivable) {
+    return absl::FailedPreconditionError("the base is not drivable (a replayed log?)");
+  }
+  if (!base_free_()) {
+    return absl::FailedPreconditionError(
+        "another task drives the base (the simulator's coverage tour): wait until it is done");
+  }
+  return absl::OkStatus();
 }
 
 absl::Status Navigator::Cancel() {

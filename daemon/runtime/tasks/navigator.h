@@ -93,6 +93,9 @@ class Navigator final : public TaskInterface {
   absl::StatusOr<uint64_t> StartGoal(const NavigationGoal& goal, drivers::SteadyTime now);
   // Stops the robot; OK also when idle.
   absl::Status Cancel();
+  // OK when goals can be taken now, else the FailedPrecondition StartGoal
+  // would return (no drivable base, another task drives it).
+  absl::Status CanDrive() const;
 
  private:
   void Finish(NavigationState state, std::string message);
