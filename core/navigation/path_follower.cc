@@ -8,15 +8,10 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/common/check.h"
+#include "core/common/rigid2.h"
 
 namespace seekmap::navigation {
 namespace {
-
-double Wrap(double a) {
-  a = std::fmod(a + M_PI, 2.0 * M_PI);
-  if (a <= 0.0) a += 2.0 * M_PI;
-  return a - M_PI;
-}
 
 absl::Status Positive(double value, const char* field) {
   if (std::isfinite(value) && value > 0.0) return absl::OkStatus();
@@ -78,7 +73,7 @@ PathFollower::Ahead PathFollower::ObstacleAhead(const sensors::LaserScan& scan) 
     const double c = std::cos(scan.robot_pose.theta), s = std::sin(scan.robot_pose.theta);
     mx = c * dx + s * dy;
     my = -s * dx + c * dy;
-    mt = Wrap(scan.laser_pose.theta - scan.robot_pose.theta);
+    mt = NormalizeAngle(scan.laser_pose.theta - scan.robot_pose.theta);
   }
   const double r0 = options_.robot_radius_m;
   const double half_width = r0 + options_.side_margin_m;
@@ -121,7 +116,8 @@ FollowCommand PathFollower::Step(const sensors::Pose2& pose, const sensors::Lase
   if (next_ == last && (at_goal_position_ || distance < options_.goal_tolerance_m)) {
     at_goal_position_ = true;
     // Turn on the spot to the goal heading, then done.
-    const double error = goal_heading_.has_value() ? Wrap(*goal_heading_ - pose.theta) : 0.0;
+    const double error =
+        goal_heading_.has_value() ? NormalizeAngle(*goal_heading_ - pose.theta) : 0.0;
     if (std::abs(error) <= options_.goal_heading_tolerance_rad) {
       arrived_ = true;
       out.state = FollowState::kArrived;
@@ -131,7 +127,7 @@ FollowCommand PathFollower::Step(const sensors::Pose2& pose, const sensors::Lase
                                  options_.max_angular_speed_radps);
     return out;
   }
-  const double error = Wrap(std::atan2(dy, dx) - pose.theta);
+  const double error = NormalizeAngle(std::atan2(dy, dx) - pose.theta);
   out.omega_radps = std::clamp(options_.heading_gain * error, -options_.max_angular_speed_radps,
                                options_.max_angular_speed_radps);
   if (std::abs(error) > options_.turn_in_place_rad) return out;  // turn first

@@ -6,16 +6,12 @@
 #include <opencv2/imgproc.hpp>
 #include <utility>
 
+#include "core/common/rigid2.h"
+
 namespace seekmap::drivers::sim {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-double Wrap(double a) {
-  a = std::fmod(a + M_PI, 2.0 * M_PI);
-  if (a <= 0.0) a += 2.0 * M_PI;
-  return a - M_PI;
-}
 
 uint64_t Mix(uint64_t z) {
   z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
@@ -119,7 +115,7 @@ cv::Mat CameraRenderer::Render(const CameraView& view, cv::Mat* object_ids,
   auto extend = [&](double u, double v) {
     const Vec3 d = ray(u, v);
     if (std::hypot(d.x, d.y) < 1e-9) return;
-    const double a = Wrap(std::atan2(d.y, d.x) - view.yaw_rad);
+    const double a = NormalizeAngle(std::atan2(d.y, d.x) - view.yaw_rad);
     lo = std::min(lo, a);
     hi = std::max(hi, a);
   };
@@ -183,7 +179,7 @@ cv::Mat CameraRenderer::Render(const CameraView& view, cv::Mat* object_ids,
     const double bearing = std::atan2(by, bx);
     Billboard b;
     b.index = static_cast<int>(index);
-    b.view = &o.views->Closest(Wrap(bearing - o.yaw_rad));
+    b.view = &o.views->Closest(NormalizeAngle(bearing - o.yaw_rad));
     b.x = o.x_m;
     b.y = o.y_m;
     b.z = o.z_m;
@@ -206,7 +202,7 @@ cv::Mat CameraRenderer::Render(const CameraView& view, cv::Mat* object_ids,
       cv::Vec3b colour(0, 0, 0);
       // Walls, floor, ceiling.
       if (horizontal > 1e-9) {
-        const double a = Wrap(std::atan2(d.y, d.x) - view.yaw_rad);
+        const double a = NormalizeAngle(std::atan2(d.y, d.x) - view.yaw_rad);
         const int bin =
             std::clamp(static_cast<int>(std::lround((a - lo) / bin_width)), 0, bins - 1);
         const WallHit& hit = hits[bin];

@@ -13,6 +13,7 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/common/rigid2.h"
 
 namespace seekmap::drivers::sim {
 namespace {
@@ -24,12 +25,6 @@ const cv::Size kBoardCorners(5, 4);
 // scale at the object (pixels per metre = focal / depth) hardly depend on
 // it: a wrong focal length scales the recovered depths with it.
 constexpr double kNominalFocalPx = 600.0;
-
-double WrapAngle(double a) {
-  a = std::fmod(a + M_PI, 2.0 * M_PI);
-  if (a <= 0.0) a += 2.0 * M_PI;
-  return a - M_PI;
-}
 
 struct Calibrated {
   double bearing_rad;    // from the object to the camera, board frame
@@ -96,9 +91,9 @@ std::optional<Calibrated> Calibrate(const cv::Mat& grey, const cv::Mat& mask) {
 
 const ObjectView& ObjectViews::Closest(double azimuth_rad) const {
   const ObjectView* best = &views.front();
-  double best_d = std::abs(WrapAngle(azimuth_rad - best->azimuth_rad));
+  double best_d = std::abs(NormalizeAngle(azimuth_rad - best->azimuth_rad));
   for (const ObjectView& v : views) {
-    const double d = std::abs(WrapAngle(azimuth_rad - v.azimuth_rad));
+    const double d = std::abs(NormalizeAngle(azimuth_rad - v.azimuth_rad));
     if (d < best_d) {
       best_d = d;
       best = &v;
@@ -182,7 +177,7 @@ absl::StatusOr<ObjectViews> LoadObjectViews(const std::string& dir, const std::s
     sy += std::sin(b);
   }
   const double front = std::atan2(sy, sx);
-  for (ObjectView& v : out.views) v.azimuth_rad = WrapAngle(v.azimuth_rad - front);
+  for (ObjectView& v : out.views) v.azimuth_rad = NormalizeAngle(v.azimuth_rad - front);
   return out;
 }
 

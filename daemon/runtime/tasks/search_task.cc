@@ -7,15 +7,12 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/common/rigid2.h"
 #include "core/vision/sift_verifier.h"
 #include "daemon/runtime/mapper.h"
 
 namespace seekmap::runtime {
-namespace {
-
-double Wrap(double a) { return std::remainder(a, 2.0 * M_PI); }
-
-}  // namespace
+namespace {}  // namespace
 
 std::string_view SearchStateName(SearchState state) {
   switch (state) {
@@ -165,7 +162,7 @@ std::optional<double> SearchTask::LaserRange(double bearing_rad) const {
     return std::nullopt;
   }
   const double mount = scan->has_poses ? scan->laser_pose.theta - scan->robot_pose.theta : 0.0;
-  const double a = Wrap(bearing_rad - status->pose.theta - mount);
+  const double a = NormalizeAngle(bearing_rad - status->pose.theta - mount);
   const long i = std::lround((a - scan->angle_min_rad) / scan->angle_increment_rad);
   if (i < 0 || i >= static_cast<long>(scan->ranges_m.size())) return std::nullopt;
   const double r = scan->ranges_m[static_cast<size_t>(i)];
@@ -306,7 +303,7 @@ void SearchTask::Cycle(drivers::SteadyTime now) {
       }
       const search::ViewDirection& v = views_[view_];
       const sensors::Pose2 pose = mapper_->status()->pose;
-      if (std::abs(Wrap(v.heading_rad - pose.theta)) > 0.05) {
+      if (std::abs(NormalizeAngle(v.heading_rad - pose.theta)) > 0.05) {
         absl::StatusOr<uint64_t> goal = navigator_->StartGoal({pose.x, pose.y, v.heading_rad}, now);
         if (!goal.ok()) {
           Fail(absl::StrCat("cannot turn at stop ", current_.stop, ": ", goal.status().message()));
@@ -422,8 +419,8 @@ void SearchTask::Cycle(drivers::SteadyTime now) {
         s.ptz = frame.ptz.pose;
         s.image_x = result.verification.x;
         s.image_y = result.verification.y;
-        s.bearing_rad = Wrap(frame_pose_.theta + frame.ptz.pose.pan_rad +
-                             std::atan((cx - result.verification.x) / f));
+        s.bearing_rad = NormalizeAngle(frame_pose_.theta + frame.ptz.pose.pan_rad +
+                                       std::atan((cx - result.verification.x) / f));
         s.range_m = LaserRange(s.bearing_rad);
         s.sift_matches = result.verification.matches;
         s.candidate_score = c.score;
