@@ -111,6 +111,9 @@ MapProducts BuildMapProducts(MapProductsInputs inputs, const GridSource& grid, u
     previous_areas = &floored;
   }
   if (grid) out.grid = grid();
+  if (out.grid.width > 0 && out.grid.height > 0 && inputs.clearance_m > 0.0) {
+    out.clearance = std::make_shared<const navigation::GridClearance>(out.grid, inputs.clearance_m);
+  }
   if (out.grid.width > 0 && out.grid.height > 0) {
     // The evaluation's combined method (graph + map cues, default options):
     // graph rooms keep the mapping thread's ids (inputs.rooms is the

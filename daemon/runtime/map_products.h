@@ -14,6 +14,7 @@
 #include "core/navgraph/nav_graph.h"
 #include "core/navgraph/room_areas.h"
 #include "core/navgraph/room_partition.h"
+#include "core/navigation/path_planner.h"
 #include "core/sensors/sensor_types.h"
 
 namespace seekmap::runtime {
@@ -40,6 +41,9 @@ struct MapProducts {
   uint64_t laser_scans = 0;
   // Empty (width 0) without SLAM or before the first scan.
   mapping::OccupancyGrid grid;
+  // Where the robot fits on `grid` (the navigator plans on it); null
+  // without a grid or when MapProductsInputs::clearance_m is 0.
+  std::shared_ptr<const navigation::GridClearance> clearance;
   // The mapping thread's graph; with a grid, the doors the map cues refuted
   // are kFalseDoor here.
   navgraph::NavGraph graph;
@@ -104,6 +108,8 @@ struct MapProductsInputs {
   // it costs about 0.5 s for Intel's 6700 nodes.
   size_t slam_nodes = 0;
   ConsistencySource consistency;
+  // The robot's radius and margin for MapProducts::clearance; 0 = none.
+  double clearance_m = 0.0;
 };
 
 inline constexpr double kConsistencyRegrowth = 0.1;

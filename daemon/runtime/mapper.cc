@@ -291,6 +291,7 @@ void Mapper::MaybeScheduleProducts(std::chrono::steady_clock::time_point now) {
   inputs.robot_node = state_.nav->current_node();
   inputs.dropped_doors = state_.nav->false_doors_dropped();
   inputs.robot_pose = state_.pose;
+  inputs.clearance_m = options_.navigation_clearance_m;
   const uint64_t version = ++products_version_;
   if (!products_schedule_) {
     // No worker: graph and rooms only (no grid rendering on the loop).

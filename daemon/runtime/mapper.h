@@ -135,6 +135,10 @@ struct MapperOptions {
   std::chrono::milliseconds products_period{2000};
   // Occupancy grid resolution of the products, metres.
   double grid_resolution_m = 0.05;
+  // With a drivable base: the robot's radius plus the navigator's margin,
+  // for MapProducts::clearance (the runtime sets it from its
+  // NavigatorOptions); 0 = none.
+  double navigation_clearance_m = 0.0;
   // A cycle integrates queued messages until this much time has passed (and
   // at most 2000 of them): the rest wait in the queue, which pushes back on
   // the source (a replay at speed 0 waits). Keeps every cycle within the

@@ -34,6 +34,11 @@ absl::StatusOr<std::unique_ptr<Runtime>> Runtime::Create(
   };
   MapperOptions mapper_options = options.mapper;
   mapper_options.cycle_budget = options.mapping_period / 2;
+  const bool drivable = r->devices_.base != nullptr && r->devices_.base->limits().drivable;
+  if (drivable) {
+    mapper_options.navigation_clearance_m =
+        options.navigator.follower.robot_radius_m + options.navigator.clearance_margin_m;
+  }
   r->mapper_ = std::make_unique<Mapper>(
       mapper_options, &r->queue_, MapSession{},
       [products](std::function<void()> task) { products->Schedule(std::move(task)); },
@@ -51,7 +56,7 @@ absl::StatusOr<std::unique_ptr<Runtime>> Runtime::Create(
   }
   if (!session.ok()) return session.status();
   r->mapper_->Swap(*std::move(session));  // no loop runs yet: this thread owns it
-  if (r->devices_.base != nullptr && r->devices_.base->limits().drivable) {
+  if (drivable) {
     if (absl::Status s = options.navigator.Validate(); !s.ok()) {
       return absl::InvalidArgumentError(absl::StrCat("navigator.", s.message()));
     }

@@ -55,11 +55,10 @@ absl::StatusOr<uint64_t> Navigator::StartGoal(const NavigationGoal& goal, driver
   if (absl::Status s = CanDrive(); !s.ok()) return s;
   const std::shared_ptr<const MapperStatus> status = mapper_->status();
   const std::shared_ptr<const MapProducts> products = mapper_->products();
-  if (products->grid.width == 0 || status->laser_scans == 0) {
+  if (products->clearance == nullptr || status->laser_scans == 0) {
     return absl::FailedPreconditionError("no map yet: goals need the map's occupancy grid");
   }
-  const navigation::GridClearance clearance(
-      products->grid, options_.follower.robot_radius_m + options_.clearance_margin_m);
+  const navigation::GridClearance& clearance = *products->clearance;
   absl::StatusOr<navigation::Path> path = navigation::PlanPath(
       products->graph, status->pose.x, status->pose.y, goal.x_m, goal.y_m,
       [&](double x0, double y0, double x1, double y1) {

@@ -60,8 +60,9 @@ struct NavigatorStatus {
 };
 
 // Drives the robot to goals in the map: plans over the navigation graph of
-// the newest map products (navigation::PlanPath, checked on their grid with
-// the robot's radius and clearance_margin_m) from the mapper's pose, and follows the path
+// the newest map products (navigation::PlanPath, checked on their
+// clearance: the robot's radius and clearance_margin_m, computed with the
+// products off the loops) from the mapper's pose, and follows the path
 // (navigation::PathFollower) with the base, stopping for what the newest
 // scan shows ahead. The same code drives the simulated base and a real one.
 //
