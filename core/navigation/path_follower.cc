@@ -15,7 +15,7 @@ namespace {
 
 absl::Status Positive(double value, const char* field) {
   if (std::isfinite(value) && value > 0.0) return absl::OkStatus();
-  return absl::InvalidArgumentError(absl::StrCat(field, " must be > 0, got ", value));
+  return absl::InvalidArgumentError(absl::StrCat(field, ": must be > 0, got ", value));
 }
 
 }  // namespace
@@ -46,10 +46,10 @@ absl::Status FollowerOptions::Validate() const {
   }
   if (!std::isfinite(side_margin_m) || side_margin_m < 0.0) {
     return absl::InvalidArgumentError(
-        absl::StrCat("side_margin_m must be >= 0, got ", side_margin_m));
+        absl::StrCat("side_margin_m: must be >= 0, got ", side_margin_m));
   }
   if (!(slow_distance_m >= stop_distance_m) || !std::isfinite(slow_distance_m)) {
-    return absl::InvalidArgumentError(absl::StrCat("slow_distance_m must be >= stop_distance_m (",
+    return absl::InvalidArgumentError(absl::StrCat("slow_distance_m: must be >= stop_distance_m (",
                                                    stop_distance_m, "), got ", slow_distance_m));
   }
   return absl::OkStatus();

@@ -68,18 +68,18 @@ std::vector<SearchStop> PlanStops(const NavGraph& graph, const navgraph::RoomPar
 
 absl::Status ScheduleOptions::Validate() const {
   if (headings < 1 || headings > 16) {
-    return absl::InvalidArgumentError(absl::StrCat("headings must be in [1, 16], got ", headings));
+    return absl::InvalidArgumentError(absl::StrCat("headings: must be in [1, 16], got ", headings));
   }
   if (pans < 1 || pans > 32) {
-    return absl::InvalidArgumentError(absl::StrCat("pans must be in [1, 32], got ", pans));
+    return absl::InvalidArgumentError(absl::StrCat("pans: must be in [1, 32], got ", pans));
   }
   if (!std::isfinite(pan_span_rad) || pan_span_rad < 0.0 || pan_span_rad > 2 * M_PI) {
     return absl::InvalidArgumentError(
-        absl::StrCat("pan_span_rad must be in [0, 2 pi], got ", pan_span_rad));
+        absl::StrCat("pan_span_rad: must be in [0, 2 pi], got ", pan_span_rad));
   }
   if (!std::isfinite(tilt_rad) || std::abs(tilt_rad) > M_PI / 2) {
     return absl::InvalidArgumentError(
-        absl::StrCat("tilt_rad must be in [-pi/2, pi/2], got ", tilt_rad));
+        absl::StrCat("tilt_rad: must be in [-pi/2, pi/2], got ", tilt_rad));
   }
   return absl::OkStatus();
 }

@@ -282,6 +282,11 @@ absl::Status ValidateOptions(v1::DaemonConfig* c, const Locator& at) {
   absl::StatusOr<runtime::ObjectPipelineOptions> detector =
       convert::ToObjectPipelineOptions(c->detector());
   if (!detector.ok()) return InBlock(*c, at, "detector", detector.status());
+  absl::StatusOr<runtime::NavigatorOptions> navigator = convert::ToNavigatorOptions(c->navigator());
+  if (!navigator.ok()) return InBlock(*c, at, "navigator", navigator.status());
+  absl::StatusOr<runtime::SearchTaskOptions> search =
+      convert::ToSearchTaskOptions(c->search(), *detector);
+  if (!search.ok()) return InBlock(*c, at, "search", search.status());
   return absl::OkStatus();
 }
 
@@ -419,6 +424,8 @@ ComponentOptions ComponentOptionsOf(const v1::DaemonConfig& config) {
       convert::ToObjectPipelineOptions(config.detector());
   SEEKMAP_CHECK_OK(detector.status());
   out.detector = *std::move(detector);
+  out.navigator = runtime.navigator;
+  out.search = runtime.search;
   return out;
 }
 
@@ -429,6 +436,8 @@ std::string EffectiveConfigText(const v1::DaemonConfig& config) {
   *effective.mutable_localizer() = convert::ToProto(options.localizer);
   *effective.mutable_navgraph() = convert::ToProto(options.navgraph);
   *effective.mutable_detector() = convert::ToProto(options.detector);
+  *effective.mutable_navigator() = convert::ToProto(options.navigator);
+  *effective.mutable_search() = convert::ToProto(options.search);
   std::string text;
   TextFormat::Printer printer;
   printer.PrintToString(effective, &text);

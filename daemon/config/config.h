@@ -10,6 +10,8 @@
 #include "core/mapping/map_builder.h"
 #include "core/navgraph/nav_graph_builder.h"
 #include "daemon/runtime/object_pipeline.h"
+#include "daemon/runtime/tasks/navigator.h"
+#include "daemon/runtime/tasks/search_task.h"
 #include "seekmap/v1/daemon_config.pb.h"
 
 namespace seekmap::config {
@@ -63,6 +65,8 @@ struct ComponentOptions {
   mapping::LocalizerOptions localizer;
   navgraph::NavGraphOptions navgraph;
   runtime::ObjectPipelineOptions detector;
+  runtime::NavigatorOptions navigator;
+  runtime::SearchTaskOptions search;
 };
 ComponentOptions ComponentOptionsOf(const v1::DaemonConfig& config);
 

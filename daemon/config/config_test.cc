@@ -1,5 +1,6 @@
 #include "daemon/config/config.h"
 
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -211,6 +212,32 @@ TEST(ConfigTest, DefaultConfigTextRoundTrips) {
   EXPECT_EQ(printed.localizer.relocalization_matcher.angular_search_window_rad,
             defaults.localizer.relocalization_matcher.angular_search_window_rad);
   EXPECT_EQ(printed.detector.rfch.kmeans.alpha, 2.0);
+}
+
+TEST(ConfigTest, NavigatorAndSearchBlocksAreSetAndChecked) {
+  auto c = ParseConfig(
+      "navigator { follower { max_speed_mps: 0.3 robot_radius_m: 0.45 } stall_timeout_ms: 9000 }\n"
+      "search { schedule { pans: 5 } detection_zoom: 1.5 }\n"
+      "detector { detect_threads: 1 }\n",
+      "nav.conf", {});
+  ASSERT_TRUE(c.ok()) << c.status();
+  const ComponentOptions o = ComponentOptionsOf(*c);
+  EXPECT_EQ(o.navigator.follower.max_speed_mps, 0.3);
+  EXPECT_EQ(o.navigator.follower.robot_radius_m, 0.45);
+  EXPECT_EQ(o.navigator.stall_timeout, std::chrono::milliseconds(9000));
+  EXPECT_EQ(o.navigator.follower.stop_distance_m, navigation::FollowerOptions().stop_distance_m);
+  EXPECT_EQ(o.search.schedule.pans, 5);
+  EXPECT_EQ(o.search.detection_zoom, 1.5);
+  EXPECT_EQ(o.search.schedule.headings, 2) << "unset: the default";
+  EXPECT_EQ(o.search.pipeline.detect_threads, 1) << "the search detects with the detector block";
+  const std::string printed = EffectiveConfigText(*c);
+  EXPECT_THAT(printed, HasSubstr("detection_zoom: 1.5"));
+  auto bad = ParseConfig("\nsearch {\n  detection_zoom: 0.5\n}\n", "nav.conf", {});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_THAT(Message(bad.status()), HasSubstr("nav.conf:3: search.detection_zoom"));
+  auto slow = ParseConfig("navigator {\n  follower { max_speed_mps: 0 }\n}\n", "nav.conf", {});
+  ASSERT_FALSE(slow.ok());
+  EXPECT_THAT(Message(slow.status()), HasSubstr("navigator.follower.max_speed_mps"));
 }
 
 TEST(ConfigTest, ComponentOptionsAreSetFromTheFileAndCheckedWithLineAndField) {

@@ -28,6 +28,16 @@ runtime::RuntimeOptions ToRuntimeOptions(const v1::DaemonConfig& config) {
   absl::StatusOr<navgraph::NavGraphOptions> navgraph = ToNavGraphOptions(config.navgraph());
   SEEKMAP_CHECK_OK(navgraph.status());
   o.mapper.navgraph = *std::move(navgraph);
+  absl::StatusOr<runtime::NavigatorOptions> navigator = ToNavigatorOptions(config.navigator());
+  SEEKMAP_CHECK_OK(navigator.status());
+  o.navigator = *std::move(navigator);
+  absl::StatusOr<runtime::ObjectPipelineOptions> detector =
+      ToObjectPipelineOptions(config.detector());
+  SEEKMAP_CHECK_OK(detector.status());
+  absl::StatusOr<runtime::SearchTaskOptions> search =
+      ToSearchTaskOptions(config.search(), *detector);
+  SEEKMAP_CHECK_OK(search.status());
+  o.search = *std::move(search);
   return o;
 }
 

@@ -1,5 +1,6 @@
 #include "daemon/convert/options.h"
 
+#include <chrono>
 #include <functional>
 #include <memory>
 #include <set>
@@ -67,6 +68,17 @@ class Binding {
         },
         [member](const S& s, Message* m, const FieldDescriptor* f) {
           m->GetReflection()->SetBool(m, f, s.*member);
+        });
+  }
+  // A duration in whole milliseconds (an int32 field).
+  Binding& Millis(const char* name, std::chrono::milliseconds S::*member) {
+    return Add(
+        name,
+        [member](const Message& m, const FieldDescriptor* f, S* s) {
+          s->*member = std::chrono::milliseconds(m.GetReflection()->GetInt32(m, f));
+        },
+        [member](const S& s, Message* m, const FieldDescriptor* f) {
+          m->GetReflection()->SetInt32(m, f, static_cast<int32_t>((s.*member).count()));
         });
   }
   Binding& String(const char* name, std::string S::*member) {
@@ -544,6 +556,83 @@ absl::StatusOr<mapping::LocalizerOptions> ToLocalizerOptions(
   return options;
 }
 
+const Binding<navigation::PlannerOptions>& PlannerBinding() {
+  using S = navigation::PlannerOptions;
+  static const auto* b = &(*new Binding<S>())
+                              .Int("entry_candidates", &S::entry_candidates)
+                              .Bool("shortcut", &S::shortcut);
+  return *b;
+}
+
+const Binding<navigation::FollowerOptions>& FollowerBinding() {
+  using S = navigation::FollowerOptions;
+  static const auto* b = &(*new Binding<S>())
+                              .Double("max_speed_mps", &S::max_speed_mps)
+                              .Double("max_angular_speed_radps", &S::max_angular_speed_radps)
+                              .Double("waypoint_tolerance_m", &S::waypoint_tolerance_m)
+                              .Double("goal_tolerance_m", &S::goal_tolerance_m)
+                              .Double("goal_heading_tolerance_rad", &S::goal_heading_tolerance_rad)
+                              .Double("turn_in_place_rad", &S::turn_in_place_rad)
+                              .Double("heading_gain", &S::heading_gain)
+                              .Double("robot_radius_m", &S::robot_radius_m)
+                              .Double("side_margin_m", &S::side_margin_m)
+                              .Double("stop_distance_m", &S::stop_distance_m)
+                              .Double("slow_distance_m", &S::slow_distance_m);
+  return *b;
+}
+
+const Binding<runtime::NavigatorOptions>& NavigatorBinding() {
+  using S = runtime::NavigatorOptions;
+  static const auto* b = &(*new Binding<S>())
+                              .Nested("planner", &S::planner, PlannerBinding())
+                              .Nested("follower", &S::follower, FollowerBinding())
+                              .Double("clearance_margin_m", &S::clearance_margin_m)
+                              .Millis("blocked_timeout_ms", &S::blocked_timeout)
+                              .Millis("stall_timeout_ms", &S::stall_timeout);
+  return *b;
+}
+
+const Binding<search::ScheduleOptions>& ScheduleBinding() {
+  using S = search::ScheduleOptions;
+  static const auto* b = &(*new Binding<S>())
+                              .Int("headings", &S::headings)
+                              .Int("pans", &S::pans)
+                              .Double("pan_span_rad", &S::pan_span_rad)
+                              .Double("tilt_rad", &S::tilt_rad);
+  return *b;
+}
+
+const Binding<runtime::SearchTaskOptions>& SearchBinding() {
+  using S = runtime::SearchTaskOptions;
+  static const auto* b = &(*new Binding<S>())
+                              .Nested("schedule", &S::schedule, ScheduleBinding())
+                              .Double("detection_zoom", &S::detection_zoom)
+                              .Int("candidates_per_object", &S::candidates_per_object)
+                              .Double("verify_range_per_zoom_m", &S::verify_range_per_zoom_m)
+                              .Double("verify_default_zoom", &S::verify_default_zoom)
+                              .Double("settle_s", &S::settle_s)
+                              .Double("bearing_sigma_rad", &S::bearing_sigma_rad)
+                              .Double("range_sigma_m", &S::range_sigma_m)
+                              .Millis("step_timeout_ms", &S::step_timeout);
+  return *b;
+}
+
+absl::StatusOr<runtime::NavigatorOptions> ToNavigatorOptions(const v1::NavigatorOptions& proto) {
+  runtime::NavigatorOptions options;
+  NavigatorBinding().Apply(proto, &options);
+  if (absl::Status s = options.Validate(); !s.ok()) return s;
+  return options;
+}
+
+absl::StatusOr<runtime::SearchTaskOptions> ToSearchTaskOptions(
+    const v1::SearchOptions& proto, const runtime::ObjectPipelineOptions& pipeline) {
+  runtime::SearchTaskOptions options;
+  SearchBinding().Apply(proto, &options);
+  options.pipeline = pipeline;
+  if (absl::Status s = options.Validate(); !s.ok()) return s;
+  return options;
+}
+
 absl::StatusOr<navgraph::NavGraphOptions> ToNavGraphOptions(const v1::NavGraphOptions& proto) {
   navgraph::NavGraphOptions options;
   NavGraphBinding().Apply(proto, &options);
@@ -573,6 +662,12 @@ v1::LocalizerOptions ToProto(const mapping::LocalizerOptions& options) {
 v1::NavGraphOptions ToProto(const navgraph::NavGraphOptions& options) {
   return Filled<navgraph::NavGraphOptions, v1::NavGraphOptions>(NavGraphBinding(), options);
 }
+v1::NavigatorOptions ToProto(const runtime::NavigatorOptions& options) {
+  return Filled<runtime::NavigatorOptions, v1::NavigatorOptions>(NavigatorBinding(), options);
+}
+v1::SearchOptions ToProto(const runtime::SearchTaskOptions& options) {
+  return Filled<runtime::SearchTaskOptions, v1::SearchOptions>(SearchBinding(), options);
+}
 v1::DetectorOptions ToProto(const runtime::ObjectPipelineOptions& options) {
   return Filled<runtime::ObjectPipelineOptions, v1::DetectorOptions>(DetectorBinding(), options);
 }
@@ -601,6 +696,11 @@ std::vector<std::string> UnboundOptionFields() {
   SiftBinding().Gaps(v1::SiftVerifierOptions::descriptor(), &gaps);
   RerankBinding().Gaps(v1::ShapeRerankOptions::descriptor(), &gaps);
   DetectorBinding().Gaps(v1::DetectorOptions::descriptor(), &gaps);
+  PlannerBinding().Gaps(v1::PlannerOptions::descriptor(), &gaps);
+  FollowerBinding().Gaps(v1::FollowerOptions::descriptor(), &gaps);
+  NavigatorBinding().Gaps(v1::NavigatorOptions::descriptor(), &gaps);
+  ScheduleBinding().Gaps(v1::SearchScheduleOptions::descriptor(), &gaps);
+  SearchBinding().Gaps(v1::SearchOptions::descriptor(), &gaps);
   return gaps;
 }
 

@@ -9,6 +9,8 @@
 #include "core/mapping/map_builder.h"
 #include "core/navgraph/nav_graph_builder.h"
 #include "daemon/runtime/object_pipeline.h"
+#include "daemon/runtime/tasks/navigator.h"
+#include "daemon/runtime/tasks/search_task.h"
 #include "seekmap/v1/options.pb.h"
 
 // The configuration's option blocks (seekmap.v1 options.proto) to the
@@ -25,6 +27,12 @@ absl::StatusOr<mapping::MapBuilderOptions> ToMapBuilderOptions(const v1::Mapping
 absl::StatusOr<mapping::LocalizerOptions> ToLocalizerOptions(
     const v1::LocalizerOptions& proto, const mapping::MapBuilderOptions& mapping);
 absl::StatusOr<navgraph::NavGraphOptions> ToNavGraphOptions(const v1::NavGraphOptions& proto);
+// The `navigator` block over NavigatorOptions' defaults, validated.
+absl::StatusOr<runtime::NavigatorOptions> ToNavigatorOptions(const v1::NavigatorOptions& proto);
+// The `search` block over SearchTaskOptions' defaults, with `pipeline`
+// (the detector block's) for its image work, validated.
+absl::StatusOr<runtime::SearchTaskOptions> ToSearchTaskOptions(
+    const v1::SearchOptions& proto, const runtime::ObjectPipelineOptions& pipeline);
 absl::StatusOr<runtime::ObjectPipelineOptions> ToObjectPipelineOptions(
     const v1::DetectorOptions& proto);
 
@@ -32,6 +40,8 @@ absl::StatusOr<runtime::ObjectPipelineOptions> ToObjectPipelineOptions(
 v1::MappingOptions ToProto(const mapping::MapBuilderOptions& options);
 v1::LocalizerOptions ToProto(const mapping::LocalizerOptions& options);
 v1::NavGraphOptions ToProto(const navgraph::NavGraphOptions& options);
+v1::NavigatorOptions ToProto(const runtime::NavigatorOptions& options);
+v1::SearchOptions ToProto(const runtime::SearchTaskOptions& options);
 v1::DetectorOptions ToProto(const runtime::ObjectPipelineOptions& options);
 
 // The bindings' gaps, for a test: proto fields no struct member is bound

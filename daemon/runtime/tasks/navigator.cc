@@ -31,14 +31,14 @@ absl::Status NavigatorOptions::Validate() const {
   }
   if (planner.entry_candidates < 1 || planner.entry_candidates > 1000) {
     return absl::InvalidArgumentError(absl::StrCat(
-        "planner.entry_candidates must be in [1, 1000], got ", planner.entry_candidates));
+        "planner.entry_candidates: must be in [1, 1000], got ", planner.entry_candidates));
   }
   if (!std::isfinite(clearance_margin_m) || clearance_margin_m < 0.0 || clearance_margin_m > 1.0) {
     return absl::InvalidArgumentError(
-        absl::StrCat("clearance_margin_m must be in [0, 1], got ", clearance_margin_m));
+        absl::StrCat("clearance_margin_m: must be in [0, 1], got ", clearance_margin_m));
   }
   if (blocked_timeout.count() <= 0 || stall_timeout.count() <= 0) {
-    return absl::InvalidArgumentError("blocked_timeout and stall_timeout must be positive");
+    return absl::InvalidArgumentError("blocked_timeout_ms, stall_timeout_ms: must be positive");
   }
   return absl::OkStatus();
 }

@@ -43,24 +43,25 @@ absl::Status SearchTaskOptions::Validate() const {
   }
   if (!(detection_zoom >= 1.0 && detection_zoom <= 100.0)) {
     return absl::InvalidArgumentError(
-        absl::StrCat("detection_zoom must be in [1, 100], got ", detection_zoom));
+        absl::StrCat("detection_zoom: must be in [1, 100], got ", detection_zoom));
   }
   if (candidates_per_object < 1 || candidates_per_object > 20) {
     return absl::InvalidArgumentError(
-        absl::StrCat("candidates_per_object must be in [1, 20], got ", candidates_per_object));
+        absl::StrCat("candidates_per_object: must be in [1, 20], got ", candidates_per_object));
   }
   for (const auto& [value, field] : {std::pair{verify_range_per_zoom_m, "verify_range_per_zoom_m"},
                                      {verify_default_zoom, "verify_default_zoom"},
                                      {bearing_sigma_rad, "bearing_sigma_rad"},
                                      {range_sigma_m, "range_sigma_m"}}) {
     if (!(value > 0.0) || !std::isfinite(value)) {
-      return absl::InvalidArgumentError(absl::StrCat(field, " must be > 0, got ", value));
+      return absl::InvalidArgumentError(absl::StrCat(field, ": must be > 0, got ", value));
     }
   }
   if (!(settle_s >= 0.0 && settle_s <= 60.0)) {
-    return absl::InvalidArgumentError(absl::StrCat("settle_s must be in [0, 60], got ", settle_s));
+    return absl::InvalidArgumentError(absl::StrCat("settle_s: must be in [0, 60], got ", settle_s));
   }
-  if (step_timeout.count() <= 0) return absl::InvalidArgumentError("step_timeout must be positive");
+  if (step_timeout.count() <= 0)
+    return absl::InvalidArgumentError("step_timeout_ms: must be positive");
   return pipeline.Validate();
 }
 
