@@ -50,6 +50,8 @@ if(SEEKMAP_BUILD_TESTS)
   # the data.
   seekmap_add_test(NAME teaching_ko8_test SOURCES teaching_ko8_test.cc
     LIBS seekmap_vision_extra seekmap::opencv_imgcodecs LABELS eval)
+  seekmap_add_test(NAME sift_ko8_test SOURCES sift_ko8_test.cc
+    LIBS seekmap_vision_extra seekmap::opencv_imgcodecs LABELS eval)
   seekmap_add_test(NAME zoom_planner_test SOURCES zoom_planner_test.cc LIBS seekmap_vision_extra)
   seekmap_add_test(NAME sift_verifier_test SOURCES sift_verifier_test.cc
     LIBS seekmap_vision_extra seekmap::opencv_imgproc)
