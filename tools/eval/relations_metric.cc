@@ -10,29 +10,12 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_format.h"
+#include "core/common/text_fields.h"
 
 namespace seekmap::eval {
 namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
-
-std::vector<std::string_view> SplitFields(std::string_view line) {
-  std::vector<std::string_view> fields;
-  size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
-    const size_t start = i;
-    while (i < line.size() && line[i] != ' ' && line[i] != '\t') ++i;
-    if (i > start) fields.push_back(line.substr(start, i - start));
-  }
-  return fields;
-}
-
-bool ParseDouble(std::string_view token, double* value) {
-  const char* end = token.data() + token.size();
-  const auto [ptr, ec] = std::from_chars(token.data(), end, *value);
-  return ec == std::errc() && ptr == end && std::isfinite(*value);
-}
 
 // Calls `handle(fields, values, line_number)` for each non-blank,
 // non-comment line with exactly `num_fields` numbers; stops at the first
@@ -50,7 +33,7 @@ absl::Status ForEachLine(std::string_view text, std::string_view file_name, size
     pos = end + 1;
     ++line_number;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    const std::vector<std::string_view> fields = SplitFields(line);
+    const std::vector<std::string_view> fields = SplitWhitespaceFields(line);
     if (fields.empty() || fields[0].front() == '#') continue;
     auto error = [&](const std::string& what) {
       return absl::InvalidArgumentError(absl::StrFormat(
@@ -60,7 +43,7 @@ absl::Status ForEachLine(std::string_view text, std::string_view file_name, size
       return error(absl::StrFormat("%d fields, not %d", fields.size(), num_fields));
     }
     for (size_t k = 0; k < num_fields; ++k) {
-      if (!ParseDouble(fields[k], &values[k])) {
+      if (!ParseFiniteDouble(fields[k], &values[k])) {
         return error(
             absl::StrFormat("field %d '%s' is not a finite number", k + 1, std::string(fields[k])));
       }

@@ -14,6 +14,7 @@
 #include "Eigen/Eigenvalues"
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "core/common/text_fields.h"
 
 namespace seekmap::pose_graph::testing {
 namespace {
@@ -21,24 +22,6 @@ namespace {
 // The numeric fields of an edge after `from` and `to`.
 constexpr const char* kEdgeFieldNames[] = {"dx",  "dy",  "dtheta", "I11", "I12",
                                            "I13", "I22", "I23",    "I33", "scale"};
-
-std::vector<std::string_view> SplitFields(std::string_view line) {
-  std::vector<std::string_view> fields;
-  size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
-    const size_t start = i;
-    while (i < line.size() && line[i] != ' ' && line[i] != '\t') ++i;
-    if (i > start) fields.push_back(line.substr(start, i - start));
-  }
-  return fields;
-}
-
-bool ParseDouble(std::string_view field, double* value) {
-  const char* end = field.data() + field.size();
-  const auto [ptr, ec] = std::from_chars(field.data(), end, *value);
-  return ec == std::errc() && ptr == end;
-}
 
 bool ParseId(std::string_view field, int64_t* value) {
   const char* end = field.data() + field.size();
@@ -55,7 +38,7 @@ class Parser {
 
   // "" when the line is fine.
   std::string ParseLine(int line_number, std::string_view line) {
-    const std::vector<std::string_view> f = SplitFields(line);
+    const std::vector<std::string_view> f = SplitWhitespaceFields(line);
     if (f.empty() || f[0].front() == '#') return "";
     const std::string_view tag = f[0];
     if (tag == "VERTEX_SE2") return ParseVertex(f);
@@ -95,7 +78,7 @@ class Parser {
     }
     std::array<double, 3> v{};
     for (int k = 0; k < 3; ++k) {
-      if (!ParseDouble(f[2 + k], &v[k]) || !std::isfinite(v[k])) {
+      if (!ParseFiniteDouble(f[2 + k], &v[k])) {
         return absl::StrCat("bad vertex coordinate \"", std::string(f[2 + k]), "\"");
       }
     }
@@ -124,7 +107,7 @@ class Parser {
     if (from == to) return absl::StrCat("edge from node ", from, " to itself");
     std::array<double, 10> v{};
     for (size_t k = 0; k + 2 < expected; ++k) {
-      if (!ParseDouble(f[3 + k], &v[k]) || !std::isfinite(v[k])) {
+      if (!ParseFiniteDouble(f[3 + k], &v[k])) {
         return absl::StrCat(kEdgeFieldNames[k], ": bad number \"", std::string(f[3 + k]), "\"");
       }
     }
