@@ -60,7 +60,8 @@ class Locator {
       const FieldDescriptor* field = msg->GetDescriptor()->FindFieldByName(name);
       if (field == nullptr) break;
       if (dot == std::string::npos) {
-        const auto loc = tree->GetLocation(field, -1);
+        // A repeated field: where its first value was written.
+        const auto loc = tree->GetLocation(field, field->is_repeated() ? 0 : -1);
         line = loc.line;
         break;
       }

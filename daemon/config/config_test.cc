@@ -217,7 +217,7 @@ TEST(ConfigTest, DefaultConfigTextRoundTrips) {
 TEST(ConfigTest, NavigatorAndSearchBlocksAreSetAndChecked) {
   auto c = ParseConfig(
       "navigator { follower { max_speed_mps: 0.3 robot_radius_m: 0.45 } stall_timeout_ms: 9000 }\n"
-      "search { schedule { pans: 5 } detection_zoom: 1.5 }\n"
+      "search { schedule { pans: 5 } detection_zoom: 1.5 check { scales: [1, 1.4] score: 0.7 } }\n"
       "detector { detect_threads: 1 }\n",
       "nav.conf", {});
   ASSERT_TRUE(c.ok()) << c.status();
@@ -229,12 +229,18 @@ TEST(ConfigTest, NavigatorAndSearchBlocksAreSetAndChecked) {
   EXPECT_EQ(o.search.schedule.pans, 5);
   EXPECT_EQ(o.search.detection_zoom, 1.5);
   EXPECT_EQ(o.search.schedule.headings, 2) << "unset: the default";
+  EXPECT_EQ(o.search.check.scales, (std::vector<double>{1.0, 1.4}));
+  EXPECT_EQ(o.search.check.score, 0.7);
+  EXPECT_EQ(o.search.check.shape_weight, runtime::CandidateCheckOptions().shape_weight);
   EXPECT_EQ(o.search.pipeline.detect_threads, 1) << "the search detects with the detector block";
   const std::string printed = EffectiveConfigText(*c);
   EXPECT_THAT(printed, HasSubstr("detection_zoom: 1.5"));
   auto bad = ParseConfig("\nsearch {\n  detection_zoom: 0.5\n}\n", "nav.conf", {});
   ASSERT_FALSE(bad.ok());
   EXPECT_THAT(Message(bad.status()), HasSubstr("nav.conf:3: search.detection_zoom"));
+  auto scales = ParseConfig("search {\n  check {\n    scales: [1, 9]\n  }\n}\n", "nav.conf", {});
+  ASSERT_FALSE(scales.ok());
+  EXPECT_THAT(Message(scales.status()), HasSubstr("nav.conf:3: search.check.scales"));
   auto slow = ParseConfig("navigator {\n  follower { max_speed_mps: 0 }\n}\n", "nav.conf", {});
   ASSERT_FALSE(slow.ok());
   EXPECT_THAT(Message(slow.status()), HasSubstr("navigator.follower.max_speed_mps"));

@@ -602,6 +602,16 @@ const Binding<search::ScheduleOptions>& ScheduleBinding() {
   return *b;
 }
 
+const Binding<runtime::CandidateCheckOptions>& CandidateCheckBinding() {
+  using S = runtime::CandidateCheckOptions;
+  static const auto* b = &(*new Binding<S>())
+                              .Doubles("scales", &S::scales)
+                              .Double("shape_weight", &S::shape_weight)
+                              .Double("score", &S::score)
+                              .Double("sift_score", &S::sift_score);
+  return *b;
+}
+
 const Binding<runtime::SearchTaskOptions>& SearchBinding() {
   using S = runtime::SearchTaskOptions;
   static const auto* b = &(*new Binding<S>())
@@ -613,7 +623,8 @@ const Binding<runtime::SearchTaskOptions>& SearchBinding() {
                               .Double("settle_s", &S::settle_s)
                               .Double("bearing_sigma_rad", &S::bearing_sigma_rad)
                               .Double("range_sigma_m", &S::range_sigma_m)
-                              .Millis("step_timeout_ms", &S::step_timeout);
+                              .Millis("step_timeout_ms", &S::step_timeout)
+                              .Nested("check", &S::check, CandidateCheckBinding());
   return *b;
 }
 

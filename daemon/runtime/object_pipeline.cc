@@ -364,4 +364,60 @@ absl::StatusOr<std::vector<ObjectDetectionResult>> DetectCandidates(
   return Detect(image, objects, false, count, false, true, options);
 }
 
+absl::Status CandidateCheckOptions::Validate() const {
+  if (scales.empty()) return absl::InvalidArgumentError("scales: must not be empty");
+  for (double s : scales) {
+    if (!(s >= 0.25 && s <= 4.0)) {
+      return absl::InvalidArgumentError(absl::StrCat("scales: each must be in 0.25..4, got ", s));
+    }
+  }
+  for (const auto& [value, field] :
+       {std::pair{shape_weight, "shape_weight"}, {score, "score"}, {sift_score, "sift_score"}}) {
+    if (!(value >= 0.0) || !std::isfinite(value)) {
+      return absl::InvalidArgumentError(absl::StrCat(field, ": must be finite and >= 0"));
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<CandidateCheck> CheckCandidate(const cv::Mat& view, const LoadedObject& object,
+                                              const CandidateCheckOptions& check,
+                                              const ObjectPipelineOptions& options) {
+  if (view.empty()) return absl::InvalidArgumentError("view: empty image");
+  CandidateCheck out;
+  // Edge orientations at the model's own width, where its shape was taught.
+  const double base = DetectionScale(view.cols, object.detection_width_px);
+  std::optional<vision::ShapeScene> shape_scene;
+  if (object.shape) shape_scene.emplace(Resized(view, base, cv::INTER_AREA));
+  double best = -std::numeric_limits<double>::infinity();
+  double total = 0.0;
+  for (double scale : check.scales) {
+    LoadedObject scaled = object;
+    scaled.detection_width_px =
+        std::max(32, static_cast<int>(std::lround(object.detection_width_px * scale)));
+    absl::StatusOr<std::vector<ObjectDetectionResult>> found =
+        DetectObjects(view, {scaled}, true, 1, false, options);
+    if (!found.ok()) return found.status();
+    if (found->empty()) continue;
+    const ObjectDetectionResult& r = found->front();
+    const double shape =
+        shape_scene ? shape_scene->Score(*object.shape, r.strongest.x * base, r.strongest.y * base)
+                    : 0.0;
+    const double score = r.strongest.score + check.shape_weight * shape;
+    total += score;
+    out.sift_recognised = out.sift_recognised || r.verified;
+    out.sift_matches = std::max(out.sift_matches, r.sift_matches);
+    if (score > best) {
+      best = score;
+      out.x = r.strongest.x;
+      out.y = r.strongest.y;
+      out.scale = scale;
+    }
+  }
+  out.score = total / static_cast<double>(check.scales.size());
+  out.recognised =
+      out.score >= check.score || (out.sift_recognised && out.score >= check.sift_score);
+  return out;
+}
+
 }  // namespace seekmap::runtime

@@ -159,6 +159,45 @@ absl::StatusOr<std::vector<ObjectDetectionResult>> DetectCandidates(
     const cv::Mat& image, const std::vector<LoadedObject>& objects, size_t count,
     const ObjectPipelineOptions& options);
 
+// How the search decides whether a zoomed view shows a candidate's object.
+// RFCH's vote and the edge shape together, measured on views of the
+// simulated flat (docs/search.md): SIFT alone recognises few of the weakly
+// textured KO8 objects seen from another bearing, and its chance matches on
+// textured walls pass its count.
+struct CandidateCheckOptions {
+  // The view is searched with the model at these multiples of its
+  // detection width (the object 1 to 2 times as large as taught), which
+  // covers the error of the range the zoom was chosen from. The score is
+  // the mean over them.
+  std::vector<double> scales = {1.0, 1.5, 2.0};
+  // Per scale: the strongest window's normalised vote plus this weight
+  // times the edge-shape score there (at the model's own width).
+  double shape_weight = 0.5;
+  // Recognised at this mean score, or at sift_score when SIFT (with its
+  // geometric check) also recognises it there. Measured on candidates of
+  // the simulated flat, docs/search.md: at 0.6, 54-70 % of the candidates
+  // whose zoomed view shows the object and none of 529 others.
+  double score = 0.6;
+  double sift_score = 0.5;
+
+  // OK, or InvalidArgument naming the field.
+  absl::Status Validate() const;
+};
+
+struct CandidateCheck {
+  bool recognised = false;
+  double score = 0.0;       // mean over the scales
+  double x = 0.0, y = 0.0;  // the best scale's strongest window, image pixels
+  double scale = 1.0;       // the best scale (the object that much larger than taught)
+  int sift_matches = 0;     // best over the scales
+  bool sift_recognised = false;
+};
+
+// Checks a zoomed view (BGR) for `object`. InvalidArgument for an empty image.
+absl::StatusOr<CandidateCheck> CheckCandidate(const cv::Mat& view, const LoadedObject& object,
+                                              const CandidateCheckOptions& check,
+                                              const ObjectPipelineOptions& options);
+
 }  // namespace seekmap::runtime
 
 #endif  // SEEKMAP_DAEMON_RUNTIME_OBJECT_PIPELINE_H_

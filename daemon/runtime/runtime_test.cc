@@ -193,12 +193,12 @@ TEST(RuntimeTest, TheSearchRefusesBadRequestsOneSearchAtATimeAndCancels) {
   EXPECT_EQ(CancelSearch(search).code(), absl::StatusCode::kFailedPrecondition) << "none runs";
   SearchRequest request;
   EXPECT_EQ(StartSearch(search, request).status().code(), absl::StatusCode::kInvalidArgument);
-  LoadedObject untextured = TexturedBox();
-  untextured.sift.reset();
-  request.objects = {untextured};
-  absl::StatusOr<uint64_t> no_sift = StartSearch(search, request);
-  EXPECT_EQ(no_sift.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_THAT(std::string(no_sift.status().message()), HasSubstr("objects[0] (box)"));
+  LoadedObject modelless = TexturedBox();
+  modelless.rfch.clear();
+  request.objects = {modelless};
+  absl::StatusOr<uint64_t> no_model = StartSearch(search, request);
+  EXPECT_EQ(no_model.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(no_model.status().message()), HasSubstr("objects[0] (box)"));
   request.objects = {TexturedBox()};
   request.rooms = {navgraph::RoomId(999)};
   absl::StatusOr<uint64_t> no_room = StartSearch(search, request);

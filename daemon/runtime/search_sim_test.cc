@@ -18,6 +18,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/common/rigid2.h"
 #include "daemon/runtime/object_pipeline.h"
 #include "daemon/runtime/sim_test_util.h"
 #include "gtest/gtest.h"
@@ -109,6 +110,18 @@ TEST(SearchSimTest, SearchesTheKitchenViewByView) {
               << ") bearing " << s.bearing_rad << " range "
               << (s.range_m ? std::to_string(*s.range_m) : std::string("-")) << ", "
               << s.sift_matches << " matches\n";
+  }
+  // The candidates aimed at the cup (bearing within 0.15 rad): how they were checked.
+  for (const CandidateOutcome& c : status->checks) {
+    const double to_cup = std::atan2(cup_y - c.robot_pose.y, cup_x - c.robot_pose.x);
+    const double off = NormalizeAngle(c.robot_pose.theta + c.ptz.pan_rad - to_cup);
+    if (std::abs(off) > 0.15) continue;
+    const double cup_range = std::hypot(cup_x - c.robot_pose.x, cup_y - c.robot_pose.y);
+    std::cout << "  candidate towards the cup: bearing off " << off << " rad, tilt "
+              << c.ptz.tilt_rad << " (cup at " << std::atan2(0.8 - 1.1, cup_range) << "), zoom "
+              << c.ptz.zoom << ", laser range "
+              << (c.range_m ? std::to_string(*c.range_m) : std::string("-")) << " (cup at "
+              << cup_range << "), score " << c.score << (c.recognised ? " recognised" : "") << "\n";
   }
   ASSERT_EQ(status->state, SearchState::kSucceeded) << status->message;
   EXPECT_GT(status->stops_planned, 0);

@@ -8,7 +8,6 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/common/rigid2.h"
-#include "core/vision/sift_verifier.h"
 #include "daemon/runtime/mapper.h"
 
 namespace seekmap::runtime {
@@ -62,6 +61,9 @@ absl::Status SearchTaskOptions::Validate() const {
   }
   if (step_timeout.count() <= 0)
     return absl::InvalidArgumentError("step_timeout_ms: must be positive");
+  if (absl::Status s = check.Validate(); !s.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("check.", s.message()));
+  }
   return pipeline.Validate();
 }
 
@@ -87,10 +89,9 @@ absl::StatusOr<uint64_t> SearchTask::Start(SearchRequest request, drivers::Stead
   if (absl::Status s = navigator_->CanDrive(); !s.ok()) return s;
   if (request.objects.empty()) return absl::InvalidArgumentError("objects: none to look for");
   for (size_t i = 0; i < request.objects.size(); ++i) {
-    if (!request.objects[i].sift.has_value()) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("objects[", i, "] (", request.objects[i].name,
-                       "): no SIFT model (too little texture), it cannot be verified"));
+    if (request.objects[i].rfch.empty()) {
+      return absl::InvalidArgumentError(absl::StrCat("objects[", i, "] (", request.objects[i].name,
+                                                     "): no RFCH model to detect it with"));
     }
   }
   const std::shared_ptr<const MapProducts> products = mapper_->products();
@@ -327,10 +328,11 @@ void SearchTask::Cycle(drivers::SteadyTime now) {
       vision_result_ = promise->get_future();
       const Step kind = after_point_;
       const ObjectPipelineOptions pipeline = options_.pipeline;
+      const CandidateCheckOptions check = options_.check;
       const size_t count = static_cast<size_t>(options_.candidates_per_object);
       const std::shared_ptr<const std::vector<LoadedObject>> objects = objects_;
       const size_t verified = kind == Step::kVerifying ? candidates_[candidate_].object : 0;
-      vision_([promise, camera, ready_s, kind, pipeline, count, objects, verified] {
+      vision_([promise, camera, ready_s, kind, pipeline, check, count, objects, verified] {
         VisionResult out;
         std::shared_ptr<const drivers::CameraFrame> frame = camera->LatestFrame();
         if (frame == nullptr || frame->timestamp_s < ready_s ||
@@ -348,16 +350,11 @@ void SearchTask::Cycle(drivers::SteadyTime now) {
             out.status = d.status();
           }
         } else {
-          // Re-checked with RFCH in the zoomed view, verified by SIFT around
-          // its strongest window (DetectObjects with verify).
-          absl::StatusOr<std::vector<ObjectDetectionResult>> v =
-              DetectObjects(frame->bgr, {(*objects)[verified]}, true, 1, false, pipeline);
-          if (v.ok() && !v->empty()) {
-            out.verification.recognised = v->front().verified;
-            out.verification.matches = v->front().sift_matches;
-            out.verification.x = v->front().verified_x;
-            out.verification.y = v->front().verified_y;
-          } else if (!v.ok()) {
+          absl::StatusOr<CandidateCheck> v =
+              CheckCandidate(frame->bgr, (*objects)[verified], check, pipeline);
+          if (v.ok()) {
+            out.verification = *v;
+          } else {
             out.status = v.status();
           }
         }
@@ -410,6 +407,9 @@ void SearchTask::Cycle(drivers::SteadyTime now) {
       // Verified?
       const Candidate& c = candidates_[candidate_];
       ++current_.candidates_checked;
+      current_.checks.push_back({(*objects_)[c.object].object_id, current_.stop, frame_pose_,
+                                 frame.ptz.pose, c.range_m, result.verification.score,
+                                 result.verification.recognised});
       if (result.verification.recognised) {
         Sighting s;
         const LoadedObject& o = (*objects_)[c.object];
@@ -423,7 +423,8 @@ void SearchTask::Cycle(drivers::SteadyTime now) {
         s.bearing_rad = NormalizeAngle(frame_pose_.theta + frame.ptz.pose.pan_rad +
                                        std::atan((cx - result.verification.x) / f));
         s.range_m = LaserRange(s.bearing_rad);
-        s.sift_matches = result.verification.matches;
+        s.sift_matches = result.verification.sift_matches;
+        s.check_score = result.verification.score;
         s.candidate_score = c.score;
         s.stop = stops_[current_.stop].node;
         const cv::Rect around(static_cast<int>(result.verification.x) - 64,

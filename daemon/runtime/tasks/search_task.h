@@ -63,6 +63,8 @@ struct SearchTaskOptions {
   // A step (reaching a stop, a frame, a detection) that takes longer (wall
   // clock) fails the search.
   std::chrono::milliseconds step_timeout{60000};
+  // Whether a zoomed view shows the candidate's object (CheckCandidate).
+  CandidateCheckOptions check;
   ObjectPipelineOptions pipeline;
 
   absl::Status Validate() const;  // InvalidArgument naming the field
@@ -88,9 +90,21 @@ struct Sighting {
   double bearing_rad = 0.0;
   std::optional<double> range_m;
   int sift_matches = 0;
+  double check_score = 0.0;  // CheckCandidate's mean score
   double candidate_score = 0.0;
   navgraph::NodeId stop;
   cv::Mat crop;  // the zoomed frame around the object, BGR
+};
+
+// One candidate zoomed on and checked (for diagnosis and evaluation).
+struct CandidateOutcome {
+  uint64_t object_id = 0;
+  int stop = 0;
+  sensors::Pose2 robot_pose;
+  drivers::PtzPose ptz;           // of the zoomed view
+  std::optional<double> range_m;  // the laser's along the candidate's bearing
+  double score = 0.0;             // CheckCandidate's
+  bool recognised = false;
 };
 
 struct FoundObject {
@@ -112,8 +126,9 @@ struct SearchStatus {
   int views_done = 0;
   int candidates_checked = 0;
   std::vector<Sighting> sightings;
-  std::vector<FoundObject> found;  // objects seen, positions triangulated
-  std::string message;             // why it failed, or what it does now
+  std::vector<CandidateOutcome> checks;  // every candidate checked, in order
+  std::vector<FoundObject> found;        // objects seen, positions triangulated
+  std::string message;                   // why it failed, or what it does now
 };
 
 // The object search (seed sections 4.3 and 5.2): for the rooms asked, it
@@ -121,8 +136,8 @@ struct SearchStatus {
 // views of the schedule (robot heading through the navigator, pan and tilt
 // through the pan-tilt-zoom unit), generates candidates for every sought
 // object at once (DetectCandidates) in each view, zooms on each candidate
-// (zoom from the laser range towards it) and records (re-checked with RFCH in the zoomed view,
-// verified by SIFT around its strongest window: DetectObjects with verify); objects seen are
+// (zoom from the laser range towards it) and records it when CheckCandidate recognises the
+// object in the zoomed view (RFCH at three scales with the edge shape, SIFT); objects seen are
 // triangulated (search::Triangulate). The image work runs on `vision` (a SerialWorker), never on
 // the tasks loop.
 //
@@ -144,7 +159,7 @@ class SearchTask final : public TaskInterface {
 
   // --- tasks loop (commands) ---
   // The search id. FailedPrecondition while one runs, without a map or a
-  // camera; InvalidArgument without objects or with an object without SIFT
+  // camera; InvalidArgument without objects or with an object without RFCH
   // model; NotFound for rooms that do not exist or have no stop.
   absl::StatusOr<uint64_t> Start(SearchRequest request, drivers::SteadyTime now);
   // FailedPrecondition when no search runs.
@@ -209,7 +224,7 @@ class SearchTask final : public TaskInterface {
     std::shared_ptr<const drivers::CameraFrame> frame;
     absl::Status status;
     std::vector<ObjectDetectionResult> detections;
-    vision::SiftVerification verification;
+    CandidateCheck verification;
   };
   std::future<VisionResult> vision_result_;
   std::vector<Candidate> candidates_;
