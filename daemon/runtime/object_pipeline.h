@@ -175,8 +175,9 @@ struct CandidateCheckOptions {
   double shape_weight = 0.5;
   // Recognised at this mean score, or at sift_score when SIFT (with its
   // geometric check) also recognises it there. Measured on candidates of
-  // the simulated flat, docs/search.md: at 0.6, 54-70 % of the candidates
-  // whose zoomed view shows the object and none of 529 others.
+  // the simulated flat (candidate_check_sim_test, docs/search.md): at 0.6,
+  // 72-73 % of the candidates whose zoomed view shows the object, 2 of 549
+  // others.
   double score = 0.6;
   double sift_score = 0.5;
 
