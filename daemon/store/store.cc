@@ -52,6 +52,34 @@ CREATE TABLE objects (
   mask_png BLOB NOT NULL
 );
 )sql",
+    // v2: object sightings and places per map (the object search).
+    R"sql(
+CREATE TABLE sightings (
+  id INTEGER PRIMARY KEY AUTOINCREMENT,
+  map_id INTEGER NOT NULL REFERENCES maps(id) ON DELETE CASCADE,
+  object_id INTEGER NOT NULL REFERENCES objects(id) ON DELETE CASCADE,
+  seen_at_us INTEGER NOT NULL,
+  robot_x REAL NOT NULL, robot_y REAL NOT NULL, robot_theta REAL NOT NULL,
+  pan REAL NOT NULL, tilt REAL NOT NULL, zoom REAL NOT NULL,
+  image_x REAL NOT NULL, image_y REAL NOT NULL,
+  bearing REAL NOT NULL,
+  range_m REAL,
+  score REAL NOT NULL,
+  sift_matches INTEGER NOT NULL,
+  crop_jpeg BLOB NOT NULL
+);
+CREATE INDEX sightings_of_object ON sightings(map_id, object_id, seen_at_us);
+CREATE TABLE object_places (
+  map_id INTEGER NOT NULL REFERENCES maps(id) ON DELETE CASCADE,
+  object_id INTEGER NOT NULL REFERENCES objects(id) ON DELETE CASCADE,
+  x REAL NOT NULL, y REAL NOT NULL,
+  cov_xx REAL NOT NULL, cov_xy REAL NOT NULL, cov_yy REAL NOT NULL,
+  room_id INTEGER NOT NULL,
+  last_seen_us INTEGER NOT NULL,
+  moved INTEGER NOT NULL DEFAULT 0,
+  PRIMARY KEY (map_id, object_id)
+);
+)sql",
 };
 constexpr int kMigrationCount = static_cast<int>(std::size(kMigrations));
 static_assert(kMigrationCount == Store::kSchemaVersion);
@@ -89,6 +117,14 @@ class Stmt {
     if (rc_ == SQLITE_OK) rc_ = sqlite3_bind_int64(stmt_, i, v);
     return *this;
   }
+  Stmt& BindDouble(int i, double v) {
+    if (rc_ == SQLITE_OK) rc_ = sqlite3_bind_double(stmt_, i, v);
+    return *this;
+  }
+  Stmt& BindNull(int i) {
+    if (rc_ == SQLITE_OK) rc_ = sqlite3_bind_null(stmt_, i);
+    return *this;
+  }
   Stmt& Bind(int i, const std::string& v) {
     if (rc_ == SQLITE_OK) {
       rc_ = sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
@@ -110,6 +146,8 @@ class Stmt {
     return SqliteError(db_, what);
   }
   int64_t Int(int col) const { return sqlite3_column_int64(stmt_, col); }
+  double Double(int col) const { return sqlite3_column_double(stmt_, col); }
+  bool IsNull(int col) const { return sqlite3_column_type(stmt_, col) == SQLITE_NULL; }
   std::string Text(int col) const {
     const auto* p = sqlite3_column_blob(stmt_, col);
     const int n = sqlite3_column_bytes(stmt_, col);
@@ -738,6 +776,142 @@ absl::StatusOr<std::string> Store::IntegrityCheck() {
     if (!*row) break;
     if (!out.empty()) out += "\n";
     out += s.Text(0);
+  }
+  return out;
+}
+
+absl::Status Store::RecordSightings(MapId map, const std::vector<SightingRecord>& sightings,
+                                    const std::vector<ObjectPlaceRecord>& places) {
+  absl::MutexLock lock(&mu_);
+  Transaction tx(db_);
+  SEEKMAP_RETURN_IF_ERROR(tx.begin_status());
+  for (const SightingRecord& r : sightings) {
+    Stmt ins(db_,
+             "INSERT INTO sightings(map_id, object_id, seen_at_us, robot_x, robot_y, robot_theta, "
+             "pan, tilt, zoom, image_x, image_y, bearing, range_m, score, sift_matches, crop_jpeg) "
+             "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16)");
+    ins.Bind(1, map.value)
+        .Bind(2, static_cast<int64_t>(r.object_id))
+        .Bind(3, r.seen_at_us)
+        .BindDouble(4, r.robot_x)
+        .BindDouble(5, r.robot_y)
+        .BindDouble(6, r.robot_theta)
+        .BindDouble(7, r.pan_rad)
+        .BindDouble(8, r.tilt_rad)
+        .BindDouble(9, r.zoom)
+        .BindDouble(10, r.image_x)
+        .BindDouble(11, r.image_y)
+        .BindDouble(12, r.bearing_rad)
+        .BindDouble(14, r.score)
+        .Bind(15, int64_t{r.sift_matches})
+        .BindBlob(16, r.crop_jpeg);
+    if (r.range_m) {
+      ins.BindDouble(13, *r.range_m);
+    } else {
+      ins.BindNull(13);
+    }
+    auto done = ins.Step("record sighting");
+    if (!done.ok()) return done.status();
+  }
+  for (const ObjectPlaceRecord& p : places) {
+    Stmt up(db_,
+            "INSERT INTO object_places(map_id, object_id, x, y, cov_xx, cov_xy, cov_yy, room_id, "
+            "last_seen_us, moved) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10) "
+            "ON CONFLICT(map_id, object_id) DO UPDATE SET x = ?3, y = ?4, cov_xx = ?5, "
+            "cov_xy = ?6, cov_yy = ?7, room_id = ?8, last_seen_us = ?9, moved = ?10");
+    up.Bind(1, map.value)
+        .Bind(2, static_cast<int64_t>(p.object_id))
+        .BindDouble(3, p.x_m)
+        .BindDouble(4, p.y_m)
+        .BindDouble(5, p.cov_xx)
+        .BindDouble(6, p.cov_xy)
+        .BindDouble(7, p.cov_yy)
+        .Bind(8, static_cast<int64_t>(p.room_id))
+        .Bind(9, p.last_seen_us)
+        .Bind(10, int64_t{p.moved ? 1 : 0});
+    auto done = up.Step("record object place");
+    if (!done.ok()) return done.status();
+  }
+  return tx.Commit();
+}
+
+absl::Status Store::MarkObjectsMoved(MapId map, const std::vector<uint64_t>& object_ids) {
+  absl::MutexLock lock(&mu_);
+  Transaction tx(db_);
+  SEEKMAP_RETURN_IF_ERROR(tx.begin_status());
+  for (uint64_t id : object_ids) {
+    Stmt up(db_, "UPDATE object_places SET moved = 1 WHERE map_id = ?1 AND object_id = ?2");
+    up.Bind(1, map.value).Bind(2, static_cast<int64_t>(id));
+    auto done = up.Step("mark object moved");
+    if (!done.ok()) return done.status();
+  }
+  return tx.Commit();
+}
+
+absl::StatusOr<std::vector<ObjectPlaceRecord>> Store::ListObjectPlaces(MapId map) {
+  absl::MutexLock lock(&mu_);
+  Stmt s(db_,
+         "SELECT p.object_id, o.name, p.x, p.y, p.cov_xx, p.cov_xy, p.cov_yy, p.room_id, "
+         "p.last_seen_us, p.moved, (SELECT COUNT(*) FROM sightings g WHERE g.map_id = p.map_id "
+         "AND g.object_id = p.object_id) FROM object_places p JOIN objects o ON o.id = "
+         "p.object_id WHERE p.map_id = ?1 ORDER BY o.name_key");
+  s.Bind(1, map.value);
+  std::vector<ObjectPlaceRecord> out;
+  while (true) {
+    auto row = s.Step("list object places");
+    if (!row.ok()) return row.status();
+    if (!*row) break;
+    ObjectPlaceRecord p;
+    p.object_id = static_cast<uint64_t>(s.Int(0));
+    p.name = s.Text(1);
+    p.x_m = s.Double(2);
+    p.y_m = s.Double(3);
+    p.cov_xx = s.Double(4);
+    p.cov_xy = s.Double(5);
+    p.cov_yy = s.Double(6);
+    p.room_id = static_cast<uint64_t>(s.Int(7));
+    p.last_seen_us = s.Int(8);
+    p.moved = s.Int(9) != 0;
+    p.sightings = static_cast<uint32_t>(s.Int(10));
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+absl::StatusOr<std::vector<SightingRecord>> Store::ListSightings(MapId map, uint64_t object_id,
+                                                                 bool with_crops, int limit) {
+  absl::MutexLock lock(&mu_);
+  Stmt s(db_,
+         "SELECT object_id, seen_at_us, robot_x, robot_y, robot_theta, pan, tilt, zoom, image_x, "
+         "image_y, bearing, range_m, score, sift_matches, CASE WHEN ?3 THEN crop_jpeg ELSE x'' "
+         "END FROM sightings WHERE map_id = ?1 AND object_id = ?2 ORDER BY seen_at_us DESC, id "
+         "DESC LIMIT ?4");
+  s.Bind(1, map.value)
+      .Bind(2, static_cast<int64_t>(object_id))
+      .Bind(3, int64_t{with_crops ? 1 : 0})
+      .Bind(4, int64_t{limit});
+  std::vector<SightingRecord> out;
+  while (true) {
+    auto row = s.Step("list sightings");
+    if (!row.ok()) return row.status();
+    if (!*row) break;
+    SightingRecord r;
+    r.object_id = static_cast<uint64_t>(s.Int(0));
+    r.seen_at_us = s.Int(1);
+    r.robot_x = s.Double(2);
+    r.robot_y = s.Double(3);
+    r.robot_theta = s.Double(4);
+    r.pan_rad = s.Double(5);
+    r.tilt_rad = s.Double(6);
+    r.zoom = s.Double(7);
+    r.image_x = s.Double(8);
+    r.image_y = s.Double(9);
+    r.bearing_rad = s.Double(10);
+    if (!s.IsNull(11)) r.range_m = s.Double(11);
+    r.score = s.Double(12);
+    r.sift_matches = static_cast<int>(s.Int(13));
+    r.crop_jpeg = s.Text(14);
+    out.push_back(std::move(r));
   }
   return out;
 }

@@ -66,6 +66,32 @@ struct NewObject {
   std::string mask_png;
 };
 
+// One verified detection of an object by the search (map frame).
+struct SightingRecord {
+  uint64_t object_id = 0;
+  int64_t seen_at_us = 0;  // Unix time, microseconds
+  double robot_x = 0, robot_y = 0, robot_theta = 0;
+  double pan_rad = 0, tilt_rad = 0, zoom = 1;
+  double image_x = 0, image_y = 0;
+  double bearing_rad = 0;
+  std::optional<double> range_m;
+  double score = 0;
+  int sift_matches = 0;
+  std::string crop_jpeg;  // empty unless asked for when read
+};
+
+// Where an object is in one map.
+struct ObjectPlaceRecord {
+  uint64_t object_id = 0;
+  std::string name;  // filled when read
+  double x_m = 0, y_m = 0;
+  double cov_xx = 0, cov_xy = 0, cov_yy = 0;
+  uint64_t room_id = 0;  // 0: in no room
+  int64_t last_seen_us = 0;
+  bool moved = false;
+  uint32_t sightings = 0;  // filled when read: the object's sightings in the map
+};
+
 // The daemon's persistent state: a SQLite database (seekmap.db) in WAL mode
 // with synchronous=FULL, schema versioned by PRAGMA user_version and migrated
 // forward at Open. Every mutating method is one transaction and returns only
@@ -84,7 +110,7 @@ class Store {
   // Name of the map created at first start.
   static constexpr const char* kDefaultMapName = "default";
   // Schema version this build writes.
-  static constexpr int kSchemaVersion = 1;
+  static constexpr int kSchemaVersion = 2;
 
   // Opens (creating if needed) `state_dir`/seekmap.db. Fails with
   // FailedPrecondition for a database written by a newer schema, and with
@@ -141,6 +167,20 @@ class Store {
   absl::StatusOr<std::vector<ObjectModelRecord>> ListObjectModels();
   absl::StatusOr<ObjectRecord> RenameObject(uint64_t object_id, const std::string& new_name);
   absl::Status DeleteObject(uint64_t object_id);
+
+  // --- objects in a map (the search) ---
+  // Appends sightings and sets places (replacing an object's place in the
+  // map), in one transaction. NotFound-free: ids are the caller's (a
+  // deleted object's rows fail the foreign key: Internal).
+  absl::Status RecordSightings(MapId map, const std::vector<SightingRecord>& sightings,
+                               const std::vector<ObjectPlaceRecord>& places);
+  // Marks objects' places in the map as moved (unknown ids are ignored).
+  absl::Status MarkObjectsMoved(MapId map, const std::vector<uint64_t>& object_ids);
+  // Every placed object of the map, sorted by name.
+  absl::StatusOr<std::vector<ObjectPlaceRecord>> ListObjectPlaces(MapId map);
+  // An object's sightings in the map, newest first, at most `limit`.
+  absl::StatusOr<std::vector<SightingRecord>> ListSightings(MapId map, uint64_t object_id,
+                                                            bool with_crops, int limit);
 
   // Runs PRAGMA integrity_check; returns its text ("ok" when healthy).
   absl::StatusOr<std::string> IntegrityCheck();

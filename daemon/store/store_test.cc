@@ -214,6 +214,84 @@ TEST_F(StoreTest, ObjectsCatalogue) {
   EXPECT_EQ(*store_->IntegrityCheck(), "ok");
 }
 
+TEST_F(StoreTest, SightingsAndPlacesPerMapSurviveReopenAndFollowDeletes) {
+  auto cup = store_->InsertObject({"cup", 1, "m", "t", "k"});
+  auto rice = store_->InsertObject({"rice", 1, "m", "t", "k"});
+  ASSERT_TRUE(cup.ok() && rice.ok());
+  const MapId map = store_->ActiveMap()->id;
+  SightingRecord a;
+  a.object_id = cup->object_id;
+  a.seen_at_us = 1000;
+  a.robot_x = 1.5;
+  a.bearing_rad = 0.25;
+  a.range_m = 1.8;
+  a.score = 0.7;
+  a.crop_jpeg = "jpeg-bytes";
+  SightingRecord b = a;
+  b.seen_at_us = 2000;
+  b.range_m.reset();
+  ObjectPlaceRecord place;
+  place.object_id = cup->object_id;
+  place.x_m = 3.0;
+  place.y_m = 2.0;
+  place.cov_xx = 0.01;
+  place.cov_yy = 0.02;
+  place.room_id = 7;
+  place.last_seen_us = 2000;
+  ASSERT_TRUE(store_->RecordSightings(map, {a, b}, {place}).ok());
+  Reopen();
+  auto places = store_->ListObjectPlaces(map);
+  ASSERT_TRUE(places.ok()) << places.status();
+  ASSERT_EQ(places->size(), 1u);
+  EXPECT_EQ((*places)[0].name, "cup");
+  EXPECT_EQ((*places)[0].x_m, 3.0);
+  EXPECT_EQ((*places)[0].cov_yy, 0.02);
+  EXPECT_EQ((*places)[0].room_id, 7u);
+  EXPECT_EQ((*places)[0].sightings, 2u);
+  EXPECT_FALSE((*places)[0].moved);
+  auto seen = store_->ListSightings(map, cup->object_id, false, 10);
+  ASSERT_TRUE(seen.ok());
+  ASSERT_EQ(seen->size(), 2u);
+  EXPECT_EQ((*seen)[0].seen_at_us, 2000) << "newest first";
+  EXPECT_FALSE((*seen)[0].range_m.has_value());
+  EXPECT_EQ((*seen)[1].range_m, 1.8);
+  EXPECT_TRUE((*seen)[1].crop_jpeg.empty()) << "crops only when asked";
+  EXPECT_EQ((*store_->ListSightings(map, cup->object_id, true, 1))[0].crop_jpeg, "jpeg-bytes");
+  // A new place replaces the old one; moved marks it.
+  place.x_m = 4.0;
+  ASSERT_TRUE(store_->RecordSightings(map, {}, {place}).ok());
+  ASSERT_TRUE(store_->MarkObjectsMoved(map, {cup->object_id, rice->object_id}).ok());
+  places = store_->ListObjectPlaces(map);
+  ASSERT_EQ(places->size(), 1u) << "rice has no place: nothing to mark";
+  EXPECT_EQ((*places)[0].x_m, 4.0);
+  EXPECT_TRUE((*places)[0].moved);
+  // Another map has its own; deleting the object drops its rows.
+  auto other = store_->CreateMap("upstairs");
+  ASSERT_TRUE(other.ok());
+  EXPECT_TRUE(store_->ListObjectPlaces(other->id)->empty());
+  ASSERT_TRUE(store_->DeleteObject(cup->object_id).ok());
+  EXPECT_TRUE(store_->ListObjectPlaces(map)->empty());
+  EXPECT_TRUE(store_->ListSightings(map, cup->object_id, false, 10)->empty());
+  // A sighting of an object that does not exist fails as a whole.
+  EXPECT_FALSE(store_->RecordSightings(map, {a}, {}).ok());
+  EXPECT_EQ(*store_->IntegrityCheck(), "ok");
+}
+
+TEST_F(StoreTest, AVersion1DatabaseIsMigratedKeepingItsObjects) {
+  ASSERT_TRUE(store_->InsertObject({"cup", 1, "m", "t", "k"}).ok());
+  store_.reset();
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open((dir_ / "seekmap.db").c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(
+      sqlite3_exec(db, "DROP TABLE sightings; DROP TABLE object_places; PRAGMA user_version=1",
+                   nullptr, nullptr, nullptr),
+      SQLITE_OK);
+  sqlite3_close(db);
+  Reopen();
+  ASSERT_EQ(store_->ListObjects()->size(), 1u);
+  EXPECT_TRUE(store_->ListObjectPlaces(store_->ActiveMap()->id)->empty());
+}
+
 TEST_F(StoreTest, RefusesNewerSchema) {
   store_.reset();
   sqlite3* db = nullptr;
