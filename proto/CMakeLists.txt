@@ -9,6 +9,7 @@ set(SEEKMAP_PROTOS
   seekmap/v1/room_service.proto
   seekmap/v1/object_service.proto
   seekmap/v1/map_service.proto
+  seekmap/v1/search_service.proto
   seekmap/v1/daemon_config.proto
   seekmap/v1/options.proto
   seekmap/v1/mapping_state.proto
@@ -19,6 +20,7 @@ set(SEEKMAP_GRPC_PROTOS
   seekmap/v1/room_service.proto
   seekmap/v1/object_service.proto
   seekmap/v1/map_service.proto
+  seekmap/v1/search_service.proto
   grpc/health/v1/health.proto)
 
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen)

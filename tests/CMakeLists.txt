@@ -52,6 +52,12 @@ seekmap_add_test(NAME objects_integration_test
   LABELS "integration")
 add_dependencies(objects_integration_test seekmapd)
 
+seekmap_add_test(NAME search_integration_test
+  SOURCES integration/search_integration_test.cc
+  LIBS seekmap_testing seekmap_proto seekmap_sim PkgConfig::HTTPLIB seekmap::opencv_imgcodecs
+  LABELS "integration")
+add_dependencies(search_integration_test seekmapd)
+
 seekmap_add_test(NAME notify_test
   SOURCES integration/notify_test.cc
   LIBS seekmap_testing

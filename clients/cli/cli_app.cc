@@ -30,6 +30,11 @@ enum class CommandId {
   kSaveMap,
   kLoadMap,
   kDeleteMap,
+  kSearch,
+  kSearchStatus,
+  kCancelSearch,
+  kWhere,
+  kRoomObjects,
   kHelp,
 };
 
@@ -39,6 +44,7 @@ enum CommandOption : unsigned {
   kOverwrite = 1U << 0,     // --overwrite
   kSaveImages = 1U << 1,    // --save-thumbnail FILE, --save-mask FILE
   kLookUpByName = 1U << 2,  // --name
+  kRoom = 1U << 3,          // --room ROOM_ID (repeatable)
 };
 
 constexpr size_t kUnlimited = SIZE_MAX;
@@ -55,7 +61,7 @@ struct CommandSpec {
   unsigned options;
 };
 
-constexpr std::array<CommandSpec, 13> kCommands = {{
+constexpr std::array<CommandSpec, 18> kCommands = {{
     {CommandId::kStatus, "status", "",
      "version, uptime, active map, pose and health;\n"
      "sensor source progress; real-time loop timing",
@@ -89,6 +95,18 @@ constexpr std::array<CommandSpec, 13> kCommands = {{
      "delete a stored map and its room labels\n"
      "(not the active map)",
      1, 1, kNoOptions},
+    {CommandId::kSearch, "search", "[--room ROOM_ID]... [NAME...]",
+     "look for objects (default: every taught one)\n"
+     "in rooms (default: all) and follow the search\n"
+     "to its end (Ctrl-C stops following, not the search)",
+     0, kUnlimited, kRoom},
+    {CommandId::kSearchStatus, "search-status", "", "the current or last search", 0, 0, kNoOptions},
+    {CommandId::kCancelSearch, "cancel-search", "", "cancel the running search", 0, 0, kNoOptions},
+    {CommandId::kWhere, "where", "NAME...",
+     "where an object is: room, position, last seen\n(NAME's words are joined by spaces)", 1,
+     kUnlimited, kNoOptions},
+    {CommandId::kRoomObjects, "room-objects", "ROOM_ID", "the objects placed in a room", 1, 1,
+     kNoOptions},
     {CommandId::kHelp, "help", "", "show this help", 0, kUnlimited, kNoOptions},
 }};
 
@@ -126,6 +144,7 @@ struct Invocation {
   bool by_name = false;
   std::string thumbnail_path;
   std::string mask_path;
+  std::vector<std::string> rooms;  // --room values, unparsed
 };
 
 // Reports a command-line error and returns kExitUsage. `spec` adds the
@@ -258,6 +277,11 @@ int Parse(const std::vector<std::string>& args, Invocation& inv, std::ostream& e
     } else if (name == "--save-mask") {
       if (!take_value(inv.mask_path)) return kExitUsage;
       note_command_option(kSaveImages);
+    } else if (name == "--room") {
+      std::string value;
+      if (!take_value(value)) return kExitUsage;
+      inv.rooms.push_back(value);
+      note_command_option(kRoom);
     } else {
       return UsageError(err, "unknown option \"" + arg + "\"");
     }
@@ -271,12 +295,16 @@ int Dispatch(const CommandSpec& spec, const Invocation& inv, const CliEnvironmen
   // Validate everything before touching the network.
   std::optional<uint64_t> id;
   const bool first_arg_is_id = spec.id == CommandId::kLabel || spec.id == CommandId::kUnlabel ||
-                               spec.id == CommandId::kRename || spec.id == CommandId::kDeleteObject;
+                               spec.id == CommandId::kRename ||
+                               spec.id == CommandId::kDeleteObject ||
+                               spec.id == CommandId::kRoomObjects;
   if (first_arg_is_id) {
     id = ParseId(inv.args[0]);
     if (!id) {
-      const std::string what =
-          spec.id == CommandId::kLabel || spec.id == CommandId::kUnlabel ? "ROOM_ID" : "ID";
+      const std::string what = spec.id == CommandId::kLabel || spec.id == CommandId::kUnlabel ||
+                                       spec.id == CommandId::kRoomObjects
+                                   ? "ROOM_ID"
+                                   : "ID";
       return UsageError(err,
                         std::string(spec.name) + ": " + what +
                             " must be a positive integer, got \"" + inv.args[0] + "\"",
@@ -299,6 +327,18 @@ int Dispatch(const CommandSpec& spec, const Invocation& inv, const CliEnvironmen
     }
     query.thumbnail_path = inv.thumbnail_path;
     query.mask_path = inv.mask_path;
+  }
+
+  std::vector<uint64_t> rooms;
+  for (const std::string& r : inv.rooms) {
+    const auto room = ParseId(r);
+    if (!room) {
+      return UsageError(
+          err,
+          std::string(spec.name) + ": --room needs a positive integer ROOM_ID, got \"" + r + "\"",
+          &spec);
+    }
+    rooms.push_back(*room);
   }
 
   CommandOptions options;
@@ -335,6 +375,16 @@ int Dispatch(const CommandSpec& spec, const Invocation& inv, const CliEnvironmen
       return commands.LoadMap(inv.args[0]);
     case CommandId::kDeleteMap:
       return commands.DeleteMap(inv.args[0]);
+    case CommandId::kSearch:
+      return commands.Search(inv.args, rooms);
+    case CommandId::kSearchStatus:
+      return commands.SearchStatus();
+    case CommandId::kCancelSearch:
+      return commands.CancelSearch();
+    case CommandId::kWhere:
+      return commands.WhereIs(Join(inv.args, 0));
+    case CommandId::kRoomObjects:
+      return commands.RoomObjects(*id);
     case CommandId::kHelp:
       break;
   }

@@ -86,7 +86,8 @@ Commands::Commands(std::shared_ptr<grpc::ChannelInterface> channel, CommandOptio
       robot_(v1::RobotService::NewStub(channel_)),
       rooms_(v1::RoomService::NewStub(channel_)),
       objects_(v1::ObjectService::NewStub(channel_)),
-      maps_(v1::MapService::NewStub(channel_)) {}
+      maps_(v1::MapService::NewStub(channel_)),
+      search_(v1::SearchService::NewStub(channel_)) {}
 
 std::unique_ptr<grpc::ClientContext> Commands::NewContext() const {
   auto context = std::make_unique<grpc::ClientContext>();
@@ -456,6 +457,140 @@ int Commands::DeleteMap(const std::string& name) {
   if (!status.ok()) return RpcFailed("DeleteMap", status);
   if (options_.json) return PrintJson(response);
   out_ << "Deleted map " << Quoted(name) << ".\n";
+  return kExitOk;
+}
+
+namespace {
+
+std::string SearchStateText(v1::Search::State state) {
+  switch (state) {
+    case v1::Search::RUNNING:
+      return "running";
+    case v1::Search::SUCCEEDED:
+      return "succeeded";
+    case v1::Search::FAILED:
+      return "failed";
+    case v1::Search::CANCELLED:
+      return "cancelled";
+    default:
+      return "unknown";
+  }
+}
+
+std::string RoomText(uint64_t room_id, const std::string& label) {
+  if (!label.empty()) return label;
+  return room_id == 0 ? std::string("no room") : "room " + std::to_string(room_id);
+}
+
+std::string PlaceText(const v1::ObjectPlace& p) {
+  char at[96];
+  std::snprintf(at, sizeof at, "(%.2f, %.2f) +- %.2f m", p.x_m(), p.y_m(),
+                std::sqrt(std::max(0.0, p.cov_xx() + p.cov_yy())));
+  return p.name() + " in " + RoomText(p.room_id(), p.room_label()) + " at " + at;
+}
+
+}  // namespace
+
+void Commands::PrintSearch(const v1::Search& s) const {
+  out_ << "Search " << s.search_id() << " " << SearchStateText(s.state()) << ": stop "
+       << std::min(s.stop() + 1, s.stops_planned()) << " of " << s.stops_planned() << ", views "
+       << s.views_done() << " of " << s.views_planned() << ", " << s.candidates_checked()
+       << " candidates checked, " << s.sightings() << " sightings";
+  if (!s.message().empty()) out_ << " (" << s.message() << ")";
+  out_ << "\n";
+  for (const v1::ObjectPlace& p : s.found()) out_ << "  found " << PlaceText(p) << "\n";
+}
+
+int Commands::Search(const std::vector<std::string>& names, const std::vector<uint64_t>& rooms) {
+  v1::StartSearchRequest request;
+  for (const std::string& n : names) request.add_object_names(n);
+  for (uint64_t r : rooms) request.add_room_ids(r);
+  v1::Search started;
+  {
+    const auto context = NewContext();
+    const grpc::Status status = search_->StartSearch(context.get(), request, &started);
+    if (!status.ok()) return RpcFailed("StartSearch", status);
+  }
+  if (!options_.json) PrintSearch(started);
+  // Followed without a deadline: a search takes minutes.
+  grpc::ClientContext context;
+  v1::WatchSearchRequest watch;
+  watch.set_search_id(started.search_id());
+  auto reader = search_->WatchSearch(&context, watch);
+  v1::Search update, last = started;
+  while (reader->Read(&update)) {
+    const bool news = update.stop() != last.stop() || update.found_size() != last.found_size() ||
+                      update.state() != last.state();
+    last = update;
+    if (news && !options_.json) PrintSearch(update);
+  }
+  const grpc::Status finished = reader->Finish();
+  if (!finished.ok()) return RpcFailed("WatchSearch", finished);
+  if (options_.json) return PrintJson(last);
+  return last.state() == v1::Search::FAILED ? kExitFailure : kExitOk;
+}
+
+int Commands::SearchStatus() {
+  v1::Search response;
+  const auto context = NewContext();
+  const grpc::Status status = search_->GetSearch(context.get(), {}, &response);
+  if (!status.ok()) return RpcFailed("GetSearch", status);
+  if (options_.json) return PrintJson(response);
+  PrintSearch(response);
+  return kExitOk;
+}
+
+int Commands::CancelSearch() {
+  v1::Search response;
+  const auto context = NewContext();
+  const grpc::Status status = search_->CancelSearch(context.get(), {}, &response);
+  if (!status.ok()) return RpcFailed("CancelSearch", status);
+  if (options_.json) return PrintJson(response);
+  PrintSearch(response);
+  return kExitOk;
+}
+
+int Commands::WhereIs(const std::string& name) {
+  v1::WhereIsRequest request;
+  request.set_name(name);
+  v1::ObjectPlace response;
+  const auto context = NewContext();
+  const grpc::Status status = search_->WhereIs(context.get(), request, &response);
+  if (!status.ok()) return RpcFailed("WhereIs", status);
+  if (options_.json) return PrintJson(response);
+  out_ << response.sentence() << "\n"
+       << "  " << PlaceText(response) << ", last seen " << FormatLocalTime(response.last_seen())
+       << ", " << response.sighting_count() << " sightings" << (response.moved() ? ", moved" : "")
+       << "\n";
+  return kExitOk;
+}
+
+int Commands::RoomObjects(uint64_t room_id) {
+  v1::ListRoomObjectsRequest request;
+  request.set_room_id(room_id);
+  v1::ListRoomObjectsResponse response;
+  const auto context = NewContext();
+  const grpc::Status status = search_->ListRoomObjects(context.get(), request, &response);
+  if (!status.ok()) return RpcFailed("ListRoomObjects", status);
+  if (options_.json) return PrintJson(response);
+  if (response.objects().empty()) {
+    out_ << "(no objects placed in " << RoomText(room_id, response.room_label()) << ")\n";
+    return kExitOk;
+  }
+  Table table({{"NAME"},
+               {"X M", Align::kRight},
+               {"Y M", Align::kRight},
+               {"LAST SEEN"},
+               {"SIGHTINGS", Align::kRight},
+               {"MOVED"}});
+  for (const v1::ObjectPlace& p : response.objects()) {
+    char x[32], y[32];
+    std::snprintf(x, sizeof x, "%.2f", p.x_m());
+    std::snprintf(y, sizeof y, "%.2f", p.y_m());
+    table.AddRow({p.name(), x, y, FormatLocalTime(p.last_seen()),
+                  std::to_string(p.sighting_count()), p.moved() ? "moved" : ""});
+  }
+  table.Print(out_);
   return kExitOk;
 }
 

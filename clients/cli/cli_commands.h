@@ -13,11 +13,13 @@
 #include <ostream>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "seekmap/v1/map_service.grpc.pb.h"
 #include "seekmap/v1/object_service.grpc.pb.h"
 #include "seekmap/v1/robot_service.grpc.pb.h"
 #include "seekmap/v1/room_service.grpc.pb.h"
+#include "seekmap/v1/search_service.grpc.pb.h"
 
 namespace seekmap::cli {
 
@@ -81,7 +83,18 @@ class Commands {
   int LoadMap(const std::string& name);
   int DeleteMap(const std::string& name);
 
+  // Starts a search and follows it to its end (one line per change of stop
+  // or objects found; the final state last). Fails (exit 1) when the search
+  // fails.
+  int Search(const std::vector<std::string>& names, const std::vector<uint64_t>& rooms);
+  int SearchStatus();
+  int CancelSearch();
+  int WhereIs(const std::string& name);
+  int RoomObjects(uint64_t room_id);
+
  private:
+  // Prints a search as text: state, progress, objects found.
+  void PrintSearch(const v1::Search& search) const;
   // A ClientContext with the configured deadline.
   [[nodiscard]] std::unique_ptr<grpc::ClientContext> NewContext() const;
   // Reports a failed RPC on err_ and returns kExitFailure.
@@ -101,6 +114,7 @@ class Commands {
   std::unique_ptr<v1::RoomService::Stub> rooms_;
   std::unique_ptr<v1::ObjectService::Stub> objects_;
   std::unique_ptr<v1::MapService::Stub> maps_;
+  std::unique_ptr<v1::SearchService::Stub> search_;
 };
 
 }  // namespace seekmap::cli

@@ -252,6 +252,78 @@ class FakeMapService final : public v1::MapService::Service {
   Recorder<v1::DeleteMapRequest> delete_calls;
 };
 
+class FakeSearchService final : public v1::SearchService::Service {
+ public:
+  grpc::Status StartSearch(grpc::ServerContext*, const v1::StartSearchRequest* request,
+                           v1::Search* response) override {
+    start_calls.Record(*request);
+    for (const std::string& n : request->object_names()) {
+      if (n == "spoon") {
+        return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                            "object_names[0]: no object named 'spoon' (ListObjects)");
+      }
+    }
+    *response = Progress(0, v1::Search::RUNNING);
+    return grpc::Status::OK;
+  }
+  grpc::Status WatchSearch(grpc::ServerContext*, const v1::WatchSearchRequest*,
+                           grpc::ServerWriter<v1::Search>* writer) override {
+    writer->Write(Progress(0, v1::Search::RUNNING));
+    writer->Write(Progress(1, v1::Search::RUNNING));
+    writer->Write(Progress(2, v1::Search::SUCCEEDED));
+    return grpc::Status::OK;
+  }
+  grpc::Status WhereIs(grpc::ServerContext*, const v1::WhereIsRequest* request,
+                       v1::ObjectPlace* response) override {
+    if (request->name() != "blue cup") {
+      return grpc::Status(grpc::StatusCode::NOT_FOUND,
+                          "never seen: '" + request->name() + "' has no place in map 'default'");
+    }
+    *response = Cup();
+    return grpc::Status::OK;
+  }
+  grpc::Status ListRoomObjects(grpc::ServerContext*, const v1::ListRoomObjectsRequest* request,
+                               v1::ListRoomObjectsResponse* response) override {
+    response->set_room_id(request->room_id());
+    response->set_room_label("kitchen");
+    if (request->room_id() == 3) *response->add_objects() = Cup();
+    return grpc::Status::OK;
+  }
+
+  static v1::ObjectPlace Cup() {
+    v1::ObjectPlace p;
+    p.set_object_id(7);
+    p.set_name("blue cup");
+    p.set_x_m(1.25);
+    p.set_y_m(-2.5);
+    p.set_cov_xx(0.0009);
+    p.set_cov_yy(0.0016);
+    p.set_room_id(3);
+    p.set_room_label("kitchen");
+    p.set_sighting_count(2);
+    *p.mutable_last_seen() = At(kJan2);
+    p.set_sentence("The blue cup is in the kitchen; I saw it 5 minutes ago.");
+    return p;
+  }
+  static v1::Search Progress(uint32_t stop, v1::Search::State state) {
+    v1::Search s;
+    s.set_search_id(4);
+    s.set_state(state);
+    s.set_stops_planned(3);
+    s.set_stop(stop);
+    s.set_views_planned(42);
+    s.set_views_done(14 * stop);
+    s.set_candidates_checked(40 * stop);
+    if (stop == 2) {
+      s.set_sightings(2);
+      *s.add_found() = Cup();
+    }
+    return s;
+  }
+
+  Recorder<v1::StartSearchRequest> start_calls;
+};
+
 v1::GetStatusResponse CannedStatus() {
   v1::GetStatusResponse status;
   status.set_version("0.1.0+g1234567");
@@ -312,6 +384,7 @@ class CliTest : public UtcTest {
     builder.RegisterService(&rooms_);
     builder.RegisterService(&objects_);
     builder.RegisterService(&maps_);
+    builder.RegisterService(&search_);
     server_ = builder.BuildAndStart();
     ASSERT_NE(server_, nullptr);
     ASSERT_GT(port_, 0);
@@ -355,6 +428,7 @@ class CliTest : public UtcTest {
   FakeRoomService rooms_;
   FakeObjectService objects_;
   FakeMapService maps_;
+  FakeSearchService search_;
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;
   std::string out_;
@@ -385,6 +459,11 @@ TEST_F(CliTest, HelpListsEveryCommandAndOption) {
                            "save-map [NAME] [--overwrite]",
                            "load-map NAME",
                            "delete-map NAME",
+                           "search [--room ROOM_ID]... [NAME...]",
+                           "search-status",
+                           "cancel-search",
+                           "where NAME...",
+                           "room-objects ROOM_ID",
                            "help",
                            "--server ADDR",
                            "--json",
@@ -444,6 +523,11 @@ TEST_F(CliTest, BadArgumentsAreUsageErrors) {
       {{"--timeout", "0", "status"},
        "seekmap: --timeout needs a positive number of seconds, got \"0\"\n"},
       {{"--json=yes", "status"}, "seekmap: option --json takes no value\n"},
+      {{"search", "--room", "kitchen"},
+       "seekmap: search: --room needs a positive integer ROOM_ID, got \"kitchen\"\n"},
+      {{"where"}, "seekmap: where: missing arguments\n"},
+      {{"room-objects", "0"}, "seekmap: room-objects: ROOM_ID must be a positive integer"},
+      {{"rooms", "--room", "3"}, "seekmap: rooms takes no option --room\n"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(testing::PrintToString(c.args));
@@ -822,6 +906,42 @@ TEST_F(CliTest, DeleteMap) {
 }
 
 // --- The command layer on its own, over an in-process channel -----------------
+
+TEST_F(CliTest, SearchStartsAndFollowsToTheEnd) {
+  EXPECT_EQ(Run({"search", "--room", "3", "blue cup", "--room=5"}), kExitOk) << err_;
+  ASSERT_EQ(search_.start_calls.calls(), 1);
+  const v1::StartSearchRequest sent = search_.start_calls.last();
+  ASSERT_EQ(sent.object_names_size(), 1);
+  EXPECT_EQ(sent.object_names(0), "blue cup");
+  ASSERT_EQ(sent.room_ids_size(), 2);
+  EXPECT_EQ(sent.room_ids(0), 3u);
+  EXPECT_EQ(sent.room_ids(1), 5u);
+  EXPECT_EQ(out_,
+            "Search 4 running: stop 1 of 3, views 0 of 42, 0 candidates checked, 0 sightings\n"
+            "Search 4 running: stop 2 of 3, views 14 of 42, 40 candidates checked, 0 sightings\n"
+            "Search 4 succeeded: stop 3 of 3, views 28 of 42, 80 candidates checked, 2 "
+            "sightings\n"
+            "  found blue cup in kitchen at (1.25, -2.50) +- 0.05 m\n");
+  EXPECT_EQ(Run({"search", "spoon"}), kExitFailure);
+  EXPECT_NE(err_.find("StartSearch failed: INVALID_ARGUMENT: object_names[0]"), std::string::npos)
+      << err_;
+}
+
+TEST_F(CliTest, WhereAndRoomObjects) {
+  EXPECT_EQ(Run({"where", "blue", "cup"}), kExitOk) << err_;
+  EXPECT_EQ(
+      out_,
+      "The blue cup is in the kitchen; I saw it 5 minutes ago.\n"
+      "  blue cup in kitchen at (1.25, -2.50) +- 0.05 m, last seen 2024-01-02T03:04:05+00:00, 2 "
+      "sightings\n");
+  EXPECT_EQ(Run({"where", "spoon"}), kExitFailure);
+  EXPECT_NE(err_.find("WhereIs failed: NOT_FOUND: never seen"), std::string::npos) << err_;
+  EXPECT_EQ(Run({"room-objects", "3"}), kExitOk);
+  EXPECT_NE(out_.find("blue cup"), std::string::npos) << out_;
+  EXPECT_NE(out_.find("1.25"), std::string::npos) << out_;
+  EXPECT_EQ(Run({"room-objects", "4"}), kExitOk);
+  EXPECT_EQ(out_, "(no objects placed in kitchen)\n");
+}
 
 TEST_F(CliTest, CommandsOverAnInProcessChannel) {
   {

@@ -70,6 +70,8 @@ absl::StatusOr<std::unique_ptr<Daemon>> Daemon::Create(const v1::DaemonConfig& c
   d->rooms_ = std::make_unique<service::RoomService>(&ctx);
   d->objects_ = std::make_unique<service::ObjectService>(&ctx);
   d->maps_ = std::make_unique<service::MapService>(&ctx);
+  d->search_ = std::make_unique<service::SearchService>(&ctx);
+  d->recorder_ = std::make_unique<service::SearchRecorder>(&ctx);
   return d;
 }
 
@@ -93,7 +95,8 @@ std::string Daemon::StatusLine() const {
 
 absl::Status Daemon::Start() {
   if (absl::Status s = runtime_->Start(); !s.ok()) return s;
-  rpc::Services services{robot_.get(), rooms_.get(), objects_.get(), maps_.get()};
+  recorder_->Start();
+  rpc::Services services{robot_.get(), rooms_.get(), objects_.get(), maps_.get(), search_.get()};
   rpc::GrpcServer::Options grpc_options;
   grpc_options.listen = config_.listen();
   grpc_options.max_request_bytes = static_cast<int>(config_.max_request_bytes());
@@ -130,6 +133,8 @@ bool Daemon::Shutdown() {
   if (grpc_server_) grpc_server_->Shutdown(std::chrono::system_clock::now() + grace);
   rest_stop.join();
   if (runtime_) clean_stop_ = runtime_->Stop();
+  // The last sightings are written before the store closes.
+  if (recorder_) recorder_->Stop();
   store_.reset();  // closes SQLite (checkpoints the WAL)
   return clean_stop_;
 }

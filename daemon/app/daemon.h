@@ -14,6 +14,7 @@
 #include "daemon/service/object_service.h"
 #include "daemon/service/robot_service.h"
 #include "daemon/service/room_service.h"
+#include "daemon/service/search_service.h"
 #include "daemon/store/store.h"
 #include "seekmap/v1/daemon_config.pb.h"
 
@@ -64,6 +65,8 @@ class Daemon {
   std::unique_ptr<service::RoomService> rooms_;
   std::unique_ptr<service::ObjectService> objects_;
   std::unique_ptr<service::MapService> maps_;
+  std::unique_ptr<service::SearchService> search_;
+  std::unique_ptr<service::SearchRecorder> recorder_;
   std::unique_ptr<rpc::GrpcServer> grpc_server_;
   std::unique_ptr<rest::RestGateway> rest_;
   std::string grpc_address_;

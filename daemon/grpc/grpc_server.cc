@@ -13,6 +13,7 @@ absl::StatusOr<std::unique_ptr<GrpcServer>> GrpcServer::Start(const Options& opt
   s->rooms_ = std::make_unique<RoomServiceImpl>(services.rooms);
   s->objects_ = std::make_unique<ObjectServiceImpl>(services.objects);
   s->maps_ = std::make_unique<MapServiceImpl>(services.maps);
+  s->search_ = std::make_unique<SearchServiceImpl>(services.search);
   s->health_ = std::make_unique<HealthServiceImpl>(services.robot);
 
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -28,6 +29,7 @@ absl::StatusOr<std::unique_ptr<GrpcServer>> GrpcServer::Start(const Options& opt
   builder.RegisterService(s->rooms_.get());
   builder.RegisterService(s->objects_.get());
   builder.RegisterService(s->maps_.get());
+  builder.RegisterService(s->search_.get());
   builder.RegisterService(s->health_.get());
   s->server_ = builder.BuildAndStart();
   const bool is_unix = options.listen.rfind("unix:", 0) == 0;

@@ -17,9 +17,10 @@ struct Services {
   service::RoomService* rooms = nullptr;
   service::ObjectService* objects = nullptr;
   service::MapService* maps = nullptr;
+  service::SearchService* search = nullptr;
 };
 
-// The gRPC server: the four seekmap.v1 services, grpc.health.v1 and server
+// The gRPC server: the five seekmap.v1 services, grpc.health.v1 and server
 // reflection on one listening address.
 class GrpcServer {
  public:
@@ -48,6 +49,7 @@ class GrpcServer {
   std::unique_ptr<RoomServiceImpl> rooms_;
   std::unique_ptr<ObjectServiceImpl> objects_;
   std::unique_ptr<MapServiceImpl> maps_;
+  std::unique_ptr<SearchServiceImpl> search_;
   std::unique_ptr<HealthServiceImpl> health_;
   std::unique_ptr<grpc::Server> server_;
   std::string address_;

@@ -11,7 +11,7 @@ using grpc::health::v1::HealthCheckResponse;
 bool KnownService(const std::string& name) {
   return name.empty() || name == "seekmap.v1.RobotService" || name == "seekmap.v1.RoomService" ||
          name == "seekmap.v1.ObjectService" || name == "seekmap.v1.MapService" ||
-         name == "grpc.health.v1.Health";
+         name == "seekmap.v1.SearchService" || name == "grpc.health.v1.Health";
 }
 
 HealthCheckResponse::ServingStatus StatusOf(service::RobotService* robot) {

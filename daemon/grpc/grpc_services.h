@@ -6,12 +6,14 @@
 #include "daemon/service/object_service.h"
 #include "daemon/service/robot_service.h"
 #include "daemon/service/room_service.h"
+#include "daemon/service/search_service.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "grpcpp/support/status.h"
 #include "seekmap/v1/map_service.grpc.pb.h"
 #include "seekmap/v1/object_service.grpc.pb.h"
 #include "seekmap/v1/robot_service.grpc.pb.h"
 #include "seekmap/v1/room_service.grpc.pb.h"
+#include "seekmap/v1/search_service.grpc.pb.h"
 
 namespace seekmap::rpc {
 
@@ -141,8 +143,42 @@ class MapServiceImpl final : public v1::MapService::Service {
   service::MapService* service_;
 };
 
+class SearchServiceImpl final : public v1::SearchService::Service {
+ public:
+  explicit SearchServiceImpl(service::SearchService* service) : service_(service) {}
+  grpc::Status StartSearch(grpc::ServerContext*, const v1::StartSearchRequest* req,
+                           v1::Search* resp) override {
+    return ToGrpc(service_->StartSearch(*req, resp));
+  }
+  grpc::Status GetSearch(grpc::ServerContext*, const v1::GetSearchRequest* req,
+                         v1::Search* resp) override {
+    return ToGrpc(service_->GetSearch(*req, resp));
+  }
+  grpc::Status WatchSearch(grpc::ServerContext* ctx, const v1::WatchSearchRequest* req,
+                           grpc::ServerWriter<v1::Search>* writer) override {
+    return ToGrpc(service_->WatchSearch(
+        *req, [writer](const v1::Search& s) { return writer->Write(s); },
+        [ctx] { return ctx->IsCancelled(); }));
+  }
+  grpc::Status CancelSearch(grpc::ServerContext*, const v1::CancelSearchRequest* req,
+                            v1::Search* resp) override {
+    return ToGrpc(service_->CancelSearch(*req, resp));
+  }
+  grpc::Status WhereIs(grpc::ServerContext*, const v1::WhereIsRequest* req,
+                       v1::ObjectPlace* resp) override {
+    return ToGrpc(service_->WhereIs(*req, resp));
+  }
+  grpc::Status ListRoomObjects(grpc::ServerContext*, const v1::ListRoomObjectsRequest* req,
+                               v1::ListRoomObjectsResponse* resp) override {
+    return ToGrpc(service_->ListRoomObjects(*req, resp));
+  }
+
+ private:
+  service::SearchService* service_;
+};
+
 // grpc.health.v1.Health: SERVING while RobotService::Serving(). Known service
-// names: "" (the server) and the four seekmap.v1 services.
+// names: "" (the server) and the five seekmap.v1 services.
 class HealthServiceImpl final : public grpc::health::v1::Health::Service {
  public:
   explicit HealthServiceImpl(service::RobotService* robot) : robot_(robot) {}

@@ -200,6 +200,7 @@ void RestGateway::RegisterRoutes() {
   service::RoomService* rooms = services_.rooms;
   service::ObjectService* objects = services_.objects;
   service::MapService* maps = services_.maps;
+  service::SearchService* search = services_.search;
   const auto room_id = [](const httplib::Request& r, auto* req, httplib::Response& res) {
     uint64_t id = 0;
     if (!ParseId(r.matches[1], "room_id", &id, res)) return false;
@@ -355,6 +356,63 @@ void RestGateway::RegisterRoutes() {
                 return true;
               });
         }));
+
+  s.Post("/v1/searches", Call(&service::SearchService::StartSearch, search));
+  s.Post("/v1/searches:cancel", Call(&service::SearchService::CancelSearch, search));
+  const auto search_id = [](const httplib::Request& r, auto* req, httplib::Response& res) {
+    uint64_t id = 0;
+    if (!ParseId(r.matches[1], "search_id", &id, res)) return false;
+    req->set_search_id(id);
+    return true;
+  };
+  s.Get(R"(/v1/searches/([^/:]+))", Call<service::SearchService, v1::GetSearchRequest, v1::Search>(
+                                        &service::SearchService::GetSearch, search, search_id));
+  // The search's progress as newline-delimited JSON, ending with its final
+  // state (or when the client goes away).
+  s.Get(R"(/v1/searches/([^/:]+):watch)",
+        Safe([search](const httplib::Request& r, httplib::Response& res) {
+          v1::WatchSearchRequest req;
+          uint64_t id = 0;
+          if (!ParseId(r.matches[1], "search_id", &id, res)) return;
+          req.set_search_id(id);
+          // Refused (unknown search) before the stream's 200 goes out.
+          v1::GetSearchRequest get;
+          get.set_search_id(id);
+          v1::Search current;
+          if (const absl::Status st = search->GetSearch(get, &current); !st.ok()) {
+            SendStatus(st, res);
+            return;
+          }
+          res.set_chunked_content_provider(
+              "application/x-ndjson", [search, req](size_t, httplib::DataSink& sink) {
+                (void)search->WatchSearch(
+                    req,
+                    [&sink](const v1::Search& m) {
+                      std::string line;
+                      google::protobuf::util::JsonPrintOptions options;
+                      if (!google::protobuf::util::MessageToJsonString(m, &line, options).ok()) {
+                        return false;
+                      }
+                      line.push_back('\n');
+                      return sink.is_writable() && sink.write(line.data(), line.size());
+                    },
+                    [] { return false; });
+                sink.done();
+                return true;
+              });
+        }));
+  s.Get(R"(/v1/objects:whereIs/(.+))",
+        Call<service::SearchService, v1::WhereIsRequest, v1::ObjectPlace>(
+            &service::SearchService::WhereIs, search,
+            [](const httplib::Request& r, v1::WhereIsRequest* req, httplib::Response&) {
+              req->set_name(r.matches[1]);
+              req->set_include_sightings(r.get_param_value("sightings") == "true");
+              req->set_include_crops(r.get_param_value("crops") == "true");
+              return true;
+            }));
+  s.Get(R"(/v1/rooms/([^/:]+)/objects)",
+        Call<service::SearchService, v1::ListRoomObjectsRequest, v1::ListRoomObjectsResponse>(
+            &service::SearchService::ListRoomObjects, search, room_id));
 
   s.Get("/v1/maps", Call(&service::MapService::ListMaps, maps));
   s.Post("/v1/maps:save", Call(&service::MapService::SaveMap, maps));

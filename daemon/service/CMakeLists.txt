@@ -6,6 +6,7 @@ add_library(seekmap_service STATIC
   object_service.cc
   robot_service.cc
   room_service.cc
+  search_service.cc
   validate.cc)
 target_include_directories(seekmap_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seekmap_service
@@ -16,6 +17,6 @@ target_link_libraries(seekmap_service
 if(SEEKMAP_BUILD_TESTS)
   # The service layer against a real SQLite store and a real Mapper whose
   # loop the test drives (timeouts and failures of LoadMap/NewMap).
-  seekmap_add_test(NAME service_test SOURCES map_service_test.cc validate_test.cc
+  seekmap_add_test(NAME service_test SOURCES map_service_test.cc search_service_test.cc validate_test.cc
     LIBS seekmap_service seekmap_convert SQLite::SQLite3)
 endif()

@@ -116,6 +116,11 @@ absl::StatusOr<uint64_t> SearchTask::Start(SearchRequest request, drivers::Stead
   current_.stop = -1;
   current_.views_planned =
       static_cast<int>(stops.size() * options_.schedule.headings * options_.schedule.pans);
+  for (const LoadedObject& o : request.objects) {
+    current_.object_ids.push_back(o.object_id);
+    current_.object_names.push_back(o.name);
+  }
+  current_.rooms = request.rooms;
   objects_ = std::make_shared<const std::vector<LoadedObject>>(std::move(request.objects));
   stops_ = std::move(stops);
   step_ = Step::kNextStop;
@@ -146,7 +151,10 @@ void SearchTask::Fail(std::string message) {
 
 void SearchTask::Finish() {
   current_.state = SearchState::kSucceeded;
-  current_.message.clear();
+  current_.message = current_.skipped.empty()
+                         ? std::string()
+                         : absl::StrCat(current_.skipped.size(), " of ", current_.stops_planned,
+                                        " stops skipped; the first: ", current_.skipped.front());
   Publish();
 }
 
@@ -264,6 +272,7 @@ void SearchTask::Cycle(drivers::SteadyTime now) {
       if (!goal.ok()) {
         current_.message =
             absl::StrCat("stop ", current_.stop, " skipped: ", goal.status().message());
+        current_.skipped.push_back(current_.message);
         current_.views_planned -= options_.schedule.headings * options_.schedule.pans;
         Publish();
         return;  // the next stop next cycle
@@ -280,6 +289,7 @@ void SearchTask::Cycle(drivers::SteadyTime now) {
       if (nav->state != NavigationState::kArrived) {
         if (step_ == Step::kDriving) {
           current_.message = absl::StrCat("stop ", current_.stop, " skipped: ", nav->message);
+          current_.skipped.push_back(current_.message);
           current_.views_planned -= options_.schedule.headings * options_.schedule.pans;
           step_ = Step::kNextStop;
           Publish();
@@ -300,7 +310,13 @@ void SearchTask::Cycle(drivers::SteadyTime now) {
     }
     case Step::kNextView: {
       if (view_ >= views_.size()) {
+        const navgraph::RoomId room = stops_[current_.stop].room;
+        if (std::find(current_.rooms_searched.begin(), current_.rooms_searched.end(), room) ==
+            current_.rooms_searched.end()) {
+          current_.rooms_searched.push_back(room);
+        }
         step_ = Step::kNextStop;
+        Publish();
         return;
       }
       const search::ViewDirection& v = views_[view_];

@@ -120,6 +120,12 @@ std::string_view SearchStateName(SearchState state);
 struct SearchStatus {
   SearchState state = SearchState::kIdle;
   uint64_t search_id = 0;
+  // What was asked: the objects (ids and names) and rooms (empty: all).
+  std::vector<uint64_t> object_ids;
+  std::vector<std::string> object_names;
+  std::vector<navgraph::RoomId> rooms;
+  // Rooms with a stop whose views were all taken, in order.
+  std::vector<navgraph::RoomId> rooms_searched;
   int stops_planned = 0;
   int stop = 0;  // the current stop's index
   int views_planned = 0;
@@ -128,7 +134,9 @@ struct SearchStatus {
   std::vector<Sighting> sightings;
   std::vector<CandidateOutcome> checks;  // every candidate checked, in order
   std::vector<FoundObject> found;        // objects seen, positions triangulated
-  std::string message;                   // why it failed, or what it does now
+  // Stops not searched and why ("stop 2 skipped: ...").
+  std::vector<std::string> skipped;
+  std::string message;  // why it failed, what it does now, or what it skipped
 };
 
 // The object search (seed sections 4.3 and 5.2): for the rooms asked, it
