@@ -134,6 +134,17 @@ RoomId RoomAreas::RoomAt(double x_m, double y_m) const {
   return v > 0 ? RoomId(v) : RoomId();
 }
 
+RoomId RoomAreas::RoomSeenFrom(double x_m, double y_m, double from_x_m, double from_y_m) const {
+  const double length = std::hypot(from_x_m - x_m, from_y_m - y_m);
+  const int steps = static_cast<int>(std::ceil(length / (0.5 * resolution_m)));
+  for (int i = 0; i <= steps; ++i) {
+    const double t = steps == 0 ? 0.0 : static_cast<double>(i) / steps;
+    const RoomId room = RoomAt(x_m + t * (from_x_m - x_m), y_m + t * (from_y_m - y_m));
+    if (room.valid()) return room;
+  }
+  return RoomId();
+}
+
 int64_t RoomAreas::AreaCells(RoomId room) const {
   return std::count(labels.begin(), labels.end(), room.value);
 }

@@ -125,6 +125,12 @@ struct RoomAreas {
 
   // The room at a map point; invalid outside the grid or on unassigned cells.
   RoomId RoomAt(double x_m, double y_m) const;
+  // The room of something seen at (x_m, y_m) from (from_x_m, from_y_m): of
+  // the first assigned cell on the segment from the point towards the
+  // viewer (an object on furniture or against a wall stands on cells no
+  // room has; the viewer saw it across its room). Invalid when no cell of
+  // the segment is assigned.
+  RoomId RoomSeenFrom(double x_m, double y_m, double from_x_m, double from_y_m) const;
   int64_t AreaCells(RoomId room) const;
 };
 

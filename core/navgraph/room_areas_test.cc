@@ -54,6 +54,12 @@ TEST(RoomAreasTest, TwoRoomsSplitAtTheDoor) {
   EXPECT_EQ(areas.RoomAt(3.5, 0.3), right);
   EXPECT_FALSE(areas.RoomAt(0.05, 0.05).valid());  // wall
   EXPECT_FALSE(areas.RoomAt(-1.0, 0.5).valid());   // outside
+  // Something on the wall cell (0.05, 1.0) seen from the right room across
+  // the left one belongs to the left room; seen from nowhere, to none.
+  EXPECT_EQ(areas.RoomSeenFrom(0.05, 1.0, 3.5, 1.0), left);
+  EXPECT_EQ(areas.RoomSeenFrom(1.0, 1.0, 3.5, 1.0), left);
+  EXPECT_FALSE(areas.RoomSeenFrom(0.05, 0.05, 0.05, 0.05).valid());
+  EXPECT_FALSE(areas.RoomSeenFrom(-1.0, 1.0, -0.5, 1.0).valid());
   EXPECT_EQ(areas.AreaCells(left) + areas.AreaCells(right), 18 * 38 - 10);
   // One outline per room, about the room's box.
   ASSERT_EQ(areas.polygons.size(), 2u);

@@ -624,7 +624,8 @@ const Binding<runtime::SearchTaskOptions>& SearchBinding() {
                               .Double("bearing_sigma_rad", &S::bearing_sigma_rad)
                               .Double("range_sigma_m", &S::range_sigma_m)
                               .Millis("step_timeout_ms", &S::step_timeout)
-                              .Nested("check", &S::check, CandidateCheckBinding());
+                              .Nested("check", &S::check, CandidateCheckBinding())
+                              .Double("second_look_m", &S::second_look_m);
   return *b;
 }
 

@@ -58,9 +58,21 @@ std::string LabelOf(const std::vector<store::RoomLabel>& labels, uint64_t room_i
   return "";
 }
 
-uint64_t RoomAt(const runtime::MapProducts& products, double x, double y) {
-  const navgraph::RoomId room = products.areas.RoomAt(x, y);
+// The room of an object at (x, y) seen from (from_x, from_y) (on furniture
+// or against a wall it stands on cells no room has).
+uint64_t RoomOf(const runtime::MapProducts& products, double x, double y, double from_x,
+                double from_y) {
+  const navgraph::RoomId room = products.areas.RoomSeenFrom(x, y, from_x, from_y);
   return room.valid() ? static_cast<uint64_t>(room.value) : 0;
+}
+
+// Where the newest sighting of `object_id` was taken from (the object's own
+// position when there is none).
+std::pair<double, double> SeenFrom(const SearchStatus& s, uint64_t object_id, double x, double y) {
+  for (auto it = s.sightings.rbegin(); it != s.sightings.rend(); ++it) {
+    if (it->object_id == object_id) return {it->robot_pose.x, it->robot_pose.y};
+  }
+  return {x, y};
 }
 
 // Sensor time (seconds) to Unix microseconds, by the mapper's newest scan.
@@ -94,7 +106,8 @@ void ToProto(const SearchStatus& s, const runtime::MapProducts& products,
     p->set_cov_xx(f.position.covariance(0, 0));
     p->set_cov_xy(f.position.covariance(0, 1));
     p->set_cov_yy(f.position.covariance(1, 1));
-    const uint64_t room = RoomAt(products, f.position.x_m, f.position.y_m);
+    const auto [fx, fy] = SeenFrom(s, f.object_id, f.position.x_m, f.position.y_m);
+    const uint64_t room = RoomOf(products, f.position.x_m, f.position.y_m, fx, fy);
     p->set_room_id(room);
     p->set_room_label(LabelOf(labels, room));
     p->set_sighting_count(static_cast<uint32_t>(f.sightings));
@@ -418,7 +431,8 @@ absl::Status SearchRecorder::Poll() {
       p.cov_xx = f.position.covariance(0, 0);
       p.cov_xy = f.position.covariance(0, 1);
       p.cov_yy = f.position.covariance(1, 1);
-      p.room_id = RoomAt(*products, p.x_m, p.y_m);
+      const auto [fx, fy] = SeenFrom(*status, f.object_id, p.x_m, p.y_m);
+      p.room_id = RoomOf(*products, p.x_m, p.y_m, fx, fy);
       p.last_seen_us = last_seen[f.object_id];
       places.push_back(p);
     }

@@ -202,7 +202,9 @@ TEST(SearchIntegrationTest, SearchTheKitchenWatchItAndAskWhereTheCupIs) {
     std::cout << "the cup was not found (docs/search.md)\n";
   } else {
     const v1::ObjectPlace& found = last.found(0);
-    for (int i = 0; i < 20 && !(st = search->WhereIs(Ctx().get(), where, &place)).ok(); ++i) {
+    for (int i = 0; i < 20; ++i) {
+      st = search->WhereIs(Ctx().get(), where, &place);
+      if (st.ok() && place.sighting_count() == last.sightings()) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
     ASSERT_TRUE(st.ok()) << st.error_message();
@@ -213,8 +215,9 @@ TEST(SearchIntegrationTest, SearchTheKitchenWatchItAndAskWhereTheCupIs) {
     EXPECT_EQ(place.sighting_count(), last.sightings());
     EXPECT_EQ(place.sightings_size(), static_cast<int>(last.sightings()));
     EXPECT_THAT(place.sentence(), HasSubstr("The cup is in room "));
-    // Near the truth, in the kitchen. Both sightings are from the one stop, so the range
-    // comes from the laser, which hits the table's front: measured 0.71 m short.
+    // Near the truth, in the kitchen: the two sightings from the stop and
+    // the second look from 0.8 m to the side (measured 0.12-0.16 m in the
+    // runtime's test; the laser range alone puts it 0.7 m short).
     const sensors::Pose2 s0 = simulator->start_pose();
     const double c = std::cos(s0.theta), sn = std::sin(s0.theta);
     const double tx = c * (1.7 - s0.x) + sn * (2.0 - s0.y),
@@ -222,7 +225,7 @@ TEST(SearchIntegrationTest, SearchTheKitchenWatchItAndAskWhereTheCupIs) {
     const double error = std::hypot(place.x_m() - tx, place.y_m() - ty);
     std::cout << place.sentence() << " (" << place.x_m() << ", " << place.y_m() << "), truth ("
               << tx << ", " << ty << "), error " << error << " m\n";
-    EXPECT_LT(error, 1.0);
+    EXPECT_LT(error, 0.35);
     EXPECT_EQ(place.room_id(), kitchen);
     // Labelled, the room's name is in the sentence.
     v1::LabelRoomRequest label;
@@ -236,7 +239,8 @@ TEST(SearchIntegrationTest, SearchTheKitchenWatchItAndAskWhereTheCupIs) {
     v1::ListRoomObjectsRequest list;
     list.set_room_id(place.room_id());
     v1::ListRoomObjectsResponse listed;
-    ASSERT_TRUE(search->ListRoomObjects(Ctx().get(), list, &listed).ok());
+    const grpc::Status in_room = search->ListRoomObjects(Ctx().get(), list, &listed);
+    ASSERT_TRUE(in_room.ok()) << in_room.error_message() << " (room " << place.room_id() << ")";
     ASSERT_EQ(listed.objects_size(), 1);
     EXPECT_EQ(listed.objects(0).name(), "cup");
   }

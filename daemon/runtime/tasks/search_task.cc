@@ -56,6 +56,10 @@ absl::Status SearchTaskOptions::Validate() const {
       return absl::InvalidArgumentError(absl::StrCat(field, ": must be > 0, got ", value));
     }
   }
+  if (!(second_look_m >= 0.0 && second_look_m <= 5.0)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("second_look_m: must be in [0, 5], got ", second_look_m));
+  }
   if (!(settle_s >= 0.0 && settle_s <= 60.0)) {
     return absl::InvalidArgumentError(absl::StrCat("settle_s: must be in [0, 60], got ", settle_s));
   }
@@ -123,6 +127,8 @@ absl::StatusOr<uint64_t> SearchTask::Start(SearchRequest request, drivers::Stead
   current_.rooms = request.rooms;
   objects_ = std::make_shared<const std::vector<LoadedObject>>(std::move(request.objects));
   stops_ = std::move(stops);
+  looked_.clear();
+  in_look_ = false;
   step_ = Step::kNextStop;
   step_started_ = now;
   Publish();
@@ -234,6 +240,36 @@ void SearchTask::Triangulated() {
   }
 }
 
+bool SearchTask::PlanLooks() {
+  looks_.clear();
+  look_ = 0;
+  if (options_.second_look_m <= 0.0) return false;
+  for (const FoundObject& f : current_.found) {
+    if (std::count(looked_.begin(), looked_.end(), f.object_id) > 0) continue;
+    // Seen from one position only (within 0.3 m)?
+    const Sighting* first = nullptr;
+    bool one_place = true;
+    for (const Sighting& s : current_.sightings) {
+      if (s.object_id != f.object_id) continue;
+      if (first == nullptr) first = &s;
+      one_place = one_place && std::hypot(s.robot_pose.x - first->robot_pose.x,
+                                          s.robot_pose.y - first->robot_pose.y) < 0.3;
+    }
+    if (first == nullptr || !one_place) continue;
+    size_t object = 0;
+    while (object < objects_->size() && (*objects_)[object].object_id != f.object_id) ++object;
+    if (object == objects_->size()) continue;
+    // The object's height from the first sighting's tilt and distance.
+    const double distance =
+        std::hypot(f.position.x_m - first->robot_pose.x, f.position.y_m - first->robot_pose.y);
+    looks_.push_back({object, first->robot_pose.x, first->robot_pose.y, first->bearing_rad,
+                      first->range_m.value_or(distance), std::tan(first->ptz.tilt_rad) * distance});
+    looked_.push_back(f.object_id);
+  }
+  current_.views_planned += static_cast<int>(looks_.size());
+  return !looks_.empty();
+}
+
 void SearchTask::Cycle(drivers::SteadyTime now) {
   commands_.Drain(*this, 2);
   if (current_.state != SearchState::kRunning) return;
@@ -308,6 +344,62 @@ void SearchTask::Cycle(drivers::SteadyTime now) {
       }
       return;
     }
+    case Step::kNextLook: {
+      if (look_ >= looks_.size()) {
+        step_ = Step::kNextStop;
+        return;
+      }
+      // To the side of the first sighting's position, across its ray, facing
+      // the ray's likely part.
+      const Look& look = looks_[look_];
+      const double mid = look.near_m + 0.5;
+      const double tx = look.x_m + mid * std::cos(look.bearing_rad);
+      const double ty = look.y_m + mid * std::sin(look.bearing_rad);
+      absl::StatusOr<uint64_t> goal = absl::NotFoundError("no side to look from");
+      for (const double side : {1.0, -1.0}) {
+        const double x = look.x_m - side * options_.second_look_m * std::sin(look.bearing_rad);
+        const double y = look.y_m + side * options_.second_look_m * std::cos(look.bearing_rad);
+        goal = navigator_->StartGoal({x, y, std::atan2(ty - y, tx - x)}, now);
+        if (goal.ok()) break;
+      }
+      if (!goal.ok()) {
+        current_.message = absl::StrCat("no second look at ", (*objects_)[look.object].name, ": ",
+                                        goal.status().message());
+        --current_.views_planned;
+        ++look_;
+        Publish();
+        return;
+      }
+      goal_id_ = *goal;
+      step_ = Step::kLookDriving;
+      step_started_ = now;
+      current_.message =
+          absl::StrCat("looking at ", (*objects_)[look.object].name, " from another side");
+      Publish();
+      return;
+    }
+    case Step::kLookDriving: {
+      if (nav->goal_id != goal_id_ || nav->state == NavigationState::kDriving) return;
+      const Look& look = looks_[look_];
+      if (nav->state != NavigationState::kArrived) {
+        current_.message =
+            absl::StrCat("no second look at ", (*objects_)[look.object].name, ": ", nav->message);
+        --current_.views_planned;
+        ++look_;
+        step_ = Step::kNextLook;
+        Publish();
+        return;
+      }
+      const sensors::Pose2 pose = mapper_->status()->pose;
+      const double mid = look.near_m + 0.5;
+      const double tx = look.x_m + mid * std::cos(look.bearing_rad);
+      const double ty = look.y_m + mid * std::sin(look.bearing_rad);
+      const double pan = NormalizeAngle(std::atan2(ty - pose.y, tx - pose.x) - pose.theta);
+      const double tilt = std::atan2(look.rise_m, std::hypot(tx - pose.x, ty - pose.y));
+      in_look_ = true;
+      Point({pan, tilt, options_.detection_zoom}, Step::kDetecting, now);
+      return;
+    }
     case Step::kNextView: {
       if (view_ >= views_.size()) {
         const navgraph::RoomId room = stops_[current_.stop].room;
@@ -315,7 +407,7 @@ void SearchTask::Cycle(drivers::SteadyTime now) {
             current_.rooms_searched.end()) {
           current_.rooms_searched.push_back(room);
         }
-        step_ = Step::kNextStop;
+        step_ = PlanLooks() ? Step::kNextLook : Step::kNextStop;
         Publish();
         return;
       }
@@ -402,6 +494,7 @@ void SearchTask::Cycle(drivers::SteadyTime now) {
             ++object;
           }
           if (object == objects_->size()) continue;
+          if (in_look_ && object != looks_[look_].object) continue;  // a look is for one
           for (const vision::Hypothesis& h : r.hypotheses) {
             Candidate c;
             c.object = object;
@@ -456,8 +549,14 @@ void SearchTask::Cycle(drivers::SteadyTime now) {
     }
     case Step::kNextCandidate: {
       if (candidate_ >= candidates_.size()) {
-        ++view_;
-        step_ = Step::kNextView;
+        if (in_look_) {
+          in_look_ = false;
+          ++look_;
+          step_ = Step::kNextLook;
+        } else {
+          ++view_;
+          step_ = Step::kNextView;
+        }
         return;
       }
       const Candidate& c = candidates_[candidate_];

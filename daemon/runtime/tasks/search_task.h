@@ -65,6 +65,11 @@ struct SearchTaskOptions {
   std::chrono::milliseconds step_timeout{60000};
   // Whether a zoomed view shows the candidate's object (CheckCandidate).
   CandidateCheckOptions check;
+  // An object seen from one position only is looked at again from a point
+  // this far to the side of that position (across its bearing), so that its
+  // place is triangulated from two rays rather than from the laser range
+  // (which hits the front of the furniture it stands on); 0: never.
+  double second_look_m = 0.8;
   ObjectPipelineOptions pipeline;
 
   absl::Status Validate() const;  // InvalidArgument naming the field
@@ -176,6 +181,8 @@ class SearchTask final : public TaskInterface {
  private:
   enum class Step {
     kNextStop,
+    kNextLook,
+    kLookDriving,
     kDriving,
     kNextView,
     kTurning,
@@ -237,6 +244,23 @@ class SearchTask final : public TaskInterface {
   std::future<VisionResult> vision_result_;
   std::vector<Candidate> candidates_;
   size_t candidate_ = 0;
+  // Second looks at objects seen from one position (second_look_m).
+  // The object lies on the first sighting's ray, beyond the laser's hit
+  // (the front of what it stands on): the look aims at the middle of the
+  // ray's next metre from there.
+  struct Look {
+    size_t object = 0;
+    double x_m = 0.0, y_m = 0.0;  // the first sighting's position
+    double bearing_rad = 0.0;     // its ray
+    double near_m = 0.0;          // where the ray's likely part starts
+    double rise_m = 0.0;          // the object's height above the camera
+  };
+  // Plans the looks after a stop's views; false when there are none.
+  bool PlanLooks();
+  std::vector<Look> looks_;
+  size_t look_ = 0;
+  bool in_look_ = false;
+  std::vector<uint64_t> looked_;  // objects already looked at again
 };
 
 }  // namespace seekmap::runtime
