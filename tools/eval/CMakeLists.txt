@@ -13,6 +13,7 @@ add_library(seekmap_eval_lib STATIC
   relations_metric.cc
   rooms_command.cc
   rooms_score_command.cc
+  search_command.cc
   slam_command.cc
   spawned_daemon.cc)
 target_include_directories(seekmap_eval_lib PUBLIC ${PROJECT_SOURCE_DIR})

@@ -13,6 +13,7 @@
 #include "tools/eval/relations_command.h"
 #include "tools/eval/rooms_command.h"
 #include "tools/eval/rooms_score_command.h"
+#include "tools/eval/search_command.h"
 #include "tools/eval/slam_command.h"
 
 namespace {
@@ -41,6 +42,8 @@ constexpr auto kSubcommands = std::to_array<Subcommand>({
      seekmap::eval::RunLocalize},
     {"relations", "Kuemmerle et al. 2009 relations metric of estimated poses",
      seekmap::eval::RunRelations},
+    {"search", "the object search in the simulator: detections, false positives, errors, times",
+     seekmap::eval::RunSearch},
     {"slam", "graph SLAM over a CARMEN log; writes the pose of every scan", seekmap::eval::RunSlam},
     {"rooms", "rooms by the navigation-graph method on a floor plan toured by the simulator",
      seekmap::eval::RunRooms},
