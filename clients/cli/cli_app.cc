@@ -35,6 +35,7 @@ enum class CommandId {
   kCancelSearch,
   kWhere,
   kRoomObjects,
+  kFetch,
   kHelp,
 };
 
@@ -61,7 +62,7 @@ struct CommandSpec {
   unsigned options;
 };
 
-constexpr std::array<CommandSpec, 18> kCommands = {{
+constexpr std::array<CommandSpec, 19> kCommands = {{
     {CommandId::kStatus, "status", "",
      "version, uptime, active map, pose and health;\n"
      "sensor source progress; real-time loop timing",
@@ -107,6 +108,10 @@ constexpr std::array<CommandSpec, 18> kCommands = {{
      kUnlimited, kNoOptions},
     {CommandId::kRoomObjects, "room-objects", "ROOM_ID", "the objects placed in a room", 1, 1,
      kNoOptions},
+    {CommandId::kFetch, "fetch", "[--room ROOM_ID] NAME...",
+     "how to get an object (from a room): the path\n"
+     "and approach pose, or the search plan there",
+     1, kUnlimited, kRoom},
     {CommandId::kHelp, "help", "", "show this help", 0, kUnlimited, kNoOptions},
 }};
 
@@ -385,6 +390,9 @@ int Dispatch(const CommandSpec& spec, const Invocation& inv, const CliEnvironmen
       return commands.WhereIs(Join(inv.args, 0));
     case CommandId::kRoomObjects:
       return commands.RoomObjects(*id);
+    case CommandId::kFetch:
+      if (rooms.size() > 1) return UsageError(err, "fetch: at most one --room", &spec);
+      return commands.FetchGoal(Join(inv.args, 0), rooms.empty() ? 0 : rooms[0]);
     case CommandId::kHelp:
       break;
   }

@@ -594,4 +594,31 @@ int Commands::RoomObjects(uint64_t room_id) {
   return kExitOk;
 }
 
+int Commands::FetchGoal(const std::string& name, uint64_t room_id) {
+  v1::FetchGoalRequest request;
+  request.set_name(name);
+  request.set_room_id(room_id);
+  v1::FetchGoalResponse response;
+  const auto context = NewContext();
+  const grpc::Status status = search_->FetchGoal(context.get(), request, &response);
+  if (!status.ok()) return RpcFailed("FetchGoal", status);
+  if (options_.json) return PrintJson(response);
+  out_ << response.sentence() << "\n";
+  char line[160];
+  if (response.known()) {
+    std::snprintf(line, sizeof line,
+                  "  approach (%.2f, %.2f) heading %.2f rad, path %.1f m over %d waypoints%s\n",
+                  response.approach().x_m(), response.approach().y_m(),
+                  response.approach().theta_rad(), response.path_length_m(), response.path_size(),
+                  response.redetect() ? ", re-detect on arrival" : "");
+    out_ << line;
+  } else {
+    for (const v1::Point2D& p : response.search_stops()) {
+      std::snprintf(line, sizeof line, "  stop (%.2f, %.2f)\n", p.x_m(), p.y_m());
+      out_ << line;
+    }
+  }
+  return kExitOk;
+}
+
 }  // namespace seekmap::cli

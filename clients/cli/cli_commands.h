@@ -91,6 +91,8 @@ class Commands {
   int CancelSearch();
   int WhereIs(const std::string& name);
   int RoomObjects(uint64_t room_id);
+  // room_id 0: wherever the object is.
+  int FetchGoal(const std::string& name, uint64_t room_id);
 
  private:
   // Prints a search as text: state, progress, objects found.

@@ -321,7 +321,30 @@ class FakeSearchService final : public v1::SearchService::Service {
     return s;
   }
 
+  grpc::Status FetchGoal(grpc::ServerContext*, const v1::FetchGoalRequest* request,
+                         v1::FetchGoalResponse* response) override {
+    fetch_calls.Record(*request);
+    if (request->room_id() == 9) {
+      response->set_sentence(
+          "I have not seen the blue cup in room 9; I will look at 2 places there.");
+      response->add_search_stops()->set_x_m(1.0);
+      response->add_search_stops()->set_y_m(2.0);
+      return grpc::Status::OK;
+    }
+    response->set_known(true);
+    *response->mutable_object() = Cup();
+    response->mutable_approach()->set_x_m(1.25);
+    response->mutable_approach()->set_y_m(-1.9);
+    response->mutable_approach()->set_theta_rad(-1.5708);
+    response->add_path();
+    response->add_path();
+    response->set_path_length_m(4.25);
+    response->set_sentence("I will drive 4.2 m to the blue cup in the kitchen and pick it up.");
+    return grpc::Status::OK;
+  }
+
   Recorder<v1::StartSearchRequest> start_calls;
+  Recorder<v1::FetchGoalRequest> fetch_calls;
 };
 
 v1::GetStatusResponse CannedStatus() {
@@ -464,6 +487,7 @@ TEST_F(CliTest, HelpListsEveryCommandAndOption) {
                            "cancel-search",
                            "where NAME...",
                            "room-objects ROOM_ID",
+                           "fetch [--room ROOM_ID] NAME...",
                            "help",
                            "--server ADDR",
                            "--json",
@@ -941,6 +965,20 @@ TEST_F(CliTest, WhereAndRoomObjects) {
   EXPECT_NE(out_.find("1.25"), std::string::npos) << out_;
   EXPECT_EQ(Run({"room-objects", "4"}), kExitOk);
   EXPECT_EQ(out_, "(no objects placed in kitchen)\n");
+}
+
+TEST_F(CliTest, FetchShowsTheApproachOrTheSearchPlan) {
+  EXPECT_EQ(Run({"fetch", "blue", "cup", "--room", "3"}), kExitOk) << err_;
+  EXPECT_EQ(search_.fetch_calls.last().name(), "blue cup");
+  EXPECT_EQ(search_.fetch_calls.last().room_id(), 3u);
+  EXPECT_EQ(out_,
+            "I will drive 4.2 m to the blue cup in the kitchen and pick it up.\n"
+            "  approach (1.25, -1.90) heading -1.57 rad, path 4.2 m over 2 waypoints\n");
+  EXPECT_EQ(Run({"fetch", "blue cup", "--room", "9"}), kExitOk);
+  EXPECT_EQ(out_,
+            "I have not seen the blue cup in room 9; I will look at 2 places there.\n"
+            "  stop (1.00, 0.00)\n  stop (0.00, 2.00)\n");
+  EXPECT_EQ(Run({"fetch", "cup", "--room", "3", "--room", "4"}), kExitUsage);
 }
 
 TEST_F(CliTest, CommandsOverAnInProcessChannel) {

@@ -172,6 +172,10 @@ class SearchServiceImpl final : public v1::SearchService::Service {
                                v1::ListRoomObjectsResponse* resp) override {
     return ToGrpc(service_->ListRoomObjects(*req, resp));
   }
+  grpc::Status FetchGoal(grpc::ServerContext*, const v1::FetchGoalRequest* req,
+                         v1::FetchGoalResponse* resp) override {
+    return ToGrpc(service_->FetchGoal(*req, resp));
+  }
 
  private:
   service::SearchService* service_;

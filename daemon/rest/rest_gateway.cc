@@ -410,6 +410,31 @@ void RestGateway::RegisterRoutes() {
               req->set_include_crops(r.get_param_value("crops") == "true");
               return true;
             }));
+  s.Get(R"(/v1/objects:fetchGoal/(.+))",
+        Call<service::SearchService, v1::FetchGoalRequest, v1::FetchGoalResponse>(
+            &service::SearchService::FetchGoal, search,
+            [](const httplib::Request& r, v1::FetchGoalRequest* req, httplib::Response& res) {
+              req->set_name(r.matches[1]);
+              if (r.has_param("room_id")) {
+                uint64_t room = 0;
+                if (!ParseId(r.get_param_value("room_id"), "room_id", &room, res)) return false;
+                req->set_room_id(room);
+              }
+              if (r.has_param("standoff_m")) {
+                const std::string text = r.get_param_value("standoff_m");
+                double v = 0;
+                const char* end = text.data() + text.size();
+                auto [ptr, ec] = std::from_chars(text.data(), end, v);
+                if (ec != std::errc() || ptr != end) {
+                  SendStatus(absl::Status(absl::StatusCode::kInvalidArgument,
+                                          absl::StrCat("standoff_m: '", text, "' is not a number")),
+                             res);
+                  return false;
+                }
+                req->set_standoff_m(v);
+              }
+              return true;
+            }));
   s.Get(R"(/v1/rooms/([^/:]+)/objects)",
         Call<service::SearchService, v1::ListRoomObjectsRequest, v1::ListRoomObjectsResponse>(
             &service::SearchService::ListRoomObjects, search, room_id));

@@ -14,6 +14,8 @@
 #include "core/common/names.h"
 #include "core/common/status_macros.h"
 #include "core/navgraph/nav_graph.h"
+#include "core/navigation/path_planner.h"
+#include "core/search/search_plan.h"
 #include "daemon/convert/api.h"
 #include "daemon/convert/object_model.h"
 #include "daemon/runtime/log.h"
@@ -356,6 +358,124 @@ absl::Status SearchService::ListRoomObjects(const v1::ListRoomObjectsRequest& re
     for (const store::ObjectPlaceRecord& p : places) {
       if (p.room_id == req.room_id()) PlaceToProto(p, label, resp->add_objects());
     }
+    return absl::OkStatus();
+  });
+}
+
+absl::Status SearchService::FetchGoal(const v1::FetchGoalRequest& req,
+                                      v1::FetchGoalResponse* resp) noexcept {
+  return Guard("FetchGoal", [&]() -> absl::Status {
+    if (req.name().find_first_not_of(' ') == std::string::npos) {
+      return absl::InvalidArgumentError("name: empty");
+    }
+    const double standoff = req.standoff_m() == 0.0 ? 0.6 : req.standoff_m();
+    if (!(standoff >= 0.2 && standoff <= 2.0)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("standoff_m: must be in 0.2..2, got ", req.standoff_m()));
+    }
+    absl::StatusOr<store::ObjectRecord> object = ctx_->store->GetObjectByName(req.name(), false);
+    if (absl::IsNotFound(object.status())) {
+      return absl::NotFoundError(
+          absl::StrCat("unknown object: no object is named '", req.name(), "' (ListObjects)"));
+    }
+    if (!object.ok()) return object.status();
+    const auto products = ctx_->mapper().products();
+    if (products->graph.nodes().empty() || products->clearance == nullptr) {
+      return absl::FailedPreconditionError("no map yet: a fetch goal needs the navigation graph");
+    }
+    const bool room_asked = req.room_id() != 0;
+    if (room_asked && (req.room_id() > static_cast<uint64_t>(std::numeric_limits<int32_t>::max()) ||
+                       products->rooms.FindRoom(
+                           navgraph::RoomId(static_cast<int32_t>(req.room_id()))) == nullptr)) {
+      return absl::NotFoundError(
+          absl::StrCat("room_id: room ", req.room_id(), " does not exist in the current map"));
+    }
+    SEEKMAP_ASSIGN_OR_RETURN(const auto active, ctx_->store->ListActiveRoomLabels());
+    SEEKMAP_ASSIGN_OR_RETURN(const auto places, ctx_->store->ListObjectPlaces(active.first.id));
+    const auto it = std::find_if(places.begin(), places.end(), [&](const auto& p) {
+      return p.object_id == object->object_id && (!room_asked || p.room_id == req.room_id());
+    });
+    const sensors::Pose2 pose = ctx_->mapper().status()->pose;
+    convert::ToProto(pose, resp->mutable_start());
+    const std::string room_label = LabelOf(active.second, req.room_id());
+    const std::string room_name = room_label.empty() ? absl::StrCat("room ", req.room_id())
+                                                     : absl::StrCat("the ", room_label);
+    if (it == places.end()) {
+      // Not known there: how a search of that room would go.
+      resp->set_known(false);
+      std::vector<navgraph::RoomId> rooms;
+      if (room_asked) rooms.push_back(navgraph::RoomId(static_cast<int32_t>(req.room_id())));
+      for (const search::SearchStop& stop :
+           search::PlanStops(products->graph, products->rooms, rooms, pose.x, pose.y)) {
+        v1::Point2D* p = resp->add_search_stops();
+        p->set_x_m(stop.x_m);
+        p->set_y_m(stop.y_m);
+      }
+      resp->set_search_room_id(req.room_id());
+      resp->set_sentence(absl::StrCat(
+          "I have not seen the ", object->name, room_asked ? absl::StrCat(" in ", room_name) : "",
+          "; I will look at ", resp->search_stops_size(), " places", room_asked ? " there." : "."));
+      return absl::OkStatus();
+    }
+    resp->set_known(true);
+    PlaceToProto(*it, LabelOf(active.second, it->room_id), resp->mutable_object());
+    // The approach pose: on free space standoff_m from the object (up to
+    // 0.45 m farther when nothing that close is free and reachable), facing
+    // it, the one with the shortest path from the robot (24 around it).
+    const navigation::GridClearance& clearance = *products->clearance;
+    const auto free_segment = [&](double x0, double y0, double x1, double y1) {
+      return clearance.SegmentFree(x0, y0, x1, y1);
+    };
+    std::optional<navigation::Path> best;
+    double best_x = 0, best_y = 0, used = standoff;
+    std::string why = "no free space around it";
+    for (int ring = 0; ring < 4 && !best; ++ring) {
+      used = standoff + 0.15 * ring;
+      for (int k = 0; k < 24; ++k) {
+        const double a = 2.0 * M_PI * k / 24.0;
+        const double x = it->x_m + used * std::cos(a), y = it->y_m + used * std::sin(a);
+        if (!clearance.Free(x, y)) continue;
+        absl::StatusOr<navigation::Path> path =
+            navigation::PlanPath(products->graph, pose.x, pose.y, x, y, free_segment);
+        if (!path.ok()) {
+          why = std::string(path.status().message());
+          continue;
+        }
+        if (!best || path->length_m < best->length_m) {
+          best = *std::move(path);
+          best_x = x;
+          best_y = y;
+        }
+      }
+    }
+    if (!best) {
+      return absl::NotFoundError(absl::StrCat("no approach pose ", standoff, "-", standoff + 0.45,
+                                              " m from the ", object->name,
+                                              " that the robot can reach: ", why));
+    }
+    sensors::Pose2 approach;
+    approach.x = best_x;
+    approach.y = best_y;
+    approach.theta = std::atan2(it->y_m - best_y, it->x_m - best_x);
+    convert::ToProto(approach, resp->mutable_approach());
+    resp->set_standoff_m(used);
+    for (const navigation::Waypoint& w : best->waypoints) {
+      v1::Point2D* p = resp->add_path();
+      p->set_x_m(w.x_m);
+      p->set_y_m(w.y_m);
+    }
+    resp->set_path_length_m(best->length_m);
+    const int64_t now = std::chrono::duration_cast<std::chrono::microseconds>(
+                            std::chrono::system_clock::now().time_since_epoch())
+                            .count();
+    const bool stale = now - it->last_seen_us > int64_t{600} * 1000000;
+    const bool uncertain = std::sqrt(std::max(0.0, it->cov_xx + it->cov_yy)) > 0.15;
+    resp->set_redetect(stale || it->moved || uncertain);
+    const std::string label = LabelOf(active.second, it->room_id);
+    resp->set_sentence(
+        absl::StrCat("I will drive ", absl::StrFormat("%.1f", best->length_m), " m to the ",
+                     object->name, label.empty() ? std::string() : absl::StrCat(" in the ", label),
+                     resp->redetect() ? " and look for it again there." : " and pick it up."));
     return absl::OkStatus();
   });
 }

@@ -34,6 +34,7 @@ class SearchService {
   absl::Status WhereIs(const v1::WhereIsRequest& req, v1::ObjectPlace* resp) noexcept;
   absl::Status ListRoomObjects(const v1::ListRoomObjectsRequest& req,
                                v1::ListRoomObjectsResponse* resp) noexcept;
+  absl::Status FetchGoal(const v1::FetchGoalRequest& req, v1::FetchGoalResponse* resp) noexcept;
 
  private:
   ServiceContext* ctx_;

@@ -243,6 +243,55 @@ TEST(SearchIntegrationTest, SearchTheKitchenWatchItAndAskWhereTheCupIs) {
     ASSERT_TRUE(in_room.ok()) << in_room.error_message() << " (room " << place.room_id() << ")";
     ASSERT_EQ(listed.objects_size(), 1);
     EXPECT_EQ(listed.objects(0).name(), "cup");
+    // Fetching it from the kitchen: a path to a pose 0.6 m (up to 1.05 m) from it, facing it.
+    v1::FetchGoalRequest fetch;
+    fetch.set_name("cup");
+    fetch.set_room_id(kitchen);
+    v1::FetchGoalResponse goal;
+    const grpc::Status fetched = search->FetchGoal(Ctx().get(), fetch, &goal);
+    ASSERT_TRUE(fetched.ok()) << fetched.error_message();
+    EXPECT_TRUE(goal.known());
+    const double ax = goal.approach().x_m(), ay = goal.approach().y_m();
+    EXPECT_NEAR(std::hypot(ax - place.x_m(), ay - place.y_m()), goal.standoff_m(), 1e-6);
+    EXPECT_GE(goal.standoff_m(), 0.6 - 1e-9);
+    EXPECT_LE(goal.standoff_m(), 1.05 + 1e-9);
+    EXPECT_NEAR(
+        std::remainder(goal.approach().theta_rad() - std::atan2(place.y_m() - ay, place.x_m() - ax),
+                       2 * M_PI),
+        0.0, 1e-6)
+        << "facing the cup";
+    ASSERT_GE(goal.path_size(), 2);
+    EXPECT_NEAR(goal.path(goal.path_size() - 1).x_m(), ax, 1e-6);
+    EXPECT_GT(goal.path_length_m(), 0.0);
+    EXPECT_THAT(goal.sentence(), HasSubstr("to the cup in the kitchen"));
+    std::cout << goal.sentence() << "\n";
+  }
+  // Not known in another room: the search plan for it; unknown names and
+  // bad stand-offs are refused.
+  {
+    v1::FetchGoalRequest fetch;
+    fetch.set_name("cup");
+    v1::NavGraph graph;
+    ASSERT_TRUE(rooms->GetNavGraph(Ctx().get(), {}, &graph).ok());
+    uint64_t other = 0;
+    for (const v1::NavNode& n : graph.nodes()) {
+      if (n.room_id() != 0 && n.room_id() != kitchen) other = n.room_id();
+    }
+    ASSERT_NE(other, 0u);
+    fetch.set_room_id(other);
+    v1::FetchGoalResponse goal;
+    const grpc::Status planned = search->FetchGoal(Ctx().get(), fetch, &goal);
+    ASSERT_TRUE(planned.ok()) << planned.error_message();
+    EXPECT_FALSE(goal.known());
+    EXPECT_GT(goal.search_stops_size(), 0);
+    EXPECT_THAT(goal.sentence(), HasSubstr("I have not seen the cup in room"));
+    fetch.set_name("spoon");
+    EXPECT_EQ(search->FetchGoal(Ctx().get(), fetch, &goal).error_code(),
+              grpc::StatusCode::NOT_FOUND);
+    fetch.set_name("cup");
+    fetch.set_standoff_m(5);
+    EXPECT_EQ(search->FetchGoal(Ctx().get(), fetch, &goal).error_code(),
+              grpc::StatusCode::INVALID_ARGUMENT);
   }
   v1::ListRoomObjectsResponse none;
   EXPECT_EQ(search->ListRoomObjects(Ctx().get(), {}, &none).error_code(),
