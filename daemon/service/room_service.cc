@@ -40,8 +40,13 @@ absl::Status RoomService::ListRooms(const v1::ListRoomsRequest&,
     for (const auto& l : active.second) ids.push_back(l.room_id);
     std::sort(ids.begin(), ids.end());
     ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    SEEKMAP_ASSIGN_OR_RETURN(const auto places, ctx_->store->ListObjectPlaces(active.first.id));
     for (uint64_t id : ids) {
-      convert::ToRoom(id, LabelOf(active.second, id), *products, robot_room, resp->add_rooms());
+      v1::Room* room = resp->add_rooms();
+      convert::ToRoom(id, LabelOf(active.second, id), *products, robot_room, room);
+      for (const store::ObjectPlaceRecord& p : places) {  // sorted by name
+        if (p.room_id == id) room->add_object_names(p.name);
+      }
     }
     return absl::OkStatus();
   });

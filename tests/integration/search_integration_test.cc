@@ -243,6 +243,15 @@ TEST(SearchIntegrationTest, SearchTheKitchenWatchItAndAskWhereTheCupIs) {
     ASSERT_TRUE(in_room.ok()) << in_room.error_message() << " (room " << place.room_id() << ")";
     ASSERT_EQ(listed.objects_size(), 1);
     EXPECT_EQ(listed.objects(0).name(), "cup");
+    v1::ListRoomsResponse all_rooms;
+    ASSERT_TRUE(rooms->ListRooms(Ctx().get(), {}, &all_rooms).ok());
+    for (const v1::Room& r : all_rooms.rooms()) {
+      if (r.room_id() == kitchen) {
+        EXPECT_THAT(r.object_names(), ::testing::ElementsAre("cup"));
+      } else {
+        EXPECT_EQ(r.object_names_size(), 0) << "room " << r.room_id();
+      }
+    }
     // Fetching it from the kitchen: a path to a pose 0.6 m (up to 1.05 m) from it, facing it.
     v1::FetchGoalRequest fetch;
     fetch.set_name("cup");
