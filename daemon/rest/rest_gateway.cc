@@ -187,6 +187,16 @@ Handler Call(
   });
 }
 
+// One message as a line of JSON on a streamed (NDJSON) response; false
+// when the client has gone away.
+bool WriteJsonLine(const google::protobuf::Message& message, httplib::DataSink& sink) {
+  std::string line;
+  google::protobuf::util::JsonPrintOptions options;
+  if (!google::protobuf::util::MessageToJsonString(message, &line, options).ok()) return false;
+  line.push_back('\n');
+  return sink.is_writable() && sink.write(line.data(), line.size());
+}
+
 }  // namespace
 
 RestGateway::RestGateway(const rpc::Services& services, Options options)
@@ -341,16 +351,7 @@ void RestGateway::RegisterRoutes() {
                 // Runs until the client goes away (write fails) or shutdown;
                 // the request was validated before the stream began.
                 (void)robot->StreamPose(
-                    req,
-                    [&sink](const v1::PoseUpdate& u) {
-                      std::string line;
-                      google::protobuf::util::JsonPrintOptions options;
-                      if (!google::protobuf::util::MessageToJsonString(u, &line, options).ok()) {
-                        return false;
-                      }
-                      line.push_back('\n');
-                      return sink.is_writable() && sink.write(line.data(), line.size());
-                    },
+                    req, [&sink](const v1::PoseUpdate& u) { return WriteJsonLine(u, sink); },
                     [] { return false; });
                 sink.done();
                 return true;
@@ -386,16 +387,7 @@ void RestGateway::RegisterRoutes() {
           res.set_chunked_content_provider(
               "application/x-ndjson", [search, req](size_t, httplib::DataSink& sink) {
                 (void)search->WatchSearch(
-                    req,
-                    [&sink](const v1::Search& m) {
-                      std::string line;
-                      google::protobuf::util::JsonPrintOptions options;
-                      if (!google::protobuf::util::MessageToJsonString(m, &line, options).ok()) {
-                        return false;
-                      }
-                      line.push_back('\n');
-                      return sink.is_writable() && sink.write(line.data(), line.size());
-                    },
+                    req, [&sink](const v1::Search& m) { return WriteJsonLine(m, sink); },
                     [] { return false; });
                 sink.done();
                 return true;

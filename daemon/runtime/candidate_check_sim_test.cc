@@ -46,17 +46,6 @@ struct Tally {
   int shown = 0, recognised = 0, others = 0, false_positives = 0;
 };
 
-sim::CameraView LookAt(double x, double y, double tx, double ty, double tz, double zoom) {
-  sim::CameraView v;
-  v.x_m = x;
-  v.y_m = y;
-  v.z_m = 1.1;
-  v.yaw_rad = std::atan2(ty - y, tx - x);
-  v.tilt_rad = std::atan2(tz - 1.1, std::hypot(tx - x, ty - y));
-  v.horizontal_fov_rad = 2.0 * std::atan(std::tan(47.5 * M_PI / 360.0) / zoom);
-  return v;
-}
-
 // The search's own path at one view: candidates of every taught object in
 // a detection view at zoom 2 aimed near the object, each zoomed on (zoom from
 // the range the laser would give along its bearing), cues measured with the
@@ -89,7 +78,7 @@ TEST(CandidateCheckSimTest, ZoomedCandidatesOfTaughtObjectsAmongDistractors) {
   for (int i = 0; i < taught; ++i) {
     const sim::CameraRenderer scene(flat, furniture, {{views[i], 1.7, 2.0, 0.75, 0.0}}, textures);
     const sim::CameraRenderer empty(flat, furniture, {}, textures);
-    const sim::CameraView teach = LookAt(2.7, 2.0, 1.7, 2.0, 0.8, 2.0);
+    const sim::CameraView teach = sim::LookAt(2.7, 2.0, 1.1, 1.7, 2.0, 0.8, 2.0);
     auto t = TeachObject(names[i], Png(scene.Render(teach)), Png(empty.Render(teach)), "", false,
                          options);
     ASSERT_TRUE(t.ok()) << t.status();
@@ -120,7 +109,7 @@ TEST(CandidateCheckSimTest, ZoomedCandidatesOfTaughtObjectsAmongDistractors) {
         const double r = 1.0 + 2.5 * u(rng), a = u(rng) * 2 * M_PI;
         const double cx = o.x_m + r * std::cos(a), cy = o.y_m + r * std::sin(a);
         if (flat.ClearanceAtM(cx, cy) < 0.3) continue;
-        sim::CameraView v = LookAt(cx, cy, o.x_m, o.y_m, o.z_m, 2.0);
+        sim::CameraView v = sim::LookAt(cx, cy, 1.1, o.x_m, o.y_m, o.z_m, 2.0);
         v.yaw_rad += (u(rng) - 0.5) * 0.3;
         v.tilt_rad = -0.2;
         cv::Mat ids;

@@ -27,19 +27,6 @@ namespace sim = drivers::sim;
 using testing::ObjectsDir;
 using testing::Png;
 
-// A camera at (x, y, 1.1 m) looking at the world point (tx, ty, tz) with
-// horizontal field of view fov at zoom 1 divided by `zoom`.
-sim::CameraView LookAt(double x, double y, double tx, double ty, double tz, double zoom) {
-  sim::CameraView v;
-  v.x_m = x;
-  v.y_m = y;
-  v.z_m = 1.1;
-  v.yaw_rad = std::atan2(ty - y, tx - x);
-  v.tilt_rad = std::atan2(tz - 1.1, std::hypot(tx - x, ty - y));
-  v.horizontal_fov_rad = 2.0 * std::atan(std::tan(47.5 * M_PI / 360.0) / zoom);
-  return v;
-}
-
 std::vector<cv::Mat> Textures(const std::string& dir, int n) {
   std::vector<cv::Mat> out;
   for (int i = 1; i <= n; ++i) {
@@ -70,7 +57,7 @@ TEST(SimDetectionTest, ACupTaughtFromTheSimCameraIsFoundAndVerifiedFromElsewhere
 
   // Teaching: the user holds the camera on the table, 1 m from the cup,
   // zoomed 2x, and takes a picture without and one with the cup.
-  const sim::CameraView teach = LookAt(2.7, 2.0, 1.7, 2.0, 0.8, 2.0);
+  const sim::CameraView teach = sim::LookAt(2.7, 2.0, 1.1, 1.7, 2.0, 0.8, 2.0);
   const cv::Mat background = empty.Render(teach);
   const cv::Mat with_cup = scene.Render(teach);
   const ObjectPipelineOptions options;
@@ -87,7 +74,7 @@ TEST(SimDetectionTest, ACupTaughtFromTheSimCameraIsFoundAndVerifiedFromElsewhere
   // wide view (54 px at zoom 1, 27 at the detection width). Measured and
   // printed for each zoom; asserted from zoom 3 on (docs/search.md).
   for (const double zoom : {1.0, 1.5, 2.0, 3.0, 3.6}) {
-    const sim::CameraView view_pose = LookAt(3.2, 2.9, 1.75, 1.85, 0.8, zoom);
+    const sim::CameraView view_pose = sim::LookAt(3.2, 2.9, 1.1, 1.75, 1.85, 0.8, zoom);
     cv::Mat ids;
     const cv::Mat view = scene.Render(view_pose, &ids);
     const cv::Rect truth = cv::boundingRect(ids == 1);
@@ -122,7 +109,7 @@ TEST(SimDetectionTest, ACupTaughtFromTheSimCameraIsFoundAndVerifiedFromElsewhere
   }
 
   // Zoomed 4x on the cup, SIFT recognises it.
-  const sim::CameraView zoomed = LookAt(3.2, 2.9, 1.7, 2.0, 0.8, 4.0);
+  const sim::CameraView zoomed = sim::LookAt(3.2, 2.9, 1.1, 1.7, 2.0, 0.8, 4.0);
   const cv::Mat close = scene.Render(zoomed);
   ASSERT_TRUE(model.sift.has_value());
   absl::StatusOr<vision::SiftVerification> verified =
@@ -130,7 +117,7 @@ TEST(SimDetectionTest, ACupTaughtFromTheSimCameraIsFoundAndVerifiedFromElsewhere
   ASSERT_TRUE(verified.ok()) << verified.status();
   EXPECT_TRUE(verified->recognised) << verified->matches << " of " << verified->required_matches;
   // Zoomed on the pitcher instead, it does not.
-  const sim::CameraView other = LookAt(3.2, 2.9, 1.0, 0.4, 1.0, 4.0);
+  const sim::CameraView other = sim::LookAt(3.2, 2.9, 1.1, 1.0, 0.4, 1.0, 4.0);
   absl::StatusOr<vision::SiftVerification> rejected =
       vision::VerifySift(*model.sift, scene.Render(other), std::nullopt, options.sift);
   ASSERT_TRUE(rejected.ok());

@@ -313,4 +313,16 @@ void ApplyCameraEffects(double blur_sigma_px, double noise_sigma, uint64_t seed,
   }
 }
 
+CameraView LookAt(double x_m, double y_m, double z_m, double tx_m, double ty_m, double tz_m,
+                  double zoom) {
+  CameraView v;
+  v.x_m = x_m;
+  v.y_m = y_m;
+  v.z_m = z_m;
+  v.yaw_rad = std::atan2(ty_m - y_m, tx_m - x_m);
+  v.tilt_rad = std::atan2(tz_m - z_m, std::hypot(tx_m - x_m, ty_m - y_m));
+  v.horizontal_fov_rad = 2.0 * std::atan(std::tan(47.5 * M_PI / 360.0) / zoom);
+  return v;
+}
+
 }  // namespace seekmap::drivers::sim

@@ -32,6 +32,12 @@ struct CameraView {
   int height_px = 480;
 };
 
+// A camera at (x_m, y_m, z_m) whose optical axis passes through (tx_m,
+// ty_m, tz_m), with the VC-C4's 47.5-degree horizontal field of view at 1x
+// divided by `zoom`.
+CameraView LookAt(double x_m, double y_m, double z_m, double tx_m, double ty_m, double tz_m,
+                  double zoom);
+
 struct CameraRendererOptions {
   double wall_height_m = 2.5;
   // Rays end here (the image shows the wall colour of "far").

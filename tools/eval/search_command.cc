@@ -79,18 +79,6 @@ std::string Png(const cv::Mat& image) {
   return std::string(bytes.begin(), bytes.end());
 }
 
-// A camera at (x, y, 1.1 m) looking at (tx, ty, tz), zoomed.
-sim::CameraView LookAt(double x, double y, double tx, double ty, double tz, double zoom) {
-  sim::CameraView v;
-  v.x_m = x;
-  v.y_m = y;
-  v.z_m = 1.1;
-  v.yaw_rad = std::atan2(ty - y, tx - x);
-  v.tilt_rad = std::atan2(tz - 1.1, std::hypot(tx - x, ty - y));
-  v.horizontal_fov_rad = 2.0 * std::atan(std::tan(47.5 * M_PI / 360.0) / zoom);
-  return v;
-}
-
 // Seeded placements: four taught, four distractors, each on a random
 // furniture top (30-120 cm high), at least 0.3 m from the others.
 std::vector<Placement> Place(uint64_t seed) {
@@ -138,7 +126,7 @@ absl::StatusOr<runtime::LoadedObject> Teach(const std::string& dir, const std::s
   const sim::CameraRenderer scene(flat, sim::World::BuiltInFlatFurniture(),
                                   {{std::make_shared<sim::ObjectViews>(*views), 1.7, 2.0, 0.75, 0}},
                                   textures);
-  const sim::CameraView teach = LookAt(2.7, 2.0, 1.7, 2.0, 0.8, 2.0);
+  const sim::CameraView teach = sim::LookAt(2.7, 2.0, 1.1, 1.7, 2.0, 0.8, 2.0);
   absl::StatusOr<runtime::TaughtObject> taught = runtime::TeachObject(
       name, Png(scene.Render(teach)), Png(scene.Render(teach, nullptr, 0)), "", false, options);
   if (!taught.ok()) return taught.status();
@@ -250,8 +238,9 @@ RunResult RunOne(const Options& o, int config, const std::string& strategy,
     for (const auto& [sx, sy] : stops) {
       const double range = std::hypot(p.x - sx, p.y - sy);
       cv::Mat ids;
-      renderer.Render(LookAt(sx, sy, p.x, p.y, p.z + 0.08, std::clamp(range / 0.45, 1.0, 16.0)),
-                      &ids);
+      renderer.Render(
+          sim::LookAt(sx, sy, 1.1, p.x, p.y, p.z + 0.08, std::clamp(range / 0.45, 1.0, 16.0)),
+          &ids);
       if (cv::countNonZero(ids == static_cast<int>(i) + 1) >= 200) {
         out.visible = true;
         break;
