@@ -32,8 +32,10 @@ if(SEEKMAP_BUILD_TESTS)
     LIBS seekmap_runtime seekmap::opencv_imgcodecs)
   seekmap_add_test(NAME sim_detection_test SOURCES sim_detection_test.cc
     LIBS seekmap_runtime seekmap::opencv_imgcodecs)
+  # A measurement of 2-4 minutes (docs/search.md): label benchmark, which the
+  # test command leaves out (run it with ctest -L benchmark).
   seekmap_add_test(NAME candidate_check_sim_test SOURCES candidate_check_sim_test.cc
-    LIBS seekmap_runtime seekmap::opencv_imgcodecs LABELS eval)
+    LIBS seekmap_runtime seekmap::opencv_imgcodecs LABELS benchmark)
   seekmap_add_test(NAME navigator_sim_test SOURCES navigator_sim_test.cc LIBS seekmap_runtime
     LABELS integration)
   seekmap_add_test(NAME search_sim_test SOURCES search_sim_test.cc
