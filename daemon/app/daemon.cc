@@ -133,8 +133,11 @@ bool Daemon::Shutdown() {
   if (grpc_server_) grpc_server_->Shutdown(std::chrono::system_clock::now() + grace);
   rest_stop.join();
   if (runtime_) clean_stop_ = runtime_->Stop();
-  // The last sightings are written before the store closes.
+  // The last sightings are written before the store closes; nothing uses
+  // the store after.
   if (recorder_) recorder_->Stop();
+  recorder_.reset();
+  context_.store = nullptr;
   store_.reset();  // closes SQLite (checkpoints the WAL)
   return clean_stop_;
 }

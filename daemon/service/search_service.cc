@@ -345,7 +345,7 @@ absl::Status SearchService::ListRoomObjects(const v1::ListRoomObjectsRequest& re
     const auto products = ctx_->mapper().products();
     const bool exists =
         req.room_id() <= static_cast<uint64_t>(std::numeric_limits<int32_t>::max()) &&
-        products->rooms.FindRoom(navgraph::RoomId(static_cast<int32_t>(req.room_id()))) != nullptr;
+        products->HasRoom(navgraph::RoomId(static_cast<int32_t>(req.room_id())));
     SEEKMAP_ASSIGN_OR_RETURN(const auto active, ctx_->store->ListActiveRoomLabels());
     const std::string label = LabelOf(active.second, req.room_id());
     if (!exists && label.empty()) {
@@ -496,8 +496,9 @@ void SearchRecorder::Start() {
 
 void SearchRecorder::Stop() {
   stop_.store(true);
-  if (thread_.joinable()) thread_.join();
-  if (ctx_->runtime != nullptr && ctx_->store != nullptr) (void)Poll();  // the last sightings
+  if (!thread_.joinable()) return;  // never started, or stopped already
+  thread_.join();
+  (void)Poll();  // the last sightings
 }
 
 absl::Status SearchRecorder::Poll() {
@@ -506,11 +507,16 @@ absl::Status SearchRecorder::Poll() {
   const std::shared_ptr<const SearchStatus> status = task->status();
   if (status->search_id == 0) return absl::OkStatus();
   if (status->search_id != search_id_) {
+    // A search's sightings go to the map active when it is first seen
+    // (within a poll of its start), whatever is loaded later.
+    SEEKMAP_ASSIGN_OR_RETURN(const store::MapRecord active, ctx_->store->ActiveMap());
+    map_ = active.id;
     search_id_ = status->search_id;
     recorded_ = 0;
     finished_ = false;
   }
-  SEEKMAP_ASSIGN_OR_RETURN(const store::MapRecord map, ctx_->store->ActiveMap());
+  if (finished_) return absl::OkStatus();
+  const store::MapId map_id = map_;
   if (status->sightings.size() > recorded_) {
     const auto products = ctx_->mapper().products();
     std::vector<store::SightingRecord> sightings;
@@ -556,27 +562,41 @@ absl::Status SearchRecorder::Poll() {
       p.last_seen_us = last_seen[f.object_id];
       places.push_back(p);
     }
-    SEEKMAP_RETURN_IF_ERROR(ctx_->store->RecordSightings(map.id, sightings, places));
+    // Objects deleted meanwhile have no rows to refer to: their sightings
+    // are dropped, the others written.
+    SEEKMAP_ASSIGN_OR_RETURN(const auto objects, ctx_->store->ListObjects());
+    const auto gone = [&](uint64_t id) {
+      return std::none_of(objects.begin(), objects.end(),
+                          [&](const store::ObjectRecord& o) { return o.object_id == id; });
+    };
+    sightings.erase(std::remove_if(sightings.begin(), sightings.end(),
+                                   [&](const auto& r) { return gone(r.object_id); }),
+                    sightings.end());
+    places.erase(std::remove_if(places.begin(), places.end(),
+                                [&](const auto& p) { return gone(p.object_id); }),
+                 places.end());
+    SEEKMAP_RETURN_IF_ERROR(ctx_->store->RecordSightings(map_id, sightings, places));
     recorded_ = status->sightings.size();
   }
   if (!finished_ && status->state != SearchState::kRunning) {
     if (status->state == SearchState::kSucceeded) {
       // Looked for in a room it was placed in, and not seen: moved.
-      SEEKMAP_ASSIGN_OR_RETURN(const auto places, ctx_->store->ListObjectPlaces(map.id));
+      SEEKMAP_ASSIGN_OR_RETURN(const auto places, ctx_->store->ListObjectPlaces(map_id));
       std::vector<uint64_t> moved;
       for (const store::ObjectPlaceRecord& p : places) {
         const bool sought =
             std::count(status->object_ids.begin(), status->object_ids.end(), p.object_id) > 0;
+        // Seen at all (a sighting whose rays did not triangulate counts).
         const bool found =
-            std::any_of(status->found.begin(), status->found.end(),
-                        [&](const runtime::FoundObject& f) { return f.object_id == p.object_id; });
+            std::any_of(status->sightings.begin(), status->sightings.end(),
+                        [&](const runtime::Sighting& s) { return s.object_id == p.object_id; });
         const bool searched = std::any_of(
             status->rooms_searched.begin(), status->rooms_searched.end(), [&](navgraph::RoomId r) {
               return r.valid() && static_cast<uint64_t>(r.value) == p.room_id;
             });
         if (sought && !found && searched && !p.moved) moved.push_back(p.object_id);
       }
-      if (!moved.empty()) SEEKMAP_RETURN_IF_ERROR(ctx_->store->MarkObjectsMoved(map.id, moved));
+      if (!moved.empty()) SEEKMAP_RETURN_IF_ERROR(ctx_->store->MarkObjectsMoved(map_id, moved));
     }
     finished_ = true;
   }

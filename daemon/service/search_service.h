@@ -45,7 +45,9 @@ class SearchService {
 // (sightings and places of the active map), each object's room from the
 // map's room areas. When a search succeeds, objects it looked for whose
 // stored place is in a room it searched and that it did not see are marked
-// moved. The store's only writer of sightings and places.
+// moved. The store's only writer of sightings and places. Known gap: when
+// a search ends and the next starts within one poll (200 ms), the first's
+// last sightings and moved marks are not written.
 //
 // Thread-safety: Start/Stop from one thread; Poll from the recorder's
 // thread only (tests call it directly without Start).
@@ -68,6 +70,7 @@ class SearchRecorder {
   std::thread thread_;
   std::atomic<bool> stop_{false};
   uint64_t search_id_ = 0;
+  store::MapId map_;     // where search_id_'s sightings go
   size_t recorded_ = 0;  // sightings of search_id_ written
   bool finished_ = false;
 };

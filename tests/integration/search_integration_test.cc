@@ -6,9 +6,11 @@
 // the search found. Bad requests are refused with clear errors. Needs the
 // KO8 photographs (skips loudly without).
 #include <httplib.h>
+#include <sys/wait.h>
 
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -340,6 +342,13 @@ TEST(SearchIntegrationTest, SearchTheKitchenWatchItAndAskWhereTheCupIs) {
   ASSERT_TRUE(where_rest);
   EXPECT_EQ(where_rest->status, 404);
   EXPECT_THAT(where_rest->body, HasSubstr("unknown object"));
+
+  // A clean stop after searches (the recorder's last write, then the store
+  // closes): exit status 0.
+  absl::StatusOr<int> exited = daemon->SignalAndWait(SIGTERM, std::chrono::seconds(20));
+  ASSERT_TRUE(exited.ok()) << exited.status();
+  EXPECT_TRUE(WIFEXITED(*exited) && WEXITSTATUS(*exited) == 0) << "status " << *exited << "\n"
+                                                               << daemon->Stderr();
 }
 
 }  // namespace

@@ -127,6 +127,8 @@ absl::StatusOr<uint64_t> SearchTask::Start(SearchRequest request, drivers::Stead
   current_.rooms = request.rooms;
   objects_ = std::make_shared<const std::vector<LoadedObject>>(std::move(request.objects));
   stops_ = std::move(stops);
+  stops_left_.clear();
+  for (const search::SearchStop& stop : stops_) ++stops_left_[stop.room];
   looked_.clear();
   in_look_ = false;
   step_ = Step::kNextStop;
@@ -403,10 +405,7 @@ void SearchTask::Cycle(drivers::SteadyTime now) {
     case Step::kNextView: {
       if (view_ >= views_.size()) {
         const navgraph::RoomId room = stops_[current_.stop].room;
-        if (std::find(current_.rooms_searched.begin(), current_.rooms_searched.end(), room) ==
-            current_.rooms_searched.end()) {
-          current_.rooms_searched.push_back(room);
-        }
+        if (--stops_left_[room] == 0) current_.rooms_searched.push_back(room);
         step_ = PlanLooks() ? Step::kNextLook : Step::kNextStop;
         Publish();
         return;

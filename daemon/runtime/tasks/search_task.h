@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <functional>
 #include <future>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -129,7 +130,7 @@ struct SearchStatus {
   std::vector<uint64_t> object_ids;
   std::vector<std::string> object_names;
   std::vector<navgraph::RoomId> rooms;
-  // Rooms with a stop whose views were all taken, in order.
+  // Rooms all of whose stops had their views taken, in order.
   std::vector<navgraph::RoomId> rooms_searched;
   int stops_planned = 0;
   int stop = 0;  // the current stop's index
@@ -260,7 +261,8 @@ class SearchTask final : public TaskInterface {
   std::vector<Look> looks_;
   size_t look_ = 0;
   bool in_look_ = false;
-  std::vector<uint64_t> looked_;  // objects already looked at again
+  std::vector<uint64_t> looked_;                // objects already looked at again
+  std::map<navgraph::RoomId, int> stops_left_;  // per room, stops not yet searched
 };
 
 }  // namespace seekmap::runtime
