@@ -255,7 +255,11 @@ absl::Status SearchService::WatchSearch(const v1::WatchSearchRequest& req,
     constexpr auto kHeartbeat = std::chrono::seconds(1);
     while (!ctx_->shutting_down.load() && !cancelled()) {
       std::shared_ptr<const SearchStatus> status = task->status();
-      if (status->search_id != id) break;  // a newer search replaced it
+      if (status->search_id != id) {
+        // A newer search replaced it before its final state was seen.
+        return absl::AbortedError(absl::StrCat("search ", id, " was replaced by search ",
+                                               status->search_id, " before its end was seen"));
+      }
       const auto now = std::chrono::steady_clock::now();
       if (status != last || now - last_sent >= kHeartbeat) {
         v1::Search message;
