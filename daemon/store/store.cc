@@ -387,14 +387,30 @@ absl::Status Store::SetActiveMapLocked(int64_t id) {
   return done.ok() ? absl::OkStatus() : done.status();
 }
 
-absl::Status Store::CopyRoomLabelsLocked(int64_t from, int64_t to) {
-  Stmt copy(db_,
-            "INSERT INTO room_labels(map_id, room_id, label, label_key, updated_at_us) "
-            "SELECT ?1, room_id, label, label_key, updated_at_us FROM room_labels "
-            "WHERE map_id = ?2");
-  copy.Bind(1, to).Bind(2, from);
-  auto copied = copy.Step("copy room labels");
-  return copied.ok() ? absl::OkStatus() : copied.status();
+absl::Status Store::CopyMapAnnotationsLocked(int64_t from, int64_t to) {
+  // Room labels, object places and sightings: what names or is placed in
+  // the map's frame.
+  static constexpr const char* kCopies[][2] = {
+      {"INSERT INTO room_labels(map_id, room_id, label, label_key, updated_at_us) "
+       "SELECT ?1, room_id, label, label_key, updated_at_us FROM room_labels WHERE map_id = ?2",
+       "copy room labels"},
+      {"INSERT INTO object_places(map_id, object_id, x, y, cov_xx, cov_xy, cov_yy, room_id, "
+       "last_seen_us, moved) SELECT ?1, object_id, x, y, cov_xx, cov_xy, cov_yy, room_id, "
+       "last_seen_us, moved FROM object_places WHERE map_id = ?2",
+       "copy object places"},
+      {"INSERT INTO sightings(map_id, object_id, seen_at_us, robot_x, robot_y, robot_theta, pan, "
+       "tilt, zoom, image_x, image_y, bearing, range_m, score, sift_matches, crop_jpeg) SELECT "
+       "?1, object_id, seen_at_us, robot_x, robot_y, robot_theta, pan, tilt, zoom, image_x, "
+       "image_y, bearing, range_m, score, sift_matches, crop_jpeg FROM sightings WHERE map_id = "
+       "?2 ORDER BY id",
+       "copy sightings"}};
+  for (const auto& [sql, what] : kCopies) {
+    Stmt copy(db_, sql);
+    copy.Bind(1, to).Bind(2, from);
+    auto done = copy.Step(what);
+    if (!done.ok()) return done.status();
+  }
+  return absl::OkStatus();
 }
 
 absl::StatusOr<MapRecord> Store::SaveMap(const std::string& name, bool overwrite,
@@ -428,13 +444,17 @@ absl::StatusOr<MapRecord> Store::SaveMap(const std::string& name, bool overwrite
     if (!done.ok()) return done.status();
     if (id != active->id.value) {
       // Overwriting another map: it now holds the active map's state, so
-      // its old labels (which name its old rooms) give way to the active
-      // map's.
-      Stmt drop(db_, "DELETE FROM room_labels WHERE map_id = ?1");
-      drop.Bind(1, id);
-      auto dropped = drop.Step("replace room labels");
-      if (!dropped.ok()) return dropped.status();
-      SEEKMAP_RETURN_IF_ERROR(CopyRoomLabelsLocked(active->id.value, id));
+      // its old labels, places and sightings (in its old frame) give way
+      // to the active map's.
+      for (const char* sql : {"DELETE FROM room_labels WHERE map_id = ?1",
+                              "DELETE FROM object_places WHERE map_id = ?1",
+                              "DELETE FROM sightings WHERE map_id = ?1"}) {
+        Stmt drop(db_, sql);
+        drop.Bind(1, id);
+        auto dropped = drop.Step("replace the map's labels and objects");
+        if (!dropped.ok()) return dropped.status();
+      }
+      SEEKMAP_RETURN_IF_ERROR(CopyMapAnnotationsLocked(active->id.value, id));
     }
   } else {
     Stmt ins(db_,
@@ -448,8 +468,9 @@ absl::StatusOr<MapRecord> Store::SaveMap(const std::string& name, bool overwrite
     auto done = ins.Step("insert map");
     if (!done.ok()) return done.status();
     id = sqlite3_last_insert_rowid(db_);
-    // "Save as": the new map keeps the labels of the map it was made from.
-    SEEKMAP_RETURN_IF_ERROR(CopyRoomLabelsLocked(active->id.value, id));
+    // "Save as": the new map keeps the labels and objects of the map it was
+    // made from.
+    SEEKMAP_RETURN_IF_ERROR(CopyMapAnnotationsLocked(active->id.value, id));
   }
   if (id != active->id.value) SEEKMAP_RETURN_IF_ERROR(SetActiveMapLocked(id));
   auto saved = FindMapLocked(target);

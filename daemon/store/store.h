@@ -127,9 +127,10 @@ class Store {
   absl::StatusOr<MapRecord> ActiveMap();
   absl::StatusOr<std::vector<MapRecord>> ListMaps();
   // Writes `state` into the map `name` (empty = the active map) and makes it
-  // active. A new name copies the active map's room labels ("save as"); an
-  // existing other map needs `overwrite` (else AlreadyExists) and then has
-  // its labels replaced by the active map's (they named its old rooms).
+  // active. A new name copies the active map's room labels, object places
+  // and sightings ("save as"); an existing other map needs `overwrite` (else
+  // AlreadyExists) and then has them replaced by the active map's (they
+  // named and placed things in its old frame).
   absl::StatusOr<MapRecord> SaveMap(const std::string& name, bool overwrite,
                                     uint32_t format_version, const std::string& state,
                                     uint64_t laser_scans);
@@ -191,8 +192,10 @@ class Store {
   absl::StatusOr<MapRecord> ActiveMapLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Records `id` as the active map (inside the caller's transaction).
   absl::Status SetActiveMapLocked(int64_t id) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
-  // Copies map `from`'s room labels to map `to` (which must have none).
-  absl::Status CopyRoomLabelsLocked(int64_t from, int64_t to) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // Copies map `from`'s room labels, object places and sightings to map
+  // `to` (which must have none).
+  absl::Status CopyMapAnnotationsLocked(int64_t from, int64_t to)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   absl::StatusOr<std::optional<MapRecord>> FindMapLocked(const std::string& name)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   absl::StatusOr<std::vector<RoomLabel>> ListRoomLabelsLocked(MapId map)

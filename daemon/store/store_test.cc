@@ -277,6 +277,35 @@ TEST_F(StoreTest, SightingsAndPlacesPerMapSurviveReopenAndFollowDeletes) {
   EXPECT_EQ(*store_->IntegrityCheck(), "ok");
 }
 
+TEST_F(StoreTest, SaveAsCopiesObjectPlacesAndOverwriteReplacesThem) {
+  auto cup = store_->InsertObject({"cup", 1, "m", "t", "k"});
+  ASSERT_TRUE(cup.ok());
+  const MapId first = store_->ActiveMap()->id;
+  SightingRecord seen;
+  seen.object_id = cup->object_id;
+  seen.seen_at_us = 5;
+  ObjectPlaceRecord place;
+  place.object_id = cup->object_id;
+  place.x_m = 1.0;
+  ASSERT_TRUE(store_->RecordSightings(first, {seen}, {place}).ok());
+  // Save as: the new, now active map has the cup where the old one had it.
+  auto copy = store_->SaveMap("copy", false, 1, "state", 10);
+  ASSERT_TRUE(copy.ok()) << copy.status();
+  auto places = store_->ListObjectPlaces(copy->id);
+  ASSERT_EQ(places->size(), 1u);
+  EXPECT_EQ((*places)[0].x_m, 1.0);
+  EXPECT_EQ((*places)[0].sightings, 1u);
+  // Overwriting "copy" from another map replaces its places with that map's.
+  ASSERT_TRUE(store_->ActivateMap(Store::kDefaultMapName).ok());
+  place.x_m = 2.0;
+  ASSERT_TRUE(store_->RecordSightings(first, {}, {place}).ok());
+  ASSERT_TRUE(store_->SaveMap("copy", true, 1, "state", 10).ok());
+  places = store_->ListObjectPlaces(copy->id);
+  ASSERT_EQ(places->size(), 1u);
+  EXPECT_EQ((*places)[0].x_m, 2.0);
+  EXPECT_EQ((*places)[0].sightings, 1u) << "the old copy's sighting went with it";
+}
+
 TEST_F(StoreTest, AVersion1DatabaseIsMigratedKeepingItsObjects) {
   ASSERT_TRUE(store_->InsertObject({"cup", 1, "m", "t", "k"}).ok());
   store_.reset();
