@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
 #include "core/common/names.h"
 #include "core/common/status_macros.h"
 #include "daemon/convert/api.h"
@@ -12,6 +13,34 @@
 #include "daemon/service/validate.h"
 
 namespace seekmap::service {
+
+absl::StatusOr<std::vector<runtime::LoadedObject>> LoadTaughtObjects(
+    store::Store& store, const google::protobuf::RepeatedPtrField<std::string>& names,
+    std::string_view field) {
+  SEEKMAP_ASSIGN_OR_RETURN(const auto rows, store.ListObjectModels());
+  if (rows.empty()) return absl::NotFoundError("no objects taught yet (TeachObject)");
+  const auto named = [](const std::string& a, const std::string& b) {
+    return FoldCase(a) == FoldCase(b);
+  };
+  for (int i = 0; i < names.size(); ++i) {
+    if (std::none_of(rows.begin(), rows.end(),
+                     [&](const auto& r) { return named(r.name, names[i]); })) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          std::string(field), "[", i, "]: no object named '", names[i], "' (ListObjects)"));
+    }
+  }
+  std::vector<runtime::LoadedObject> objects;
+  for (const auto& row : rows) {
+    if (!names.empty() && std::none_of(names.begin(), names.end(),
+                                       [&](const std::string& n) { return named(n, row.name); })) {
+      continue;
+    }
+    SEEKMAP_ASSIGN_OR_RETURN(runtime::ObjectModelData model,
+                             convert::ParseObjectModel(row.name, row.model_version, row.model));
+    objects.push_back(runtime::LoadObject(row.object_id, row.name, std::move(model)));
+  }
+  return objects;
+}
 
 absl::Status ObjectService::TeachObject(const v1::TeachObjectRequest& req,
                                         v1::TeachObjectResponse* resp) noexcept {
@@ -49,27 +78,8 @@ absl::Status ObjectService::DetectObjects(const v1::DetectObjectsRequest& req,
     const auto start = std::chrono::steady_clock::now();
     SEEKMAP_RETURN_IF_ERROR(Validate(req));
     SEEKMAP_ASSIGN_OR_RETURN(const cv::Mat image, runtime::DecodeImage(req.image(), "image"));
-    SEEKMAP_ASSIGN_OR_RETURN(const auto rows, ctx_->store->ListObjectModels());
-    if (rows.empty()) return absl::NotFoundError("no objects taught yet (TeachObject)");
-    for (const std::string& wanted : req.names()) {
-      const std::string key = FoldCase(wanted);
-      const bool known = std::any_of(rows.begin(), rows.end(),
-                                     [&](const auto& r) { return FoldCase(r.name) == key; });
-      if (!known) {
-        return absl::InvalidArgumentError(absl::StrCat("names: no object named '", wanted, "'"));
-      }
-    }
-    std::vector<runtime::LoadedObject> objects;
-    for (const auto& row : rows) {
-      if (!req.names().empty() &&
-          std::none_of(req.names().begin(), req.names().end(),
-                       [&](const std::string& n) { return FoldCase(n) == FoldCase(row.name); })) {
-        continue;
-      }
-      SEEKMAP_ASSIGN_OR_RETURN(runtime::ObjectModelData model,
-                               convert::ParseObjectModel(row.name, row.model_version, row.model));
-      objects.push_back(runtime::LoadObject(row.object_id, row.name, std::move(model)));
-    }
+    SEEKMAP_ASSIGN_OR_RETURN(const std::vector<runtime::LoadedObject> objects,
+                             LoadTaughtObjects(*ctx_->store, req.names(), "names"));
     const size_t max_h = req.max_hypotheses() == 0 ? 10 : req.max_hypotheses();
     SEEKMAP_ASSIGN_OR_RETURN(const auto found,
                              runtime::DetectObjects(image, objects, req.verify(), max_h,

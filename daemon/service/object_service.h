@@ -1,11 +1,23 @@
 #ifndef SEEKMAP_DAEMON_SERVICE_OBJECT_SERVICE_H_
 #define SEEKMAP_DAEMON_SERVICE_OBJECT_SERVICE_H_
 
+#include <string>
+#include <string_view>
+#include <vector>
+
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
 #include "daemon/service/context.h"
 #include "seekmap/v1/object_service.pb.h"
 
 namespace seekmap::service {
+
+// The stored objects named in `names` (case-insensitive; all when empty),
+// loaded for detection, sorted by name. NotFound when none is taught;
+// InvalidArgument "<field>[i]: no object named '...'" for an unknown name.
+absl::StatusOr<std::vector<runtime::LoadedObject>> LoadTaughtObjects(
+    store::Store& store, const google::protobuf::RepeatedPtrField<std::string>& names,
+    std::string_view field);
 
 // seekmap.v1.ObjectService: teaching objects (runtime/object_pipeline.h),
 // detecting them in a picture, and the catalogue in the store.

@@ -19,6 +19,7 @@
 #include "daemon/convert/api.h"
 #include "daemon/convert/object_model.h"
 #include "daemon/runtime/log.h"
+#include "daemon/service/object_service.h"
 #include "opencv2/imgcodecs.hpp"
 
 namespace seekmap::service {
@@ -194,26 +195,8 @@ absl::Status SearchService::StartSearch(const v1::StartSearchRequest& req,
       }
       request.rooms.push_back(navgraph::RoomId(static_cast<int32_t>(id)));
     }
-    SEEKMAP_ASSIGN_OR_RETURN(const auto rows, ctx_->store->ListObjectModels());
-    if (rows.empty()) return absl::NotFoundError("no objects taught yet (TeachObject)");
-    for (int i = 0; i < req.object_names_size(); ++i) {
-      const std::string key = FoldCase(req.object_names(i));
-      if (std::none_of(rows.begin(), rows.end(),
-                       [&](const auto& r) { return FoldCase(r.name) == key; })) {
-        return absl::InvalidArgumentError(absl::StrCat("object_names[", i, "]: no object named '",
-                                                       req.object_names(i), "' (ListObjects)"));
-      }
-    }
-    for (const auto& row : rows) {
-      if (!req.object_names().empty() &&
-          std::none_of(req.object_names().begin(), req.object_names().end(),
-                       [&](const std::string& n) { return FoldCase(n) == FoldCase(row.name); })) {
-        continue;
-      }
-      SEEKMAP_ASSIGN_OR_RETURN(runtime::ObjectModelData model,
-                               convert::ParseObjectModel(row.name, row.model_version, row.model));
-      request.objects.push_back(runtime::LoadObject(row.object_id, row.name, std::move(model)));
-    }
+    SEEKMAP_ASSIGN_OR_RETURN(request.objects,
+                             LoadTaughtObjects(*ctx_->store, req.object_names(), "object_names"));
     auto ticket = task->commands().Post<uint64_t>(
         [request = std::move(request)](runtime::SearchTask& t) mutable {
           return t.Start(std::move(request), std::chrono::steady_clock::now());
